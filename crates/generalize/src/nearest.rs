@@ -16,7 +16,7 @@ use crate::inputs::MAX_INPUTS;
 /// Points per leaf of the search tree.
 const LEAF: usize = 8;
 /// Half-width of the window around the cursor scanned before the tree search.
-const HINT: usize = 4;
+const HINT: usize = 2;
 /// Depth bound of the traversal stack (median splits halve the point count, so the
 /// depth is at most log2(N) < 64).
 const STACK: usize = 64;
@@ -154,7 +154,7 @@ pub fn column_stats(data: &[f64], cols: usize) -> (Vec<f64>, Vec<f64>) {
     (mean, scale)
 }
 
-#[inline]
+#[inline(always)]
 fn d2(q: &[f64], p: &[f64]) -> f64 {
     let mut s = 0.0;
     for (a, b) in q.iter().zip(p) {
@@ -164,14 +164,17 @@ fn d2(q: &[f64], p: &[f64]) -> f64 {
     s
 }
 
-#[inline]
+#[inline(always)]
 fn box_lb(q: &[f64], lo: &[f64], hi: &[f64]) -> f64 {
     let mut s = 0.0;
     for ((&a, &l), &h) in q.iter().zip(lo).zip(hi) {
-        // Branch-free distance to the nearest face: max(l − a, a − h, 0). For a point b of
-        // the box, fl(b − a) ≥ fl(l − a) when a < l (and symmetrically above), because
-        // rounding is monotone, so this never exceeds `d2`'s value for any point.
-        let d = (l - a).max(a - h).max(0.0);
+        // Distance to the nearest face: max(l − a, a − h, 0). For a point b of the box,
+        // fl(b − a) ≥ fl(l − a) when a < l (and symmetrically above), because rounding is
+        // monotone, so this never exceeds `d2`'s value for any point. Plain comparisons
+        // rather than `f64::max`, whose NaN rules cost a fix-up per call.
+        let (below, above) = (l - a, a - h);
+        let d = if below > above { below } else { above };
+        let d = if d > 0.0 { d } else { 0.0 };
         s += d * d;
     }
     s
@@ -361,16 +364,39 @@ impl AveragePath {
     }
 
     fn search(&self, q: &[f64], hint: Option<usize>) -> usize {
-        let p = self.p;
+        // Eq. 14 gives 3 + 2(A − 1) inputs for A coupled axes (3 when decoupled): a fixed
+        // width lets the distance kernels unroll.
+        match self.p {
+            1 => self.search_width::<1>(q, hint),
+            2 => self.search_width::<2>(q, hint),
+            3 => self.search_width::<3>(q, hint),
+            4 => self.search_width::<4>(q, hint),
+            5 => self.search_width::<5>(q, hint),
+            6 => self.search_width::<6>(q, hint),
+            7 => self.search_width::<7>(q, hint),
+            8 => self.search_width::<8>(q, hint),
+            _ => self.search_width::<0>(q, hint),
+        }
+    }
+
+    /// The branch-and-bound search for `P` inputs (`P = 0`: the width known only at run
+    /// time). Every width runs the same arithmetic in the same order, so the answer does
+    /// not depend on which instance runs.
+    #[inline(always)]
+    fn search_width<const P: usize>(&self, q: &[f64], hint: Option<usize>) -> usize {
+        let p = if P == 0 { self.p } else { P };
+        let q = &q[..p];
         let mut best = f64::INFINITY;
         let mut best_i = usize::MAX;
         // `r` is a tree-order position; ties are broken by the index in `s_av`.
         let consider = |r: usize, best: &mut f64, best_i: &mut usize| {
-            let d = d2(q, &self.pts[r * p..(r + 1) * p]);
-            let j = self.perm[r] as usize;
-            if d < *best || (d == *best && j < *best_i) {
-                *best = d;
-                *best_i = j;
+            let d = d2(q, &self.pts[r * p..r * p + p]);
+            if d <= *best {
+                let j = self.perm[r] as usize;
+                if d < *best || j < *best_i {
+                    *best = d;
+                    *best_i = j;
+                }
             }
         };
         if let Some(c) = hint {
@@ -379,7 +405,7 @@ impl AveragePath {
             }
         }
         let lb_of = |k: usize| {
-            let b = &self.boxes[k * 2 * p..(k + 1) * 2 * p];
+            let b = &self.boxes[k * 2 * p..k * 2 * p + 2 * p];
             box_lb(q, &b[..p], &b[p..])
         };
         let mut stack = [(0u32, 0.0f64); STACK];
@@ -436,8 +462,9 @@ mod tests {
     }
 
     proptest! {
+        // p up to 10 reaches every fixed-width instance of the search and the run-time one.
         #[test]
-        fn tracked_and_tree_equal_exhaustive(seed in 0u64..1000, n in 1usize..300, p in 1usize..7,
+        fn tracked_and_tree_equal_exhaustive(seed in 0u64..1000, n in 1usize..300, p in 1usize..11,
                                             std in proptest::bool::ANY) {
             let raw = curve(n, p, seed);
             let (mean, scale) = column_stats(&raw, p);
