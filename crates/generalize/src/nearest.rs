@@ -105,8 +105,12 @@ pub struct AveragePath {
     /// `rank[i]`: the tree-order position of `s_av` point i.
     rank: Vec<u32>,
     nodes: Vec<Node>,
-    /// Per node: p lower bounds, then p upper bounds.
-    boxes: Vec<f64>,
+    /// The root's bounding box: p lower bounds, then p upper bounds.
+    root_box: Vec<f64>,
+    /// Per pair of children (left = 2m + 1, right = 2m + 2): for each coordinate, the
+    /// left and right lower bounds, then the left and right upper bounds, so that both
+    /// children's bounds are computed side by side.
+    pair_boxes: Vec<f64>,
 }
 
 impl From<AveragePath> for AveragePathData {
@@ -180,6 +184,22 @@ fn box_lb(q: &[f64], lo: &[f64], hi: &[f64]) -> f64 {
     s
 }
 
+/// [`box_lb`] of both children of a node at once, from their interleaved bounds; each
+/// sum is added in coordinate order, so the values are `box_lb`'s.
+#[inline(always)]
+fn pair_lb(q: &[f64], b: &[f64]) -> (f64, f64) {
+    let mut s = [0.0; 2];
+    for (&a, b) in q.iter().zip(b.chunks_exact(4)) {
+        for side in 0..2 {
+            let (below, above) = (b[side] - a, a - b[2 + side]);
+            let d = if below > above { below } else { above };
+            let d = if d > 0.0 { d } else { 0.0 };
+            s[side] += d * d;
+        }
+    }
+    (s[0], s[1])
+}
+
 impl AveragePath {
     /// `raw`: N × p row-major average trajectory; `mean`, `scale`: the standardizer of
     /// `s_d` (p each, scale > 0).
@@ -218,8 +238,10 @@ impl AveragePath {
                 .flat_map(|r| r.iter().zip(&mean).zip(&scale).map(|((v, m), s)| (v - m) / s))
                 .collect(),
         };
-        let (perm, rank, nodes, boxes) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-        let mut a = Self { p, n, raw, metric, mean, scale, pts, perm, rank, nodes, boxes };
+        let (perm, rank, nodes) = (Vec::new(), Vec::new(), Vec::new());
+        let (root_box, pair_boxes) = (Vec::new(), Vec::new());
+        let mut a =
+            Self { p, n, raw, metric, mean, scale, pts, perm, rank, nodes, root_box, pair_boxes };
         a.build();
         Ok(a)
     }
@@ -272,7 +294,19 @@ impl AveragePath {
             self.rank[i as usize] = j as u32;
         }
         self.perm = perm;
-        self.boxes = boxes;
+        let node_box = |k: usize| &boxes[k * 2 * p..(k + 1) * 2 * p];
+        self.root_box = node_box(0).to_vec();
+        self.pair_boxes = vec![0.0; (self.nodes.len() - 1) * 2 * p];
+        for node in &self.nodes {
+            if node.left != u32::MAX {
+                let l = node.left as usize;
+                let (bl, br) = (node_box(l), node_box(l + 1));
+                let out = &mut self.pair_boxes[(l - 1) * 2 * p..(l + 1) * 2 * p];
+                for c in 0..p {
+                    out[4 * c..4 * c + 4].copy_from_slice(&[bl[c], br[c], bl[p + c], br[p + c]]);
+                }
+            }
+        }
     }
 
     /// Number of points N.
@@ -404,12 +438,8 @@ impl AveragePath {
                 consider(self.rank[j] as usize, &mut best, &mut best_i);
             }
         }
-        let lb_of = |k: usize| {
-            let b = &self.boxes[k * 2 * p..k * 2 * p + 2 * p];
-            box_lb(q, &b[..p], &b[p..])
-        };
         let mut stack = [(0u32, 0.0f64); STACK];
-        stack[0] = (0, lb_of(0));
+        stack[0] = (0, box_lb(q, &self.root_box[..p], &self.root_box[p..]));
         let mut top = 1;
         while top > 0 {
             top -= 1;
@@ -425,7 +455,7 @@ impl AveragePath {
                 continue;
             }
             let (l, r) = (node.left as usize, node.left as usize + 1);
-            let (ll, lr) = (lb_of(l), lb_of(r));
+            let (ll, lr) = pair_lb(q, &self.pair_boxes[(l - 1) * 2 * p..(l + 1) * 2 * p]);
             // Push the farther child first so the nearer one is searched first.
             let (near, far) = if ll <= lr { ((l, ll), (r, lr)) } else { ((r, lr), (l, ll)) };
             for (c, b) in [far, near] {
