@@ -13,6 +13,23 @@ use crate::error::{Error, Result};
 use crate::savgol::SavitzkyGolay;
 use crate::trajectory::{Demonstration, DerivativeMode, Trajectory, check_uniform_time};
 
+/// The 1-based line of the record starting at byte `offset`: line breaks (`\n`, `\r\n`
+/// or a lone `\r`) before its first character, after skipping the breaks the reader left
+/// in front of it.
+fn line_at(bytes: &[u8], offset: u64) -> u64 {
+    let mut start = (offset as usize).min(bytes.len());
+    while start < bytes.len() && matches!(bytes[start], b'\r' | b'\n') {
+        start += 1;
+    }
+    let before = &bytes[..start];
+    let breaks = before
+        .iter()
+        .enumerate()
+        .filter(|&(i, &b)| b == b'\n' || (b == b'\r' && before.get(i + 1) != Some(&b'\n')))
+        .count();
+    1 + breaks as u64
+}
+
 /// A numeric table: named columns of equal length, read from or written to CSV.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Table {
@@ -55,7 +72,7 @@ impl Table {
 
     /// Reads CSV from any reader; `source` names it in error messages.
     pub fn from_reader<R: std::io::Read>(
-        reader: R,
+        mut reader: R,
         source: &Path,
         has_header: bool,
     ) -> Result<Self> {
@@ -65,11 +82,17 @@ impl Table {
             column,
             message,
         };
+        // The whole input is kept so that error lines are counted from byte offsets: the
+        // csv crate's own line count lags by one per record on `\r\n` files.
+        let mut bytes = Vec::new();
+        reader
+            .read_to_end(&mut bytes)
+            .map_err(|e| Error::Io { path: source.to_path_buf(), source: e })?;
         let mut rdr = csv::ReaderBuilder::new()
             .has_headers(false)
             .flexible(true)
             .trim(csv::Trim::All)
-            .from_reader(reader);
+            .from_reader(bytes.as_slice());
         let mut records = rdr.records();
         let mut headers: Option<Vec<String>> = None;
         let mut columns: Vec<Vec<f64>> = Vec::new();
@@ -104,10 +127,10 @@ impl Table {
         }
         for rec in records {
             let rec = rec.map_err(|e| {
-                let line = e.position().map(|p| p.line());
+                let line = e.position().map(|p| line_at(&bytes, p.byte()));
                 csv_err(line, None, e.to_string())
             })?;
-            let line = rec.position().map(|p| p.line()).unwrap_or(0);
+            let line = rec.position().map(|p| line_at(&bytes, p.byte())).unwrap_or(0);
             if rec.iter().all(str::is_empty) {
                 continue;
             }
@@ -418,6 +441,14 @@ mod tests {
         assert!(e.contains("mem.csv") && e.contains("line 3") && e.contains("x_n"), "{e}");
         let e = parse("t,x_n\n0,1\n0.001\n").unwrap_err().to_string();
         assert!(e.contains("line 3") && e.contains("1 fields"), "{e}");
+        // The same lines with Windows line endings, a blank line and old-Mac endings
+        // (the csv crate's own count is off by one per record on `\r\n`).
+        let e = parse("t,x_n\r\n0,1\r\n0.001,abc\r\n").unwrap_err().to_string();
+        assert!(e.contains("line 3:"), "{e}");
+        let e = parse("t,x_n\r\n0,1\r\n\r\n0.001,2\r\n0.002,abc\r\n").unwrap_err().to_string();
+        assert!(e.contains("line 5:"), "{e}");
+        let e = parse("t,x_n\r0,1\r0.001,abc\r").unwrap_err().to_string();
+        assert!(e.contains("line 3:"), "{e}");
         let e = parse("t,x_n\n0,NaN\n").unwrap_err().to_string();
         assert!(e.contains("not finite"), "{e}");
         let t = parse(&demo_csv(120).replace("f_p", "g_p")).unwrap();
