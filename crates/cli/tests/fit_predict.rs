@@ -174,9 +174,14 @@ fn aligned_logged_uses_the_files_columns_as_written() {
         assert!((r[1] - q.force(0)[k]).abs() < 1e-8, "row {k}: {} vs {}", r[1], q.force(0)[k]);
         assert!((r[2] - q.force(1)[k]).abs() < 1e-8);
     }
-    // Unequal lengths with --aligned are an error naming the demonstration.
+    // Unequal lengths with --aligned are an error naming both files; the model already
+    // saved is kept.
+    let saved = std::fs::read(&model).unwrap();
     let short = write(dir.path(), "short.csv", &plunge(150, 0.01, 0.05));
     let out = forcegen(&["fit", "--method", "lr", "--out", &model, "--aligned", &demos[0], &short]);
     assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("equal lengths"));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("equal lengths"), "{err}");
+    assert!(err.contains(&format!("{short} has 150 samples, {} has", demos[0])), "{err}");
+    assert_eq!(std::fs::read(&model).unwrap(), saved);
 }

@@ -33,13 +33,14 @@ pub enum Error {
     },
     /// Demonstrations that must share one timeline have different lengths.
     #[error(
-        "demonstration {index} has {found} samples, demonstration 0 has {expected}: \
-         aligned demonstrations must have equal lengths (align them first)"
+        "demonstration {} has {found} samples, demonstration 1 has {expected}: \
+         aligned demonstrations must have equal lengths (align them first)",
+        index + 1
     )]
     UnequalLengths {
-        /// 0-based index of the offending demonstration.
+        /// 0-based index of the offending demonstration (messages count from 1).
         index: usize,
-        /// Length of demonstration 0.
+        /// Length of the first demonstration.
         expected: usize,
         /// Its length.
         found: usize,

@@ -77,14 +77,8 @@ pub fn run(args: Args) -> CmdResult {
     let mut opts = AlignOptions::default();
     opts.dtw.band = args.band;
     opts.dtw.normalization = args.normalize;
-    let aligned = align::align_demonstrations(&demos, reference, &opts).map_err(|e| {
-        // Name the files rather than their positions.
-        let mut msg = e.to_string();
-        for (k, p) in args.demos.iter().enumerate().rev() {
-            msg = msg.replace(&format!("demonstration {}", k + 1), &p.display().to_string());
-        }
-        msg
-    })?;
+    let aligned = align::align_demonstrations(&demos, reference, &opts)
+        .map_err(|e| super::name_files(&e.to_string(), &args.demos))?;
     std::fs::create_dir_all(&args.out_dir)
         .map_err(|e| format!("{}: {e}", args.out_dir.display()))?;
     let mut report = String::new();

@@ -67,13 +67,14 @@ pub fn run(args: Args) -> CmdResult {
         opts.set(k.trim(), v.trim())?;
     }
     let demos = super::read_demonstrations(&args.demos, args.derivatives)?;
-    let policy = if args.aligned {
-        generalize::fit(&demos, &opts)?
+    let fitted = if args.aligned {
+        generalize::fit(&demos, &opts)
     } else {
         // `fit_raw` applies the derivative mode again (recomputing is idempotent) before
         // aligning, so library and command line follow one path.
-        generalize::fit_raw(&demos, reference(&args.reference, demos.len())?, &opts)?.0
+        generalize::fit_raw(&demos, reference(&args.reference, demos.len())?, &opts).map(|f| f.0)
     };
+    let policy = fitted.map_err(|e| super::name_files(&e.to_string(), &args.demos))?;
     policy.save(&args.out)?;
     let (k, n) = policy.training_size();
     println!(

@@ -25,6 +25,17 @@ pub fn emit(out: Option<&std::path::Path>, text: &str) -> CmdResult {
     Ok(())
 }
 
+/// An error message with "demonstration k" (counted from 1, as the library's messages
+/// count) replaced by the k-th file's path, so the user sees which file is meant.
+pub fn name_files(message: &str, paths: &[std::path::PathBuf]) -> String {
+    let mut msg = message.to_string();
+    // From the last so that "demonstration 12" is not read as "demonstration 1".
+    for (k, p) in paths.iter().enumerate().rev() {
+        msg = msg.replace(&format!("demonstration {}", k + 1), &p.display().to_string());
+    }
+    msg
+}
+
 /// Reads demonstration CSVs, velocities and accelerations per `derivatives`.
 pub fn read_demonstrations(
     paths: &[std::path::PathBuf],
