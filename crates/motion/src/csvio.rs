@@ -130,7 +130,9 @@ impl Table {
                 let line = e.position().map(|p| line_at(&bytes, p.byte()));
                 csv_err(line, None, e.to_string())
             })?;
-            let line = rec.position().map(|p| line_at(&bytes, p.byte())).unwrap_or(0);
+            // Counted only when there is an error: counting is linear in the offset.
+            let offset = rec.position().map_or(0, csv::Position::byte);
+            let line = || line_at(&bytes, offset);
             if rec.iter().all(str::is_empty) {
                 continue;
             }
@@ -140,18 +142,18 @@ impl Table {
             });
             if rec.len() != h.len() {
                 return Err(csv_err(
-                    Some(line),
+                    Some(line()),
                     None,
                     format!("{} fields, but the header has {}", rec.len(), h.len()),
                 ));
             }
             for (j, cell) in rec.iter().enumerate() {
                 let v: f64 = cell.parse().map_err(|_| {
-                    csv_err(Some(line), Some(h[j].clone()), format!("`{cell}` is not a number"))
+                    csv_err(Some(line()), Some(h[j].clone()), format!("`{cell}` is not a number"))
                 })?;
                 if !v.is_finite() {
                     return Err(csv_err(
-                        Some(line),
+                        Some(line()),
                         Some(h[j].clone()),
                         format!("`{cell}` is not finite"),
                     ));
