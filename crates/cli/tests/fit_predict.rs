@@ -181,7 +181,7 @@ fn aligned_logged_uses_the_files_columns_as_written() {
     let out = forcegen(&["fit", "--method", "lr", "--out", &model, "--aligned", &demos[0], &short]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("equal lengths"), "{err}");
+    assert!(err.contains("equal lengths") && err.contains("without --aligned"), "{err}");
     assert!(err.contains(&format!("{short} has 150 samples, {} has", demos[0])), "{err}");
     assert_eq!(std::fs::read(&model).unwrap(), saved);
 }

@@ -74,7 +74,15 @@ pub fn run(args: Args) -> CmdResult {
         // aligning, so library and command line follow one path.
         generalize::fit_raw(&demos, reference(&args.reference, demos.len())?, &opts).map(|f| f.0)
     };
-    let policy = fitted.map_err(|e| super::name_files(&e.to_string(), &args.demos))?;
+    let policy = fitted.map_err(|e| {
+        let hint = match e {
+            generalize::Error::UnequalLengths { .. } if args.aligned => {
+                "; without --aligned, fit aligns them"
+            }
+            _ => "",
+        };
+        super::name_files(&format!("{e}{hint}"), &args.demos)
+    })?;
     policy.save(&args.out)?;
     let (k, n) = policy.training_size();
     println!(
