@@ -168,32 +168,37 @@ fn d2(q: &[f64], p: &[f64]) -> f64 {
     s
 }
 
+/// How far `a` lies outside `[lo, hi]`: max(lo − a, a − hi, 0). For a value b in the
+/// interval, fl(b − a) ≥ fl(lo − a) when a < lo (and symmetrically above), because
+/// rounding is monotone; so the squared gaps, summed in coordinate order as [`d2`] sums,
+/// never exceed `d2`'s value for any point of the box. Plain comparisons rather than
+/// `f64::max`, whose NaN rules cost a fix-up per call.
+#[inline(always)]
+fn face_gap(a: f64, lo: f64, hi: f64) -> f64 {
+    let (below, above) = (lo - a, a - hi);
+    let d = if below > above { below } else { above };
+    if d > 0.0 { d } else { 0.0 }
+}
+
+/// The lower bound of `d2` over a box.
 #[inline(always)]
 fn box_lb(q: &[f64], lo: &[f64], hi: &[f64]) -> f64 {
     let mut s = 0.0;
     for ((&a, &l), &h) in q.iter().zip(lo).zip(hi) {
-        // Distance to the nearest face: max(l − a, a − h, 0). For a point b of the box,
-        // fl(b − a) ≥ fl(l − a) when a < l (and symmetrically above), because rounding is
-        // monotone, so this never exceeds `d2`'s value for any point. Plain comparisons
-        // rather than `f64::max`, whose NaN rules cost a fix-up per call.
-        let (below, above) = (l - a, a - h);
-        let d = if below > above { below } else { above };
-        let d = if d > 0.0 { d } else { 0.0 };
+        let d = face_gap(a, l, h);
         s += d * d;
     }
     s
 }
 
-/// [`box_lb`] of both children of a node at once, from their interleaved bounds; each
-/// sum is added in coordinate order, so the values are `box_lb`'s.
+/// [`box_lb`] of both children of a node at once, from their interleaved bounds (the
+/// sums side by side, each in coordinate order).
 #[inline(always)]
 fn pair_lb(q: &[f64], b: &[f64]) -> (f64, f64) {
     let mut s = [0.0; 2];
     for (&a, b) in q.iter().zip(b.chunks_exact(4)) {
         for side in 0..2 {
-            let (below, above) = (b[side] - a, a - b[2 + side]);
-            let d = if below > above { below } else { above };
-            let d = if d > 0.0 { d } else { 0.0 };
+            let d = face_gap(a, b[side], b[2 + side]);
             s[side] += d * d;
         }
     }
