@@ -16,7 +16,7 @@ pub struct Args {
 
 #[derive(Subcommand)]
 enum PlantCommand {
-    /// Simulate the standard demonstrations and write them as demo<K>.csv.
+    /// Simulate the standard demonstrations and write them as `demo<K>.csv`.
     Demonstrate {
         /// Which demonstration: 1, 2, 3 or all.
         #[arg(long, default_value = "all")]

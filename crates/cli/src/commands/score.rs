@@ -9,13 +9,13 @@ use super::{CmdResult, emit};
 /// Arguments of `forcegen score`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The desired trajectory (columns t, x_<axis>…; other columns ignored).
+    /// The desired trajectory (columns `t`, `x_<axis>`…; other columns ignored).
     #[arg(long)]
     desired: PathBuf,
-    /// What was measured (columns x_<axis>… and, for the force RMSE, f_<axis>…).
+    /// What was measured (columns `x_<axis>`… and, for the force RMSE, `f_<axis>`…).
     #[arg(long)]
     measured: PathBuf,
-    /// Reference forces (columns f_<axis>…), e.g. from `forcegen plant oracle`.
+    /// Reference forces (columns `f_<axis>`…), e.g. from `forcegen plant oracle`.
     #[arg(long)]
     oracle: Option<PathBuf>,
     /// Output CSV (default: stdout).
