@@ -30,8 +30,14 @@ pub struct SuiteConfig {
     pub demo_sets: u32,
     /// The plant.
     pub plant: PlantParams,
-    /// The fit options of every learned row, in [`ROWS`] order (learned rows only).
-    pub fits: Vec<(Row, generalize::FitOptions)>,
+    /// The training parameters of every learned row, in [`ROWS`] order (learned rows
+    /// only).
+    pub fits: Vec<(Row, generalize::TrainingParams)>,
+    /// The run-time limits of every learned policy: the forces clamped at the plant's
+    /// actuator limit (±100 N, docs/plant.md), which the paper's setup also has; the
+    /// library's default, a margin over the demonstrated forces, would be a choice the
+    /// paper does not make.
+    pub limits: generalize::Limits,
     /// The Savitzky–Golay fit of the desired trajectories.
     pub savgol: SavitzkyGolay,
 }
@@ -42,14 +48,20 @@ impl SuiteConfig {
     pub fn new(fixtures_dir: impl Into<PathBuf>) -> Self {
         let fits = ROWS
             .iter()
-            .filter_map(|r| r.method().map(|m| (*r, generalize::FitOptions::new(m))))
+            .filter_map(|r| {
+                r.method().map(|m| (*r, generalize::PolicyParams::new(m).training().clone()))
+            })
             .collect();
+        let plant = PlantParams::default();
+        let limits = generalize::Limits::default()
+            .force(generalize::ForceLimit::Absolute(plant.device.force_limit));
         Self {
             fixtures_dir: fixtures_dir.into(),
             noisy_runs: 5,
             demo_sets: 0,
-            plant: PlantParams::default(),
+            plant,
             fits,
+            limits,
             savgol: SavitzkyGolay::default(),
         }
     }
@@ -218,7 +230,12 @@ pub fn run_cases(
     let policies: Vec<(Row, generalize::TaskPolicy)> = config
         .fits
         .par_iter()
-        .map(|(row, opts)| Ok((*row, generalize::fit(&aligned.demonstrations, opts)?)))
+        .map(|(row, training)| {
+            let params = generalize::PolicyParams::from(training.clone()).check()?;
+            let mut policy = params.fit_aligned(&aligned.demonstrations)?;
+            policy.set_limits(config.limits)?;
+            Ok((*row, policy))
+        })
         .collect::<Result<_>>()?;
 
     let reference_force: Vec<[Vec<f64>; 2]> =
@@ -327,11 +344,15 @@ fn profile_for(
             let fp = policy.force_profile(desired)?;
             let two =
                 |v: &[usize]| [v.first().copied().unwrap_or(0), v.get(1).copied().unwrap_or(0)];
+            let (flagged, clamped) = (
+                two(&fp.count(generalize::Status::FAR)),
+                two(&fp.count(generalize::Status::CLAMPED)),
+            );
             let mut force = fp.force.into_iter();
             Ok(Profile {
                 force: [force.next().unwrap_or_default(), force.next().unwrap_or_default()],
-                flagged: two(&fp.flagged),
-                clamped: two(&fp.clamped),
+                flagged,
+                clamped,
             })
         }
     }

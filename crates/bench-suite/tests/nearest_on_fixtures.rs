@@ -7,7 +7,7 @@
 use std::path::PathBuf;
 
 use bench_suite::{CASES, SuiteConfig, desired_trajectory, load_fixtures};
-use generalize::{Cursor, FitOptions, Method, NearestMetric, fit};
+use generalize::{Cursor, Method, NearestMetric, PolicyParams};
 
 #[test]
 fn tracked_and_tree_search_equal_the_exhaustive_scan_on_every_case() {
@@ -24,15 +24,15 @@ fn tracked_and_tree_search_equal_the_exhaustive_scan_on_every_case() {
         (0..axes.len()).map(|i| reference.trajectory().position(i).to_vec()).collect();
     let savgol = SuiteConfig::new(&fixtures).savgol;
     for metric in [NearestMetric::Raw, NearestMetric::Standardized] {
-        let mut opts = FitOptions::new(Method::Gwdl);
-        opts.nearest = metric;
-        let policy = fit(&aligned, &opts).unwrap();
+        let mut opts = PolicyParams::new(Method::Gwdl);
+        opts = opts.nearest(metric);
+        let policy = opts.clone().check().unwrap().fit_aligned(&aligned).unwrap();
         let mut jumps = 0usize;
         for case in CASES {
             let desired =
                 desired_trajectory(case, &axes, reference.t(), &positions, &savgol).unwrap();
             for axis in 0..axes.len() {
-                let path = policy.axis(axis).average_path();
+                let path = policy.axis(axis).unwrap().average_path();
                 let s = policy.layout().inputs(axis, &desired).unwrap();
                 let mut cursor = Cursor::default();
                 let mut previous = 0;

@@ -91,9 +91,14 @@ fn fit_then_predict_every_method_on_unaligned_demonstrations() {
         let out = dir.path().join(format!("f_{m}.csv")).to_string_lossy().into_owned();
         ok(&["predict", "--policy", &model, "--desired", &dpath, "--out", &out]);
         let (h, rows) = read_csv(&std::fs::read_to_string(&out).unwrap());
-        assert_eq!(h, ["t", "f_n", "f_p", "dist_n", "dist_p"]);
+        assert_eq!(h, ["t", "f_n", "f_p", "dist_n", "dist_p", "status_n", "status_p"]);
         assert_eq!(rows.len(), 320);
-        assert!(rows.iter().all(|r| r.iter().all(|v| v.is_finite()) && r[1].abs() <= 100.0));
+        // Finite forces and distances; statuses are flag sets (0..16).
+        let bad = rows.iter().find(|r| {
+            !(r.iter().all(|v| v.is_finite())
+                && r[5..].iter().all(|s| s.fract() == 0.0 && (0.0..16.0).contains(s)))
+        });
+        assert!(bad.is_none(), "{m}: {bad:?}");
         // Stdout when no --out.
         let text = ok(&["predict", "--policy", &model, "--desired", &dpath]);
         assert_eq!(text, std::fs::read_to_string(&out).unwrap());
@@ -182,6 +187,6 @@ fn aligned_logged_uses_the_files_columns_as_written() {
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("equal lengths") && err.contains("without --aligned"), "{err}");
-    assert!(err.contains(&format!("{short} has 150 samples, {} has", demos[0])), "{err}");
+    assert!(err.contains(&format!("{short}: demonstration 2 has 150 samples")), "{err}");
     assert_eq!(std::fs::read(&model).unwrap(), saved);
 }

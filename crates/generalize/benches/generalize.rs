@@ -14,7 +14,7 @@ use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use generalize::{Cursor, FitOptions, Method, TrainingSet, fit_set};
+use generalize::{Cursor, Method, PolicyParams, TrainingSet};
 use motion::{Demonstration, Trajectory};
 
 fn demonstrations() -> (Vec<Demonstration>, &'static str) {
@@ -58,7 +58,7 @@ fn benches(c: &mut Criterion) {
     g.sample_size(10);
     for method in Method::ALL {
         g.bench_function(method.name(), |b| {
-            b.iter(|| fit_set(black_box(&set), &FitOptions::new(method)).unwrap())
+            b.iter(|| PolicyParams::new(method).check().unwrap().fit_set(black_box(&set)).unwrap())
         });
     }
     g.finish();
@@ -66,17 +66,17 @@ fn benches(c: &mut Criterion) {
     let d = desired(&demos[demos.len() - 1]);
     let mut g = c.benchmark_group(format!("predict_per_query/{source}"));
     for method in Method::ALL {
-        let policy = fit_set(&set, &FitOptions::new(method)).unwrap();
+        let policy = PolicyParams::new(method).check().unwrap().fit_set(&set).unwrap();
         for axis in 0..policy.axes().len() {
             let s = policy.layout().inputs(axis, &d).unwrap();
-            let ax = policy.axis(axis);
+            let ax = policy.axis(axis).unwrap();
             g.throughput(Throughput::Elements(s.rows as u64));
             let name = &policy.axes()[axis];
             g.bench_function(format!("{method}/{name}/predict"), |b| {
                 b.iter(|| {
                     let mut acc = 0.0;
                     for r in 0..s.rows {
-                        acc += ax.predict(black_box(s.row(r)));
+                        acc += ax.predict_unchecked(black_box(s.row(r)));
                     }
                     acc
                 })
@@ -86,7 +86,7 @@ fn benches(c: &mut Criterion) {
                     let mut cursor = Cursor::default();
                     let mut acc = 0.0;
                     for r in 0..s.rows {
-                        acc += ax.predict_tracked(black_box(s.row(r)), &mut cursor);
+                        acc += ax.predict_tracked_unchecked(black_box(s.row(r)), &mut cursor);
                     }
                     acc
                 })

@@ -22,7 +22,16 @@ pub enum Error {
     },
     /// Alignment failed (from the `align` crate).
     #[error("alignment: {0}")]
-    Align(String),
+    Align(#[from] align::Error),
+    /// Preparing demonstration `index` (0-based; messages count from 1) failed.
+    #[error("demonstration {}: {source}", index + 1)]
+    Demonstration {
+        /// 0-based index of the demonstration in the list given.
+        index: usize,
+        /// What went wrong.
+        #[source]
+        source: motion::Error,
+    },
     /// Fewer demonstrations than a method needs.
     #[error("too few demonstrations: {found} given, at least {required} needed")]
     TooFewDemonstrations {
@@ -45,11 +54,11 @@ pub enum Error {
         /// Its length.
         found: usize,
     },
-    /// Demonstrations (or a desired trajectory) do not have the axes expected.
-    #[error("axes differ: {what} has axes [{found}], expected [{expected}]")]
+    /// A demonstration does not have the axes of the first one.
+    #[error("axes differ: demonstration {} has axes [{found}], expected [{expected}]", index + 1)]
     AxesMismatch {
-        /// What was checked.
-        what: String,
+        /// 0-based index of the offending demonstration (messages count from 1).
+        index: usize,
         /// Axes expected, comma-separated.
         expected: String,
         /// Axes found, comma-separated.
@@ -65,25 +74,71 @@ pub enum Error {
     },
     /// Sample steps differ.
     #[error(
-        "{what} has a sample step of {found} s, expected {expected} s (relative tolerance 1e-3)"
+        "{} has a sample step of {found} s, expected {expected} s (relative tolerance 1e-3)",
+        index.map_or("the desired trajectory".to_string(), |k| format!("demonstration {}", k + 1))
     )]
     DtMismatch {
-        /// What was checked.
-        what: String,
+        /// 0-based index of the offending demonstration; `None` for a desired trajectory.
+        index: Option<usize>,
         /// Expected step (s).
         expected: f64,
         /// Step found (s).
         found: f64,
     },
-    /// A policy input is NaN or infinite.
-    #[error("non-finite policy input {value} for axis `{axis}`, input `{input}`")]
-    NonFiniteInput {
-        /// Axis whose input it is.
+    /// A state given to [`crate::TaskPolicy::step`] or a desired trajectory's sample is NaN
+    /// or infinite.
+    #[error("non-finite state `{channel}_{axis}` = {value}")]
+    NonFiniteState {
+        /// The axis.
         axis: String,
-        /// Input name (`x_n`, `v_p`, …).
-        input: String,
+        /// The channel (`x`, `v`, `a`).
+        channel: &'static str,
         /// The value.
         value: f64,
+    },
+    /// An input given to [`crate::AxisPolicy::predict`] is NaN or infinite.
+    #[error("non-finite policy input {value} at position {index} (counted from 0)")]
+    NonFiniteInput {
+        /// Position in the input vector.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// The model's answer is not finite (a finite state so large that the arithmetic
+    /// overflows): no force is given rather than a made-up one.
+    #[error(
+        "axis `{axis}`: the model's force at this state is {value} (the state is too far from \
+         anything the policy can evaluate)"
+    )]
+    NonFiniteForce {
+        /// The axis.
+        axis: String,
+        /// The value.
+        value: f64,
+    },
+    /// A query is far from the demonstrations or unsupported and the policy's limits say
+    /// to stop ([`crate::OutsideData::Error`]).
+    #[error(
+        "axis `{axis}`: query outside the demonstrated data ({status}; distance {distance} \
+         z-units, threshold {threshold})"
+    )]
+    OutsideData {
+        /// The axis.
+        axis: String,
+        /// Why the query is outside.
+        status: crate::Status,
+        /// Distance to `s_min` (z-units).
+        distance: f64,
+        /// The policy's distance threshold.
+        threshold: f64,
+    },
+    /// An axis index past the policy's axes.
+    #[error("axis index {index} out of range: the policy has {count} axes")]
+    NoSuchAxis {
+        /// The index asked for.
+        index: usize,
+        /// The number of axes.
+        count: usize,
     },
     /// A query has the wrong number of inputs.
     #[error("{what}: expected {expected} values, found {found}")]
@@ -95,10 +150,10 @@ pub enum Error {
         /// Count found.
         found: usize,
     },
-    /// An option is out of its domain or unknown.
-    #[error("invalid option `{name}` = `{value}`: {reason}")]
-    InvalidOption {
-        /// Option name, as in `FitOptions` and `--set`.
+    /// A parameter is out of its domain, unknown, or not used by the method.
+    #[error("invalid parameter `{name}` = `{value}`: {reason}")]
+    InvalidParameter {
+        /// Parameter name, as in [`crate::PolicyParams::set`] and `--set`.
         name: String,
         /// Its value.
         value: String,
@@ -122,6 +177,20 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
+}
+
+impl Error {
+    /// The 0-based index of the demonstration this error is about, if it is about one: a
+    /// caller that read the demonstrations from files names the file with it.
+    pub fn demonstration(&self) -> Option<usize> {
+        match self {
+            Self::Demonstration { index, .. }
+            | Self::UnequalLengths { index, .. }
+            | Self::AxesMismatch { index, .. } => Some(*index),
+            Self::DtMismatch { index, .. } => *index,
+            _ => None,
+        }
+    }
 }
 
 /// Why a byte string is not a valid policy file.

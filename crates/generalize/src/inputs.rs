@@ -25,6 +25,16 @@ impl Channel {
             Self::Acceleration => "a",
         }
     }
+
+    /// This channel's one of the three.
+    #[inline]
+    pub(crate) fn pick<T>(self, x: T, v: T, a: T) -> T {
+        match self {
+            Self::Position => x,
+            Self::Velocity => v,
+            Self::Acceleration => a,
+        }
+    }
 }
 
 /// Which states of the other axes enter an axis's input (Eq. 14's coupling states).
@@ -66,7 +76,7 @@ impl std::str::FromStr for Coupling {
                         "v" => Channel::Velocity,
                         "a" => Channel::Acceleration,
                         _ => {
-                            return Err(Error::InvalidOption {
+                            return Err(Error::InvalidParameter {
                                 name: "coupling".into(),
                                 value: s.into(),
                                 reason: "expected full, none, or a comma list of x, v, a".into(),
@@ -74,7 +84,7 @@ impl std::str::FromStr for Coupling {
                         }
                     };
                     if c.contains(&ch) {
-                        return Err(Error::InvalidOption {
+                        return Err(Error::InvalidParameter {
                             name: "coupling".into(),
                             value: s.into(),
                             reason: "a channel appears twice".into(),
@@ -137,7 +147,7 @@ impl InputLayout {
                 s.extend(cc.iter().map(|&channel| Slot { axis: j, channel }));
             }
             if s.len() > MAX_INPUTS {
-                return Err(Error::InvalidOption {
+                return Err(Error::InvalidParameter {
                     name: "coupling".into(),
                     value: coupling.to_string(),
                     reason: format!(
@@ -206,15 +216,20 @@ impl InputLayout {
             .iter()
             .map(|s| {
                 let a = axis_of[s.axis];
-                match s.channel {
-                    Channel::Position => traj.position(a),
-                    Channel::Velocity => traj.velocity(a),
-                    Channel::Acceleration => traj.acceleration(a),
-                }
+                s.channel.pick(traj.position(a), traj.velocity(a), traj.acceleration(a))
             })
             .collect();
         for k in 0..n {
             out.extend(cols.iter().map(|c| c[k]));
+        }
+    }
+
+    /// Axis `i`'s input at one state (`x`, `v`, `a`: one value per layout axis) into `out`
+    /// (`n_inputs(i)` values): the same slots as [`Self::inputs`] takes along a trajectory.
+    #[inline]
+    pub(crate) fn fill_state(&self, i: usize, x: &[f64], v: &[f64], a: &[f64], out: &mut [f64]) {
+        for (o, s) in out.iter_mut().zip(&self.slots[i]) {
+            *o = s.channel.pick(x, v, a)[s.axis];
         }
     }
 

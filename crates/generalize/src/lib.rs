@@ -5,7 +5,7 @@
 //! files.
 //!
 //! ```
-//! use generalize::{FitOptions, Method, TaskPolicy, fit};
+//! use generalize::{Method, PolicyParams, TaskPolicy};
 //! use motion::{Demonstration, Trajectory};
 //! // Three demonstrations on one timeline whose force is a linear function of the state.
 //! let demo = |scale: f64| -> Demonstration {
@@ -20,32 +20,44 @@
 //!     Demonstration::new(Trajectory::new(vec!["n".into(), "p".into()], t, x, v, a).unwrap(), f).unwrap()
 //! };
 //! let demos = [demo(1.0), demo(1.1), demo(0.9)];
-//! let policy = fit(&demos, &FitOptions::new(Method::Gwdl))?;
+//! // The demonstrations already share one timeline: the second fitting path.
+//! let policy = PolicyParams::new(Method::Gwdl).check()?.fit_aligned(&demos)?;
 //! let s = [0.05, 0.9, 0.1, 0.3, 0.002];
 //! let want = 2.0 * 0.05 - 0.9 + 0.5 * 0.1 + 3.0 * 0.3 + 0.25 * 0.002 + 1.0;
-//! assert!((policy.axis(0).predict(&s) - want).abs() < 1e-8);
+//! let q = policy.axis(0)?.predict(&s)?;
+//! assert!((q.force - want).abs() < 1e-8);
 //! let back = TaskPolicy::from_bytes(&policy.to_bytes())?;
-//! assert_eq!(back.axis(0).predict(&s), policy.axis(0).predict(&s));
+//! assert_eq!(back.axis(0)?.predict(&s)?, q);
 //! # Ok::<(), generalize::Error>(())
 //! ```
 
 mod error;
 mod inputs;
+mod limits;
+mod lwpr_baseline;
 mod methods;
+mod model_file;
 mod nearest;
+mod params;
 mod policy;
 mod relevance;
+mod support_shim;
 mod training;
 
 pub use error::{Error, ModelFileError, Result};
 pub use inputs::{Channel, Coupling, InputLayout, InputMatrix, MAX_INPUTS, Slot, desired_inputs};
-pub use methods::{
-    AxisModel, DlwrFit, FitAxis, FitOptions, GwdlFit, LrFit, LwprFit, LwrFit, Method,
+pub use limits::{
+    DEFAULT_DISTANCE_THRESHOLD, DEFAULT_FORCE_MARGIN, ForceLimit, Limits, OutsideData, Status,
 };
+pub use lwpr_baseline::BASELINE_EPOCHS;
+pub use methods::{AxisModel, Method};
+pub use model_file::{FORMAT_VERSION, MAGIC};
 pub use nearest::{AveragePath, Cursor, NearestMetric, column_stats};
-pub use policy::{
-    AxisPolicy, FORMAT_VERSION, ForceProfile, MAGIC, Query, TaskPolicy, fit, fit_raw, fit_set,
+pub use params::{
+    Alignment, CheckedPolicyParams, LwprOptions, LwrOptions, MAX_EPOCHS, MAX_FIELDS, MethodParams,
+    PolicyParams, TrainingParams,
 };
+pub use policy::{AxisOutput, AxisPolicy, Fitted, ForceProfile, Query, StepState, TaskPolicy};
 pub use relevance::{Relevance, RelevanceRow, pearson, relevance};
 pub use training::{AxisData, DT_TOLERANCE, TrainingSet, check_aligned};
 

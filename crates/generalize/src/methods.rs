@@ -1,12 +1,12 @@
 //! The methods: the direct baselines LR, LWR, LWPR and the paper's GWDL (Section 4.1)
-//! and DLWR (Section 4.2), all fitted per axis through [`FitAxis`].
+//! and DLWR (Section 4.2), each fitted per axis by [`fit_axis`] from its
+//! [`MethodParams`].
 
 use regress::{Centres, LinearModel, LinearRegression, LwprModel, LwrModel, LwrParams, Predict};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::inputs::Coupling;
-use crate::nearest::NearestMetric;
+use crate::params::{LwrOptions, MethodParams};
 use crate::training::TrainingSet;
 
 /// A learning method for the task policy.
@@ -59,24 +59,12 @@ impl Method {
     pub(crate) fn from_tag(t: u8) -> Option<Self> {
         Self::ALL.into_iter().find(|m| m.tag() == t)
     }
-
-    /// The fitter of this method with the hyperparameters of `opts`.
-    pub fn fitter(self, opts: &FitOptions) -> Box<dyn FitAxis> {
-        let lwr = LwrFit { fields: opts.fields, bandwidth: opts.bandwidth, ridge: opts.ridge };
-        match self {
-            Self::Lr => Box::new(LrFit),
-            Self::Lwr => Box::new(lwr),
-            Self::Lwpr => Box::new(LwprFit),
-            Self::Gwdl => Box::new(GwdlFit),
-            Self::Dlwr => Box::new(DlwrFit { lwr }),
-        }
-    }
 }
 
 impl std::str::FromStr for Method {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
-        Self::ALL.into_iter().find(|m| m.name() == s).ok_or_else(|| Error::InvalidOption {
+        Self::ALL.into_iter().find(|m| m.name() == s).ok_or_else(|| Error::InvalidParameter {
             name: "method".into(),
             value: s.into(),
             reason: "expected one of gwdl, dlwr, lwr, lwpr, lr".into(),
@@ -87,101 +75,6 @@ impl std::str::FromStr for Method {
 impl std::fmt::Display for Method {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.name())
-    }
-}
-
-/// Everything that determines a fitted task policy. [`FitOptions::new`] gives the
-/// documented defaults (`docs/methods.md`), fixed before any evaluation.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct FitOptions {
-    /// The method.
-    pub method: Method,
-    /// The coupling states of Eq. 14 (default [`Coupling::Full`]: `x_j, ẋ_j`).
-    pub coupling: Coupling,
-    /// LWR receptive fields M (default 30); DLWR's Δπ has M/2 centres plus their mirror images.
-    pub fields: usize,
-    /// LWR bandwidth σ in z-units (default 1.0); DLWR's σ_Δ is the same.
-    pub bandwidth: f64,
-    /// LWR relative ridge (default 1e-6).
-    pub ridge: f64,
-    /// Units of Eq. 9's distance (default raw, as the paper).
-    pub nearest: NearestMetric,
-    /// Where velocities and accelerations come from (default recompute).
-    pub derivatives: motion::DerivativeMode,
-    /// Output clamp |f| ≤ clamp, in N (default 100).
-    pub clamp: f64,
-    /// Queries farther than this from `s_av`, in z-units, are flagged (default 3).
-    pub distance_threshold: f64,
-}
-
-impl FitOptions {
-    /// The documented defaults for `method`.
-    pub fn new(method: Method) -> Self {
-        Self {
-            method,
-            coupling: Coupling::Full,
-            fields: 30,
-            bandwidth: 1.0,
-            ridge: 1e-6,
-            nearest: NearestMetric::Raw,
-            derivatives: motion::DerivativeMode::Recompute,
-            clamp: 100.0,
-            distance_threshold: 3.0,
-        }
-    }
-
-    /// Sets one option from text, as `--set key=value`: `method`, `coupling`
-    /// (`full`, `none`, or a list like `x,v`), `fields`, `bandwidth`, `ridge`, `nearest`
-    /// (`raw`, `standardized`), `derivatives` (`recompute`, `logged`), `clamp`,
-    /// `distance_threshold`.
-    pub fn set(&mut self, key: &str, value: &str) -> Result<()> {
-        let bad = |reason: &str| Error::InvalidOption {
-            name: key.into(),
-            value: value.into(),
-            reason: reason.into(),
-        };
-        let num = || value.parse::<f64>().map_err(|_| bad("not a number"));
-        match key {
-            "method" => self.method = value.parse()?,
-            "coupling" => self.coupling = value.parse()?,
-            "fields" => self.fields = value.parse().map_err(|_| bad("not a whole number"))?,
-            "bandwidth" => self.bandwidth = num()?,
-            "ridge" => self.ridge = num()?,
-            "nearest" => self.nearest = value.parse().map_err(|e: String| bad(&e))?,
-            "derivatives" => self.derivatives = value.parse().map_err(|e: String| bad(&e))?,
-            "clamp" => self.clamp = num()?,
-            "distance_threshold" => self.distance_threshold = num()?,
-            _ => {
-                return Err(bad(
-                    "unknown key (known: method, coupling, fields, bandwidth, ridge, nearest, \
-                     derivatives, clamp, distance_threshold)",
-                ));
-            }
-        }
-        self.validate()
-    }
-
-    /// Checks every option's domain.
-    pub fn validate(&self) -> Result<()> {
-        let bad = |name: &str, value: String, reason: &str| {
-            Err(Error::InvalidOption { name: name.into(), value, reason: reason.into() })
-        };
-        if self.fields < 2 {
-            return bad("fields", self.fields.to_string(), "at least 2 receptive fields");
-        }
-        if !(self.bandwidth.is_finite() && self.bandwidth > 0.0) {
-            return bad("bandwidth", self.bandwidth.to_string(), "must be positive");
-        }
-        if !(self.ridge.is_finite() && self.ridge >= 0.0) {
-            return bad("ridge", self.ridge.to_string(), "must be ≥ 0");
-        }
-        if !(self.clamp.is_finite() && self.clamp > 0.0) {
-            return bad("clamp", self.clamp.to_string(), "must be a positive force in N");
-        }
-        if self.distance_threshold.is_nan() || self.distance_threshold < 0.0 {
-            return bad("distance_threshold", self.distance_threshold.to_string(), "must be ≥ 0");
-        }
-        Ok(())
     }
 }
 
@@ -222,7 +115,6 @@ impl AxisModel {
         }
     }
 
-    /// Whether every part of the model takes `p` inputs.
     /// Number of inputs of the (first) fitted model.
     pub fn n_inputs(&self) -> usize {
         match self {
@@ -234,6 +126,7 @@ impl AxisModel {
         }
     }
 
+    /// Whether every part of the model takes `p` inputs.
     pub(crate) fn has_inputs(&self, p: usize) -> bool {
         match self {
             Self::Lr(m) => m.n_inputs() == p,
@@ -245,12 +138,21 @@ impl AxisModel {
     }
 }
 
-/// One method's fit of one axis: the trait every method implements.
-pub trait FitAxis: Send + Sync {
-    /// The method.
-    fn method(&self) -> Method;
-    /// Fits axis `axis` of `set`.
-    fn fit_axis(&self, set: &TrainingSet, axis: usize) -> Result<AxisModel>;
+/// Fits axis `axis` of `set` with `method`.
+pub(crate) fn fit_axis(method: &MethodParams, set: &TrainingSet, axis: usize) -> Result<AxisModel> {
+    let a = &set.axes[axis];
+    match method {
+        MethodParams::Lr => Ok(AxisModel::Lr(fit_lr(a.s.as_mat(), &a.f, set, axis, "w")?)),
+        MethodParams::Lwr(o) => Ok(AxisModel::Lwr(fit_pi(o, set, axis)?)),
+        MethodParams::Lwpr(o) => {
+            let m =
+                crate::lwpr_baseline::fit_lwpr_baseline(a.s.as_mat(), &a.f, o.epochs, axis as u64)
+                    .map_err(regress_err(set, axis, "lwpr"))?;
+            Ok(AxisModel::Lwpr(m))
+        }
+        MethodParams::Gwdl => fit_gwdl(set, axis),
+        MethodParams::Dlwr(o) => fit_dlwr(o, set, axis),
+    }
 }
 
 fn regress_err(
@@ -262,131 +164,69 @@ fn regress_err(
     move |source| Error::Regress { axis: name.clone(), what, source }
 }
 
-/// LR on `{s_d, f_d}`.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct LrFit;
-
-impl FitAxis for LrFit {
-    fn method(&self) -> Method {
-        Method::Lr
-    }
-    fn fit_axis(&self, set: &TrainingSet, axis: usize) -> Result<AxisModel> {
-        let a = &set.axes[axis];
-        let w = LinearRegression.fit(a.s.as_mat(), &a.f).map_err(regress_err(set, axis, "w"))?;
-        Ok(AxisModel::Lr(w))
-    }
+fn fit_lr(
+    x: faer::MatRef<'_, f64>,
+    y: &[f64],
+    set: &TrainingSet,
+    axis: usize,
+    what: &'static str,
+) -> Result<LinearModel> {
+    LinearRegression.fit(x, y).map_err(regress_err(set, axis, what))
 }
 
 /// LWR on `{s_d, f_d}` with `fields` centres at equal arc-length spacing along `s_av`
-/// in z-units.
-#[derive(Clone, Copy, Debug)]
-pub struct LwrFit {
-    /// Receptive fields M.
-    pub fields: usize,
-    /// Bandwidth σ (z-units).
-    pub bandwidth: f64,
-    /// Relative ridge.
-    pub ridge: f64,
-}
-
-impl LwrFit {
-    fn fit_direct(&self, set: &TrainingSet, axis: usize) -> Result<LwrModel> {
-        let a = &set.axes[axis];
-        let params = LwrParams::default()
-            .fields(self.fields)
-            .bandwidth(self.bandwidth)
-            .ridge(self.ridge)
-            .centres(Centres::ArcLength { sequences: vec![set.average_sequence(axis)] });
-        regress::Lwr::new(params).fit(a.s.as_mat(), &a.f).map_err(regress_err(set, axis, "π"))
-    }
-}
-
-impl FitAxis for LwrFit {
-    fn method(&self) -> Method {
-        Method::Lwr
-    }
-    fn fit_axis(&self, set: &TrainingSet, axis: usize) -> Result<AxisModel> {
-        Ok(AxisModel::Lwr(self.fit_direct(set, axis)?))
-    }
-}
-
-/// LWPR on `{s_d, f_d}`: the library defaults with `norm_in` = the inputs' standard
-/// deviations, 10 shuffled epochs (ChaCha8, seed 0, stream = axis index).
-#[derive(Clone, Copy, Debug, Default)]
-pub struct LwprFit;
-
-impl FitAxis for LwprFit {
-    fn method(&self) -> Method {
-        Method::Lwpr
-    }
-    fn fit_axis(&self, set: &TrainingSet, axis: usize) -> Result<AxisModel> {
-        let a = &set.axes[axis];
-        let m = regress::fit_lwpr_baseline(a.s.as_mat(), &a.f, axis as u64)
-            .map_err(regress_err(set, axis, "lwpr"))?;
-        Ok(AxisModel::Lwpr(m))
-    }
+/// in z-units (the LWR baseline, and DLWR's π).
+fn fit_pi(o: &LwrOptions, set: &TrainingSet, axis: usize) -> Result<LwrModel> {
+    let a = &set.axes[axis];
+    let params = LwrParams::default()
+        .fields(o.fields)
+        .bandwidth(o.bandwidth)
+        .ridge(o.ridge)
+        .centres(Centres::ArcLength { sequences: vec![set.average_sequence(axis)] });
+    regress::Lwr::new(params).fit(a.s.as_mat(), &a.f).map_err(regress_err(set, axis, "π"))
 }
 
 /// GWDL (Section 4.1): `w` = LR on `{s_d, f_d}`, `Δw` = LR on D (Eqs. 7–8).
-#[derive(Clone, Copy, Debug, Default)]
-pub struct GwdlFit;
-
-impl FitAxis for GwdlFit {
-    fn method(&self) -> Method {
-        Method::Gwdl
-    }
-    fn fit_axis(&self, set: &TrainingSet, axis: usize) -> Result<AxisModel> {
-        let a = &set.axes[axis];
-        let w = LinearRegression.fit(a.s.as_mat(), &a.f).map_err(regress_err(set, axis, "w"))?;
-        // An input that is the same in every demonstration has an all-zero column in D:
-        // D carries no information on its slope, so it gets the minimum-norm value 0.
-        let p = a.d_s.cols;
-        let live: Vec<usize> =
-            (0..p).filter(|&c| (0..a.d_s.rows).any(|r| a.d_s.row(r)[c] != 0.0)).collect();
-        let dw = if live.len() == p {
-            LinearRegression.fit(a.d_s.as_mat(), &a.d_f).map_err(regress_err(set, axis, "Δw"))?
+fn fit_gwdl(set: &TrainingSet, axis: usize) -> Result<AxisModel> {
+    let a = &set.axes[axis];
+    let w = fit_lr(a.s.as_mat(), &a.f, set, axis, "w")?;
+    // An input that is the same in every demonstration has an all-zero column in D:
+    // D carries no information on its slope, so it gets the minimum-norm value 0.
+    let p = a.d_s.cols;
+    let live: Vec<usize> =
+        (0..p).filter(|&c| (0..a.d_s.rows).any(|r| a.d_s.row(r)[c] != 0.0)).collect();
+    let dw = if live.len() == p {
+        fit_lr(a.d_s.as_mat(), &a.d_f, set, axis, "Δw")?
+    } else {
+        let sub = faer::Mat::from_fn(a.d_s.rows, live.len(), |r, j| a.d_s.row(r)[live[j]]);
+        let m = if live.is_empty() {
+            LinearModel { slopes: Vec::new(), intercept: 0.0 }
         } else {
-            let sub = faer::Mat::from_fn(a.d_s.rows, live.len(), |r, j| a.d_s.row(r)[live[j]]);
-            let m = if live.is_empty() {
-                LinearModel { slopes: Vec::new(), intercept: 0.0 }
-            } else {
-                LinearRegression.fit(sub.as_ref(), &a.d_f).map_err(regress_err(set, axis, "Δw"))?
-            };
-            let mut slopes = vec![0.0; p];
-            for (j, &c) in live.iter().enumerate() {
-                slopes[c] = m.slopes[j];
-            }
-            LinearModel { slopes, intercept: m.intercept }
+            fit_lr(sub.as_ref(), &a.d_f, set, axis, "Δw")?
         };
-        Ok(AxisModel::Gwdl { w, dw })
-    }
+        let mut slopes = vec![0.0; p];
+        for (j, &c) in live.iter().enumerate() {
+            slopes[c] = m.slopes[j];
+        }
+        LinearModel { slopes, intercept: m.intercept }
+    };
+    Ok(AxisModel::Gwdl { w, dw })
 }
 
-/// DLWR (Section 4.2): π = [`LwrFit`] on `{s_d, f_d}`; Δπ = an odd LWR on D with its
-/// own standardizer, the same σ and ridge, and M/2 centres at equal arc-length spacing
-/// along the difference sequences `D^(k1,k2)`, k1 < k2, mirrored (so Δπ(0) = 0).
-#[derive(Clone, Copy, Debug)]
-pub struct DlwrFit {
-    /// The parameters of π; Δπ takes `fields / 2` (at least 1) positive centres.
-    pub lwr: LwrFit,
-}
-
-impl FitAxis for DlwrFit {
-    fn method(&self) -> Method {
-        Method::Dlwr
-    }
-    fn fit_axis(&self, set: &TrainingSet, axis: usize) -> Result<AxisModel> {
-        let pi = self.lwr.fit_direct(set, axis)?;
-        let a = &set.axes[axis];
-        let params = LwrParams::default()
-            .fields((self.lwr.fields / 2).max(1))
-            .bandwidth(self.lwr.bandwidth)
-            .ridge(self.lwr.ridge)
-            .odd(true)
-            .centres(Centres::ArcLength { sequences: set.difference_sequences(axis) });
-        let dpi = regress::Lwr::new(params)
-            .fit(a.d_s.as_mat(), &a.d_f)
-            .map_err(regress_err(set, axis, "Δπ"))?;
-        Ok(AxisModel::Dlwr { pi, dpi })
-    }
+/// DLWR (Section 4.2): π = LWR on `{s_d, f_d}`; Δπ = an odd LWR on D with its own
+/// standardizer, the same σ and ridge, and M/2 (at least 1) centres at equal arc-length
+/// spacing along the difference sequences `D^(k1,k2)`, k1 < k2, mirrored (so Δπ(0) = 0).
+fn fit_dlwr(o: &LwrOptions, set: &TrainingSet, axis: usize) -> Result<AxisModel> {
+    let pi = fit_pi(o, set, axis)?;
+    let a = &set.axes[axis];
+    let params = LwrParams::default()
+        .fields((o.fields / 2).max(1))
+        .bandwidth(o.bandwidth)
+        .ridge(o.ridge)
+        .odd(true)
+        .centres(Centres::ArcLength { sequences: set.difference_sequences(axis) });
+    let dpi = regress::Lwr::new(params)
+        .fit(a.d_s.as_mat(), &a.d_f)
+        .map_err(regress_err(set, axis, "Δπ"))?;
+    Ok(AxisModel::Dlwr { pi, dpi })
 }

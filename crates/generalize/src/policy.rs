@@ -1,34 +1,41 @@
 //! Fitted policies: [`AxisPolicy`] (one axis, allocation-free prediction) and
-//! [`TaskPolicy`] (every axis, force profiles, checks, model files).
-
-use std::path::Path;
+//! [`TaskPolicy`] (every axis, run-time [`Limits`], force profiles, the control-loop
+//! [`TaskPolicy::step`]).
 
 use motion::{Demonstration, DerivativeMode, SavitzkyGolay, Trajectory};
 use rayon::prelude::*;
 use regress::Predict;
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, ModelFileError, Result};
+use crate::error::{Error, Result};
 use crate::inputs::{InputLayout, MAX_INPUTS};
-use crate::methods::{AxisModel, FitOptions, Method};
+use crate::limits::{Limits, OutsideData, Status};
+use crate::methods::{AxisModel, Method, fit_axis};
 use crate::nearest::{AveragePath, Cursor};
+use crate::params::{CheckedPolicyParams, TrainingParams};
+#[allow(unused_imports)]
+use crate::support_shim::Evaluate;
 use crate::training::{DT_TOLERANCE, TrainingSet};
 
-/// The answer to one query of an axis policy.
+/// The answer of one axis's model to one query, before the policy's limits.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Query {
-    /// The predicted force (N), not clamped.
+    /// The model's force (N), not clamped.
     pub force: f64,
     /// Index of `s_min` in `s_av` (Eq. 9).
     pub nearest: usize,
     /// Distance of the query to `s_min` in z-units of `s_d`.
     pub distance: f64,
+    /// Whether the model had an active receptive field at the query (always for LR and
+    /// GWDL; LWR and LWPR at the query, DLWR's Δπ at `s' − s_min`).
+    pub supported: bool,
 }
 
 /// The fitted policy of one axis: maps an Eq. 14 input to a force.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(try_from = "AxisPolicyData", into = "AxisPolicyData")]
 pub struct AxisPolicy {
+    axis: String,
     model: AxisModel,
     path: AveragePath,
     /// GWDL's `wᵀ[s_av,i, 1]` and DLWR's `π(s_av,i)` for every point i of `s_av`: Eqs. 10
@@ -40,6 +47,7 @@ pub struct AxisPolicy {
 /// The serialized form of [`AxisPolicy`]: the derived table is rebuilt on load.
 #[derive(Clone, Serialize, Deserialize)]
 struct AxisPolicyData {
+    axis: String,
     model: AxisModel,
     path: AveragePath,
 }
@@ -49,20 +57,20 @@ impl TryFrom<AxisPolicyData> for AxisPolicy {
     fn try_from(d: AxisPolicyData) -> std::result::Result<Self, String> {
         // A crafted file whose parts disagree is an error here, before the model is
         // evaluated along the path.
-        Self::new(d.model, d.path).map_err(|e| e.to_string())
+        Self::new(d.axis, d.model, d.path).map_err(|e| e.to_string())
     }
 }
 
 impl From<AxisPolicy> for AxisPolicyData {
     fn from(p: AxisPolicy) -> Self {
-        Self { model: p.model, path: p.path }
+        Self { axis: p.axis, model: p.model, path: p.path }
     }
 }
 
 impl AxisPolicy {
-    /// A policy from a fitted model and the average trajectory of its training data; an
-    /// error when the model does not take the path's number of inputs.
-    pub fn new(model: AxisModel, path: AveragePath) -> Result<Self> {
+    /// The policy of axis `axis` from a fitted model and the average trajectory of its
+    /// training data; an error when the model does not take the path's number of inputs.
+    pub fn new(axis: String, model: AxisModel, path: AveragePath) -> Result<Self> {
         if !model.has_inputs(path.n_inputs()) {
             return Err(Error::DimensionMismatch {
                 what: "inputs of the axis model vs its average path".into(),
@@ -79,7 +87,11 @@ impl AxisPolicy {
             }
             _ => Vec::new(),
         };
-        Ok(Self { model, path, at_path })
+        Ok(Self { axis, model, path, at_path })
+    }
+    /// The axis name.
+    pub fn axis(&self) -> &str {
+        &self.axis
     }
     /// The fitted model.
     pub fn model(&self) -> &AxisModel {
@@ -94,12 +106,20 @@ impl AxisPolicy {
         self.path.n_inputs()
     }
 
+    /// The model's force at `s` with `s_min` = point `i` of `s_av`, and whether the model
+    /// had support there.
     #[inline]
-    fn force_at(&self, s: &[f64], i: usize) -> f64 {
+    fn force_at(&self, s: &[f64], i: usize) -> (f64, bool) {
         match &self.model {
-            AxisModel::Lr(m) => m.predict(s),
-            AxisModel::Lwr(m) => m.predict(s),
-            AxisModel::Lwpr(m) => m.predict(s),
+            AxisModel::Lr(m) => (m.predict(s), true),
+            AxisModel::Lwr(m) => {
+                let e = m.evaluate(s);
+                (e.value, e.supported)
+            }
+            AxisModel::Lwpr(m) => {
+                let e = m.evaluate(s);
+                (e.value, e.supported)
+            }
             AxisModel::Gwdl { dw, .. } => {
                 // Eq. 10 with both vectors augmented: wᵀ[s_min, 1] + Δwᵀ[s' − s_min, 0].
                 let smin = self.path.point(i);
@@ -107,7 +127,7 @@ impl AxisPolicy {
                 for k in 0..smin.len() {
                     delta += dw.slopes[k] * (s[k] - smin[k]);
                 }
-                self.at_path[i] + delta
+                (self.at_path[i] + delta, true)
             }
             AxisModel::Dlwr { dpi, .. } => {
                 // Eq. 13: π(s_min) + Δπ(s' − s_min).
@@ -116,53 +136,92 @@ impl AxisPolicy {
                 for k in 0..smin.len() {
                     d[k] = s[k] - smin[k];
                 }
-                self.at_path[i] + dpi.predict(&d[..smin.len()])
+                let e = dpi.evaluate(&d[..smin.len()]);
+                (self.at_path[i] + e.value, e.supported)
             }
         }
     }
 
-    /// The force at input `s` (`s.len() == n_inputs()`, unchecked: see
-    /// [`Self::predict_checked`]). Allocation-free; GWDL and DLWR search `s_min` exactly.
-    pub fn predict(&self, s: &[f64]) -> f64 {
-        let i = if self.model.method().uses_nearest() { self.path.nearest(s) } else { 0 };
-        self.force_at(s, i)
+    fn check_input(&self, s: &[f64]) -> Result<()> {
+        if s.len() != self.n_inputs() {
+            return Err(Error::DimensionMismatch {
+                what: format!("inputs of axis `{}`'s policy", self.axis),
+                expected: self.n_inputs(),
+                found: s.len(),
+            });
+        }
+        match s.iter().position(|v| !v.is_finite()) {
+            Some(index) => Err(Error::NonFiniteInput { index, value: s[index] }),
+            None => Ok(()),
+        }
     }
 
-    /// The same value as [`Self::predict`], with the Eq. 9 search started from the
-    /// cursor's previous answer (faster along a trajectory). Allocation-free.
-    pub fn predict_tracked(&self, s: &[f64], cursor: &mut Cursor) -> f64 {
+    fn finite(&self, q: Query) -> Result<Query> {
+        if q.force.is_finite() {
+            Ok(q)
+        } else {
+            Err(Error::NonFiniteForce { axis: self.axis.clone(), value: q.force })
+        }
+    }
+
+    /// The model's answer at input `s` (exact Eq. 9 search), after checking that `s` has
+    /// [`Self::n_inputs`] finite values; a non-finite answer is an error. Allocation-free.
+    pub fn predict(&self, s: &[f64]) -> Result<Query> {
+        self.check_input(s)?;
+        let i = self.path.nearest(s);
+        let (force, supported) = self.force_at(s, i);
+        self.finite(Query { force, nearest: i, distance: self.path.z_distance(s, i), supported })
+    }
+
+    /// [`Self::predict`] with the Eq. 9 search started from the cursor's previous answer
+    /// (the same answer, faster along a trajectory). Allocation-free.
+    pub fn predict_tracked(&self, s: &[f64], cursor: &mut Cursor) -> Result<Query> {
+        self.check_input(s)?;
+        self.finite(self.query_tracked_unchecked(s, cursor))
+    }
+
+    /// The force at `s`, unchecked: `s.len()` must be [`Self::n_inputs`] (otherwise this
+    /// panics) and finite (otherwise the force is NaN or meaningless). The fast path for
+    /// inputs already checked; see [`Self::predict`].
+    pub fn predict_unchecked(&self, s: &[f64]) -> f64 {
+        let i = if self.model.method().uses_nearest() { self.path.nearest(s) } else { 0 };
+        self.force_at(s, i).0
+    }
+
+    /// [`Self::predict_unchecked`] with a tracked Eq. 9 search. Allocation-free.
+    pub fn predict_tracked_unchecked(&self, s: &[f64], cursor: &mut Cursor) -> f64 {
         let i = if self.model.method().uses_nearest() {
             self.path.nearest_tracked(s, cursor)
         } else {
             0
         };
-        self.force_at(s, i)
+        self.force_at(s, i).0
     }
 
-    /// Force, `s_min` and distance to the data, tracked. Allocation-free.
-    pub fn evaluate_tracked(&self, s: &[f64], cursor: &mut Cursor) -> Query {
+    /// Force, `s_min`, distance and support, tracked and unchecked (see
+    /// [`Self::predict_unchecked`]). Allocation-free.
+    pub fn query_tracked_unchecked(&self, s: &[f64], cursor: &mut Cursor) -> Query {
         let i = self.path.nearest_tracked(s, cursor);
-        Query { force: self.force_at(s, i), nearest: i, distance: self.path.z_distance(s, i) }
+        let (force, supported) = self.force_at(s, i);
+        Query { force, nearest: i, distance: self.path.z_distance(s, i), supported }
     }
+}
 
-    /// [`Self::predict`] after checking the length and finiteness of `s`.
-    pub fn predict_checked(&self, s: &[f64]) -> Result<f64> {
-        if s.len() != self.n_inputs() {
-            return Err(Error::DimensionMismatch {
-                what: "policy input".into(),
-                expected: self.n_inputs(),
-                found: s.len(),
-            });
-        }
-        if let Some(k) = s.iter().position(|v| !v.is_finite()) {
-            return Err(Error::NonFiniteInput {
-                axis: String::new(),
-                input: format!("#{k}"),
-                value: s[k],
-            });
-        }
-        Ok(self.predict(s))
-    }
+/// What a task policy gives for one axis at one query: the force to command and whether
+/// to trust it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AxisOutput {
+    /// The force to command (N): the model's force clamped to the policy's limit. Always
+    /// finite.
+    pub force: f64,
+    /// The model's force before the clamp (N).
+    pub model_force: f64,
+    /// Distance of the query to the demonstrated data (to `s_min`, z-units of `s_d`).
+    pub distance: f64,
+    /// Index of `s_min` in `s_av`.
+    pub nearest: usize,
+    /// Whether the force can be trusted, and if not, why.
+    pub status: Status,
 }
 
 /// A force profile along a desired trajectory.
@@ -172,20 +231,22 @@ pub struct ForceProfile {
     pub axes: Vec<String>,
     /// Sample times (s).
     pub t: Vec<f64>,
-    /// `force[axis][k]` (N), clamped to ±clamp.
+    /// `force[axis][k]` (N), clamped to the policy's force limit.
     pub force: Vec<Vec<f64>>,
     /// `distance[axis][k]`: distance of the query to `s_min` in z-units of `s_d`.
     pub distance: Vec<Vec<f64>>,
-    /// Per axis: queries with a distance above the threshold (extrapolation).
-    pub flagged: Vec<usize>,
-    /// Per axis: queries whose force was clamped.
-    pub clamped: Vec<usize>,
-    /// Per axis: queries with some input outside the training range `[min, max]` of `s_d`.
-    pub out_of_range: Vec<usize>,
+    /// `status[axis][k]`: whether to trust the force.
+    pub status: Vec<Vec<Status>>,
 }
 
 impl ForceProfile {
-    /// The profile as a table `t, f_<axis>…, dist_<axis>…`.
+    /// Per axis, how many queries have every flag of `flag` raised.
+    pub fn count(&self, flag: Status) -> Vec<usize> {
+        self.status.iter().map(|s| s.iter().filter(|s| s.contains(flag)).count()).collect()
+    }
+
+    /// The profile as a table `t, f_<axis>…, dist_<axis>…, status_<axis>…` (the status as
+    /// its [`Status::bits`]).
     pub fn table(&self) -> motion::Table {
         let mut headers = vec!["t".to_string()];
         let mut cols = vec![self.t.clone()];
@@ -197,140 +258,198 @@ impl ForceProfile {
             headers.push(format!("dist_{a}"));
             cols.push(d.clone());
         }
+        for (a, s) in self.axes.iter().zip(&self.status) {
+            headers.push(format!("status_{a}"));
+            cols.push(s.iter().map(|s| f64::from(s.bits())).collect());
+        }
         motion::Table::new(headers, cols).expect("columns of one profile have equal lengths")
     }
 }
 
-/// What a policy file holds after its header.
+/// What a task policy is: what it learned, and the run-time limits kept apart from it.
 #[derive(Clone, Debug, Serialize, Deserialize)]
-struct Payload {
-    options: FitOptions,
-    layout: InputLayout,
-    dt: f64,
+pub(crate) struct Payload {
+    pub(crate) training: TrainingParams,
+    pub(crate) limits: Limits,
+    pub(crate) layout: InputLayout,
+    pub(crate) dt: f64,
     /// Per axis, per input: `(min, max)` over `s_d`.
-    ranges: Vec<Vec<(f64, f64)>>,
-    demonstrations: usize,
-    points: usize,
-    axes: Vec<AxisPolicy>,
+    pub(crate) ranges: Vec<Vec<(f64, f64)>>,
+    /// Per axis: `(min, max)` of the demonstrated forces.
+    pub(crate) force_ranges: Vec<(f64, f64)>,
+    pub(crate) demonstrations: usize,
+    pub(crate) points: usize,
+    pub(crate) axes: Vec<AxisPolicy>,
 }
 
-/// One fitted policy per axis, with the Eq. 14 layout and what the policy expects of a
-/// desired trajectory (axis names, Δt, derivative mode, training ranges).
-#[derive(Clone, Debug)]
+/// One fitted policy per axis, with the Eq. 14 layout, what the policy expects of a
+/// desired trajectory (axis names, Δt, derivative mode), the demonstrated ranges, and the
+/// run-time [`Limits`].
+///
+/// Serde serializes the whole policy (to embed one in a configuration) and checks it on
+/// deserialization as a model file is checked; the versioned model file is
+/// [`TaskPolicy::save`] / [`TaskPolicy::load`].
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(try_from = "Payload", into = "Payload")]
 pub struct TaskPolicy {
-    p: Payload,
+    pub(crate) p: Payload,
 }
 
-/// The first bytes of a policy file.
-pub const MAGIC: [u8; 8] = *b"FGPOLICY";
-/// The policy file format version this build writes and reads.
-pub const FORMAT_VERSION: u16 = 1;
-/// Header: magic (8), version (2, LE), method tag (1), payload length (8, LE),
-/// payload checksum (8, LE; FNV-1a 64).
-const HEADER: usize = 8 + 2 + 1 + 8 + 8;
-
-fn fnv1a(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+impl TryFrom<Payload> for TaskPolicy {
+    type Error = String;
+    fn try_from(p: Payload) -> std::result::Result<Self, String> {
+        let policy = Self { p };
+        policy.validate()?;
+        Ok(policy)
     }
-    h
 }
 
-/// Fits a task policy from K ≥ 2 demonstrations already on one timeline (equal lengths,
-/// same axes, same Δt). Their velocities and accelerations are used as they are;
-/// `opts.derivatives` is recorded for reading desired trajectories.
-pub fn fit(aligned: &[Demonstration], opts: &FitOptions) -> Result<TaskPolicy> {
-    opts.validate()?;
-    let set = TrainingSet::new(aligned, &opts.coupling)?;
-    fit_set(&set, opts)
-}
-
-/// Fits a task policy from a prepared [`TrainingSet`].
-pub fn fit_set(set: &TrainingSet, opts: &FitOptions) -> Result<TaskPolicy> {
-    opts.validate()?;
-    let fitter = opts.method.fitter(opts);
-    let axes: Vec<AxisPolicy> = (0..set.axes.len())
-        .into_par_iter()
-        .map(|i| {
-            let a = &set.axes[i];
-            let model = fitter.fit_axis(set, i)?;
-            let st = regress::Standardizer::fit(a.s.as_mat()).map_err(|source| Error::Regress {
-                axis: set.layout.axes()[i].clone(),
-                what: "standardizer",
-                source,
-            })?;
-            let path =
-                AveragePath::new(a.s_av.data.clone(), a.s.cols, opts.nearest, st.mean, st.scale)
-                    .map_err(|reason| Error::InvalidOption {
-                        name: "average trajectory".into(),
-                        value: set.layout.axes()[i].clone(),
-                        reason,
-                    })?;
-            AxisPolicy::new(model, path)
-        })
-        .collect::<Result<_>>()?;
-    let ranges = set
-        .axes
-        .iter()
-        .map(|a| {
-            (0..a.s.cols)
-                .map(|c| {
-                    (0..a.s.rows)
-                        .map(|r| a.s.row(r)[c])
-                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-                            (lo.min(v), hi.max(v))
-                        })
-                })
-                .collect()
-        })
-        .collect();
-    Ok(TaskPolicy {
-        p: Payload {
-            options: opts.clone(),
-            layout: set.layout.clone(),
-            dt: set.dt,
-            ranges,
-            demonstrations: set.k,
-            points: set.n,
-            axes,
-        },
-    })
-}
-
-/// Fits from raw demonstrations: derivatives per `opts.derivatives` on each
-/// demonstration's own time base, then alignment onto `reference`'s timeline
-/// ([`align::align_demonstrations`] with its default options), then [`fit`].
-pub fn fit_raw(
-    demos: &[Demonstration],
-    reference: align::Reference,
-    opts: &FitOptions,
-) -> Result<(TaskPolicy, align::Aligned)> {
-    opts.validate()?;
-    if demos.len() < 2 {
-        return Err(Error::TooFewDemonstrations { found: demos.len(), required: 2 });
+impl From<TaskPolicy> for Payload {
+    fn from(t: TaskPolicy) -> Self {
+        t.p
     }
-    let sg = SavitzkyGolay::default();
-    let prepared: Vec<Demonstration> = demos
-        .iter()
-        .map(|d| d.clone().with_derivatives(opts.derivatives, &sg))
-        .collect::<std::result::Result<_, _>>()?;
-    let aligned =
-        align::align_demonstrations(&prepared, reference, &align::AlignOptions::default())
-            .map_err(|e| Error::Align(e.to_string()))?;
-    let policy = fit(&aligned.demonstrations, opts)?;
-    Ok((policy, aligned))
+}
+
+/// A fitted policy with the alignment it was fitted from.
+#[derive(Clone, Debug)]
+pub struct Fitted {
+    /// The policy.
+    pub policy: TaskPolicy,
+    /// The demonstrations on the reference's timeline, with their warping paths.
+    pub aligned: align::Aligned,
+}
+
+impl CheckedPolicyParams {
+    /// Fits a task policy from K ≥ 2 raw demonstrations (any lengths, the same axes and
+    /// Δt): velocities and accelerations per the derivative mode on each demonstration's
+    /// own time base, then alignment onto the reference's timeline with the alignment
+    /// options, then [`Self::fit_aligned`].
+    ///
+    /// ```no_run
+    /// use generalize::{Method, PolicyParams};
+    /// use motion::{ReadOptions, read_demonstration};
+    /// let demos = ["demo1.csv", "demo2.csv", "demo3.csv"]
+    ///     .map(|p| read_demonstration(p.as_ref(), &ReadOptions::default()))
+    ///     .into_iter()
+    ///     .collect::<Result<Vec<_>, _>>()?;
+    /// let fitted = PolicyParams::new(Method::Gwdl).band(Some(500)).check()?.fit(&demos)?;
+    /// println!("aligned onto demonstration {}", fitted.aligned.reference + 1);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn fit(&self, demos: &[Demonstration]) -> Result<Fitted> {
+        if demos.len() < 2 {
+            return Err(Error::TooFewDemonstrations { found: demos.len(), required: 2 });
+        }
+        let sg = SavitzkyGolay::default();
+        let prepared: Vec<Demonstration> = demos
+            .iter()
+            .enumerate()
+            .map(|(index, d)| {
+                d.clone()
+                    .with_derivatives(self.training().derivatives, &sg)
+                    .map_err(|source| Error::Demonstration { index, source })
+            })
+            .collect::<Result<_>>()?;
+        let alignment = self.alignment();
+        let aligned = align::align_demonstrations(
+            &prepared,
+            alignment.reference.clone(),
+            &alignment.options,
+        )?;
+        let policy = self.fit_aligned(&aligned.demonstrations)?;
+        Ok(Fitted { policy, aligned })
+    }
+
+    /// Fits a task policy from K ≥ 2 demonstrations already on one timeline (equal
+    /// lengths, same axes, same Δt), their velocities and accelerations used as they are;
+    /// the derivative mode is recorded for reading desired trajectories.
+    pub fn fit_aligned(&self, aligned: &[Demonstration]) -> Result<TaskPolicy> {
+        let set = TrainingSet::new(aligned, &self.training().coupling)?;
+        self.fit_set(&set)
+    }
+
+    /// Fits a task policy from a prepared [`TrainingSet`] (built with this coupling).
+    pub fn fit_set(&self, set: &TrainingSet) -> Result<TaskPolicy> {
+        let training = self.training();
+        let axes: Vec<AxisPolicy> = (0..set.axes.len())
+            .into_par_iter()
+            .map(|i| {
+                let a = &set.axes[i];
+                let model = fit_axis(&training.method, set, i)?;
+                let name = set.layout.axes()[i].clone();
+                let st = regress::Standardizer::fit(a.s.as_mat()).map_err(|source| {
+                    Error::Regress { axis: name.clone(), what: "standardizer", source }
+                })?;
+                let path = AveragePath::new(
+                    a.s_av.data.clone(),
+                    a.s.cols,
+                    training.nearest,
+                    st.mean,
+                    st.scale,
+                )
+                .map_err(|reason| Error::InvalidParameter {
+                    name: "average trajectory".into(),
+                    value: name.clone(),
+                    reason,
+                })?;
+                AxisPolicy::new(name, model, path)
+            })
+            .collect::<Result<_>>()?;
+        let span = |vals: &mut dyn Iterator<Item = f64>| {
+            vals.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)))
+        };
+        let ranges = set
+            .axes
+            .iter()
+            .map(|a| {
+                (0..a.s.cols).map(|c| span(&mut (0..a.s.rows).map(|r| a.s.row(r)[c]))).collect()
+            })
+            .collect();
+        let force_ranges = set.axes.iter().map(|a| span(&mut a.f.iter().copied())).collect();
+        Ok(TaskPolicy {
+            p: Payload {
+                training: training.clone(),
+                limits: Limits::default(),
+                layout: set.layout.clone(),
+                dt: set.dt,
+                ranges,
+                force_ranges,
+                demonstrations: set.k,
+                points: set.n,
+                axes,
+            },
+        })
+    }
+}
+
+/// What [`TaskPolicy::step`] keeps between control-loop steps: one Eq. 9 cursor per axis
+/// and the outputs of the last step. Make one per loop with [`TaskPolicy::step_state`];
+/// [`StepState::reset`] it when the motion jumps.
+#[derive(Clone, Debug)]
+pub struct StepState {
+    cursors: Vec<Cursor>,
+    out: Vec<AxisOutput>,
+}
+
+impl StepState {
+    /// Forgets the cursors (the next step searches from scratch).
+    pub fn reset(&mut self) {
+        self.cursors.iter_mut().for_each(Cursor::reset);
+    }
+    /// The outputs of the last step, one per axis.
+    pub fn outputs(&self) -> &[AxisOutput] {
+        &self.out
+    }
 }
 
 impl TaskPolicy {
     /// The method.
     pub fn method(&self) -> Method {
-        self.p.options.method
+        self.p.training.method.method()
     }
-    /// The options it was fitted with.
-    pub fn options(&self) -> &FitOptions {
-        &self.p.options
+    /// What it was trained with.
+    pub fn training(&self) -> &TrainingParams {
+        &self.p.training
     }
     /// Axis names, in order.
     pub fn axes(&self) -> &[String] {
@@ -347,44 +466,52 @@ impl TaskPolicy {
     /// Where the training inputs' velocities and accelerations came from; read desired
     /// trajectories the same way.
     pub fn derivatives(&self) -> DerivativeMode {
-        self.p.options.derivatives
+        self.p.training.derivatives
     }
     /// Per axis, per input: `(min, max)` over the training inputs `s_d`.
     pub fn training_ranges(&self) -> &[Vec<(f64, f64)>] {
         &self.p.ranges
     }
+    /// Per axis: `(min, max)` of the demonstrated forces (N).
+    pub fn force_ranges(&self) -> &[(f64, f64)] {
+        &self.p.force_ranges
+    }
     /// Number of demonstrations K and aligned points N the policy was fitted on.
     pub fn training_size(&self) -> (usize, usize) {
         (self.p.demonstrations, self.p.points)
     }
-    /// The policy of axis `i`.
-    pub fn axis(&self, i: usize) -> &AxisPolicy {
-        &self.p.axes[i]
+    /// The policy of axis `i`; an error past the last axis.
+    pub fn axis(&self, i: usize) -> Result<&AxisPolicy> {
+        self.p.axes.get(i).ok_or(Error::NoSuchAxis { index: i, count: self.p.axes.len() })
     }
-    /// Sets the output clamp (N).
-    pub fn set_clamp(&mut self, clamp: f64) -> Result<()> {
-        let mut o = self.p.options.clone();
-        o.clamp = clamp;
-        o.validate()?;
-        self.p.options = o;
+    /// The policies of every axis, in order.
+    pub fn axis_policies(&self) -> &[AxisPolicy] {
+        &self.p.axes
+    }
+    /// The run-time limits.
+    pub fn limits(&self) -> &Limits {
+        &self.p.limits
+    }
+    /// Replaces the run-time limits after checking them; the fitted model is untouched.
+    pub fn set_limits(&mut self, limits: Limits) -> Result<()> {
+        limits.check()?;
+        self.p.limits = limits;
         Ok(())
     }
-    /// Sets the distance threshold (z-units) above which queries are flagged.
-    pub fn set_distance_threshold(&mut self, threshold: f64) -> Result<()> {
-        let mut o = self.p.options.clone();
-        o.distance_threshold = threshold;
-        o.validate()?;
-        self.p.options = o;
-        Ok(())
+    /// The force interval of axis `i` under the current limits (N).
+    pub fn force_bounds(&self, i: usize) -> Result<(f64, f64)> {
+        self.axis(i)?;
+        Ok(self.p.limits.force.bounds(self.p.force_ranges[i]))
     }
 
     /// Checks a desired trajectory against what the policy expects: every axis present
-    /// (matched by name), Δt equal to 1e-3 relative.
+    /// (matched by name), Δt equal to 1e-3 relative. Gives, per policy axis, the
+    /// trajectory's axis index.
     pub fn check_desired(&self, desired: &Trajectory) -> Result<Vec<usize>> {
         let map = self.p.layout.axis_map(desired.axes())?;
         if (desired.dt() / self.p.dt - 1.0).abs() > DT_TOLERANCE {
             return Err(Error::DtMismatch {
-                what: "the desired trajectory".into(),
+                index: None,
                 expected: self.p.dt,
                 found: desired.dt(),
             });
@@ -392,78 +519,112 @@ impl TaskPolicy {
         Ok(map)
     }
 
+    /// Applies the limits to one axis's query.
+    #[inline]
+    fn limit(&self, i: usize, s: &[f64], q: Query) -> Result<AxisOutput> {
+        let pol = &self.p.axes[i];
+        if !q.force.is_finite() {
+            return Err(Error::NonFiniteForce { axis: pol.axis.clone(), value: q.force });
+        }
+        let limits = &self.p.limits;
+        let mut status = Status::INSIDE;
+        // `!(d <= thr)` also flags a NaN distance.
+        if !(q.distance <= limits.distance_threshold) {
+            status |= Status::FAR;
+        }
+        if !q.supported {
+            status |= Status::NO_SUPPORT;
+        }
+        if s.iter().zip(&self.p.ranges[i]).any(|(v, (lo, hi))| v < lo || v > hi) {
+            status |= Status::OUT_OF_RANGE;
+        }
+        if limits.outside_data == OutsideData::Error && status.is_outside_data() {
+            return Err(Error::OutsideData {
+                axis: pol.axis.clone(),
+                status,
+                distance: q.distance,
+                threshold: limits.distance_threshold,
+            });
+        }
+        let (lo, hi) = limits.force.bounds(self.p.force_ranges[i]);
+        let force = q.force.clamp(lo, hi);
+        if force != q.force {
+            status |= Status::CLAMPED;
+        }
+        Ok(AxisOutput {
+            force,
+            model_force: q.force,
+            distance: q.distance,
+            nearest: q.nearest,
+            status,
+        })
+    }
+
     /// The force profile along `desired` (its velocities and accelerations as given; read
-    /// it with [`Self::derivatives`]): per axis, clamped forces, the distance of each
-    /// query to the demonstrated data, and counts of flagged, clamped and out-of-range
-    /// queries.
+    /// it with [`Self::derivatives`]): per axis and sample, the limited force, the distance
+    /// to the demonstrated data and the [`Status`]. A non-finite sample or force is an
+    /// error naming the axis.
     pub fn force_profile(&self, desired: &Trajectory) -> Result<ForceProfile> {
         let map = self.check_desired(desired)?;
-        let (clamp, thr) = (self.p.options.clamp, self.p.options.distance_threshold);
         let n = desired.len();
         let mut prof = ForceProfile {
             axes: self.axes().to_vec(),
             t: desired.t().to_vec(),
-            force: Vec::new(),
-            distance: Vec::new(),
-            flagged: Vec::new(),
-            clamped: Vec::new(),
-            out_of_range: Vec::new(),
+            force: Vec::with_capacity(self.p.axes.len()),
+            distance: Vec::with_capacity(self.p.axes.len()),
+            status: Vec::with_capacity(self.p.axes.len()),
         };
         let mut rows = Vec::new();
         for (i, pol) in self.p.axes.iter().enumerate() {
             rows.clear();
             self.p.layout.rows_of(i, desired, &map, &mut rows);
             let p = pol.n_inputs();
-            let ranges = &self.p.ranges[i];
-            let (mut f, mut d) = (Vec::with_capacity(n), Vec::with_capacity(n));
-            let (mut flagged, mut clamped, mut oor) = (0, 0, 0);
+            let (mut f, mut d, mut st) =
+                (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
             let mut cursor = Cursor::default();
             for s in rows.chunks_exact(p) {
-                let q = pol.evaluate_tracked(s, &mut cursor);
-                if !q.force.is_finite() {
-                    return Err(Error::NonFiniteInput {
-                        axis: self.axes()[i].clone(),
-                        input: "model output".into(),
-                        value: q.force,
-                    });
-                }
-                let fc = q.force.clamp(-clamp, clamp);
-                clamped += usize::from(fc != q.force);
-                flagged += usize::from(q.distance > thr);
-                oor += usize::from(s.iter().zip(ranges).any(|(v, (lo, hi))| v < lo || v > hi));
-                f.push(fc);
-                d.push(q.distance);
+                let q = pol.query_tracked_unchecked(s, &mut cursor);
+                let out = self.limit(i, s, q)?;
+                f.push(out.force);
+                d.push(out.distance);
+                st.push(out.status);
             }
             prof.force.push(f);
             prof.distance.push(d);
-            prof.flagged.push(flagged);
-            prof.clamped.push(clamped);
-            prof.out_of_range.push(oor);
+            prof.status.push(st);
         }
         Ok(prof)
     }
 
+    /// A fresh [`StepState`] for this policy's axes.
+    pub fn step_state(&self) -> StepState {
+        let na = self.p.axes.len();
+        StepState { cursors: vec![Cursor::default(); na], out: vec![AxisOutput::default(); na] }
+    }
+
     /// One control-loop step: the state of every axis (policy order; `x`, `v`, `a` one
-    /// value per axis) → clamped forces into `forces` and distances into `distances`.
-    /// `cursors` holds one cursor per axis, kept between steps. Allocation-free; a
-    /// non-finite state is an error naming the axis and channel.
-    pub fn step(
+    /// value per axis) → one [`AxisOutput`] per axis, a force always finite and within the
+    /// limits, with the status that says whether to trust it.
+    ///
+    /// Pass the state the policy should act on: the *desired* state of the motion to
+    /// generalize to, as the training inputs were demonstrated states along a motion (see
+    /// docs/methods.md, "Inside a control loop"); a measured state works too, with its
+    /// derivatives from a causal estimator such as [`motion::CausalDerivatives`].
+    /// Allocation-free. A non-finite state, a non-finite model force or (with
+    /// [`OutsideData::Error`]) a query outside the data is an error naming the axis.
+    pub fn step<'s>(
         &self,
         x: &[f64],
         v: &[f64],
         a: &[f64],
-        cursors: &mut [Cursor],
-        forces: &mut [f64],
-        distances: &mut [f64],
-    ) -> Result<()> {
-        let na = self.axes().len();
+        state: &'s mut StepState,
+    ) -> Result<&'s [AxisOutput]> {
+        let na = self.p.axes.len();
         for (what, len) in [
             ("positions", x.len()),
             ("velocities", v.len()),
             ("accelerations", a.len()),
-            ("cursors", cursors.len()),
-            ("forces", forces.len()),
-            ("distances", distances.len()),
+            ("cursors of the step state", state.cursors.len()),
         ] {
             if len != na {
                 return Err(Error::DimensionMismatch {
@@ -473,141 +634,62 @@ impl TaskPolicy {
                 });
             }
         }
-        for (ch, vals) in [("x", x), ("v", v), ("a", a)] {
+        for (channel, vals) in [("x", x), ("v", v), ("a", a)] {
             if let Some(k) = vals.iter().position(|v| !v.is_finite()) {
-                return Err(Error::NonFiniteInput {
+                return Err(Error::NonFiniteState {
                     axis: self.axes()[k].clone(),
-                    input: format!("{ch}_{}", self.axes()[k]),
+                    channel,
                     value: vals[k],
                 });
             }
         }
-        let clamp = self.p.options.clamp;
         for (i, pol) in self.p.axes.iter().enumerate() {
-            let mut s = [0.0; MAX_INPUTS];
-            let slots = self.p.layout.slots(i);
-            for (b, slot) in s.iter_mut().zip(slots) {
-                *b = match slot.channel {
-                    crate::inputs::Channel::Position => x[slot.axis],
-                    crate::inputs::Channel::Velocity => v[slot.axis],
-                    crate::inputs::Channel::Acceleration => a[slot.axis],
-                };
-            }
-            let q = pol.evaluate_tracked(&s[..slots.len()], &mut cursors[i]);
-            forces[i] = q.force.clamp(-clamp, clamp);
-            distances[i] = q.distance;
+            let mut buf = [0.0; MAX_INPUTS];
+            let s = &mut buf[..pol.n_inputs()];
+            self.p.layout.fill_state(i, x, v, a, s);
+            let q = pol.query_tracked_unchecked(s, &mut state.cursors[i]);
+            state.out[i] = self.limit(i, s, q)?;
         }
-        Ok(())
+        Ok(&state.out)
     }
 
-    /// The model file bytes: magic, format version, method tag, payload length and
-    /// checksum, then the postcard payload.
-    pub fn to_bytes(&self) -> Vec<u8> {
-        let payload = postcard::to_allocvec(&self.p).expect("a fitted policy always serializes");
-        let mut out = Vec::with_capacity(HEADER + payload.len());
-        out.extend_from_slice(&MAGIC);
-        out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
-        out.push(self.method().tag());
-        out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-        out.extend_from_slice(&fnv1a(&payload).to_le_bytes());
-        out.extend_from_slice(&payload);
-        out
-    }
-
-    /// Reads model file bytes; anything but a valid file of this format version is an
-    /// error, never a panic.
-    pub fn from_bytes(b: &[u8]) -> Result<Self> {
-        Self::decode(b).map_err(|reason| Error::ModelFile { path: None, reason })
-    }
-
-    fn decode(b: &[u8]) -> std::result::Result<Self, ModelFileError> {
-        if b.len() < MAGIC.len() || b[..MAGIC.len()] != MAGIC {
-            return Err(if b.len() < MAGIC.len() && MAGIC.starts_with(b) {
-                ModelFileError::Truncated { needed: HEADER, found: b.len() }
-            } else {
-                ModelFileError::BadMagic
-            });
-        }
-        if b.len() < HEADER {
-            return Err(ModelFileError::Truncated { needed: HEADER, found: b.len() });
-        }
-        let version = u16::from_le_bytes([b[8], b[9]]);
-        if version != FORMAT_VERSION {
-            return Err(ModelFileError::UnsupportedVersion {
-                found: version,
-                supported: FORMAT_VERSION,
-            });
-        }
-        let tag = b[10];
-        let method = Method::from_tag(tag).ok_or(ModelFileError::BadMethod(tag))?;
-        let len = u64::from_le_bytes(b[11..19].try_into().expect("8 bytes"));
-        let sum = u64::from_le_bytes(b[19..27].try_into().expect("8 bytes"));
-        let body = &b[HEADER..];
-        if (body.len() as u64) < len {
-            return Err(ModelFileError::Truncated {
-                needed: HEADER.saturating_add(len.min(usize::MAX as u64) as usize),
-                found: b.len(),
-            });
-        }
-        let len = len as usize;
-        if body.len() > len {
-            return Err(ModelFileError::TrailingBytes(body.len() - len));
-        }
-        if fnv1a(body) != sum {
-            return Err(ModelFileError::Checksum);
-        }
-        let p: Payload =
-            postcard::from_bytes(body).map_err(|e| ModelFileError::Decode(e.to_string()))?;
-        if p.options.method != method {
-            return Err(ModelFileError::BadMethod(tag));
-        }
-        let policy = Self { p };
-        policy.validate().map_err(ModelFileError::Inconsistent)?;
-        Ok(policy)
-    }
-
-    fn validate(&self) -> std::result::Result<(), String> {
+    pub(crate) fn validate(&self) -> std::result::Result<(), String> {
         let p = &self.p;
-        p.options.validate().map_err(|e| e.to_string())?;
+        p.training.method.check().map_err(|e| e.to_string())?;
+        p.limits.check().map_err(|e| e.to_string())?;
         p.layout.validate()?;
         let na = p.layout.axes().len();
-        if p.axes.len() != na || p.ranges.len() != na {
+        if p.axes.len() != na || p.ranges.len() != na || p.force_ranges.len() != na {
             return Err(format!(
-                "{na} axes in the layout, {} policies, {} ranges",
+                "{na} axes in the layout, {} policies, {} input ranges, {} force ranges",
                 p.axes.len(),
-                p.ranges.len()
+                p.ranges.len(),
+                p.force_ranges.len()
             ));
         }
         if !(p.dt.is_finite() && p.dt > 0.0) {
             return Err(format!("sample step {} s", p.dt));
         }
+        if p.training.coupling != *p.layout.coupling() {
+            return Err("the layout's coupling differs from the training parameters'".into());
+        }
         for (i, ax) in p.axes.iter().enumerate() {
             let n_in = p.layout.n_inputs(i);
-            if ax.model.method() != p.options.method {
+            if ax.axis != p.layout.axes()[i] {
+                return Err(format!("axis {i}: policy of axis `{}`", ax.axis));
+            }
+            if ax.model.method() != self.method() {
                 return Err(format!("axis {i}: model of method {}", ax.model.method()));
             }
             if ax.path.n_inputs() != n_in || !ax.model.has_inputs(n_in) || p.ranges[i].len() != n_in
             {
                 return Err(format!("axis {i}: parts disagree on the input count {n_in}"));
             }
+            let ordered = |&(lo, hi): &(f64, f64)| lo.is_finite() && hi.is_finite() && lo <= hi;
+            if !p.ranges[i].iter().all(ordered) || !ordered(&p.force_ranges[i]) {
+                return Err(format!("axis {i}: a range is not finite or not ordered"));
+            }
         }
         Ok(())
-    }
-
-    /// Saves the model file: written to a temporary file beside `path`, then renamed, so a
-    /// failed save leaves an existing file untouched.
-    pub fn save(&self, path: &Path) -> Result<()> {
-        motion::write_atomic(path, &self.to_bytes()).map_err(|e| match e {
-            motion::Error::Io { path, source } => Error::Io { path, source },
-            other => Error::Motion(other),
-        })
-    }
-
-    /// Loads a model file.
-    pub fn load(path: &Path) -> Result<Self> {
-        let bytes =
-            std::fs::read(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
-        Self::decode(&bytes)
-            .map_err(|reason| Error::ModelFile { path: Some(path.to_path_buf()), reason })
     }
 }

@@ -57,7 +57,7 @@ pub fn relevance(demos: &[Demonstration]) -> Result<Relevance> {
     for (index, d) in demos.iter().enumerate() {
         if d.axes() != axes {
             return Err(Error::AxesMismatch {
-                what: format!("demonstration {}", index + 1),
+                index,
                 expected: axes.join(", "),
                 found: d.axes().join(", "),
             });

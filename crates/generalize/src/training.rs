@@ -50,7 +50,7 @@ pub fn check_aligned(demos: &[Demonstration]) -> Result<f64> {
     for (index, d) in demos.iter().enumerate().skip(1) {
         if d.axes() != first.axes() {
             return Err(Error::AxesMismatch {
-                what: format!("demonstration {}", index + 1),
+                index,
                 expected: first.axes().join(", "),
                 found: d.axes().join(", "),
             });
@@ -60,7 +60,7 @@ pub fn check_aligned(demos: &[Demonstration]) -> Result<f64> {
         }
         if (d.dt() / first.dt() - 1.0).abs() > DT_TOLERANCE {
             return Err(Error::DtMismatch {
-                what: format!("demonstration {}", index + 1),
+                index: Some(index),
                 expected: first.dt(),
                 found: d.dt(),
             });

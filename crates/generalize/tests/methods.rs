@@ -2,7 +2,9 @@
 
 mod common;
 
-use generalize::{AxisModel, Cursor, FitOptions, Method, NearestMetric, TrainingSet, fit};
+use generalize::{
+    AxisModel, Cursor, ForceLimit, Limits, Method, NearestMetric, PolicyParams, Status, TrainingSet,
+};
 use motion::{Demonstration, Trajectory};
 use regress::Predict;
 
@@ -19,25 +21,27 @@ fn every_method_reproduces_an_exactly_linear_policy() {
     // New inputs: another rich trajectory, not in the training data.
     let query = common::rich_demos(1, 40, 99, linear);
     for method in [Method::Lr, Method::Gwdl, Method::Lwr, Method::Dlwr] {
-        let mut opts = FitOptions::new(method);
-        opts.ridge = 0.0;
-        opts.fields = 10;
-        let policy = fit(&demos, &opts).unwrap();
+        let mut opts = PolicyParams::new(method);
+        if matches!(method, Method::Lwr | Method::Dlwr) {
+            opts.set("ridge", "0").unwrap();
+            opts.set("fields", "10").unwrap();
+        }
+        let policy = opts.clone().check().unwrap().fit_aligned(&demos).unwrap();
         for i in 0..2 {
-            let ax = policy.axis(i);
+            let ax = policy.axis(i).unwrap();
             let layout = policy.layout();
             let s = layout.inputs(i, query[0].trajectory()).unwrap();
             let mut cursor = Cursor::default();
             for r in 0..s.rows {
                 let want = linear(i, s.row(r));
-                let got = ax.predict(s.row(r));
+                let got = ax.predict_unchecked(s.row(r));
                 assert!((got - want).abs() < 1e-8, "{method} axis {i} row {r}: {got} vs {want}");
-                assert_eq!(ax.predict_tracked(s.row(r), &mut cursor), got);
+                assert_eq!(ax.predict_tracked_unchecked(s.row(r), &mut cursor), got);
             }
         }
         if method == Method::Gwdl {
             // Δw = w when the policy is linear.
-            if let AxisModel::Gwdl { w, dw } = policy.axis(0).model() {
+            if let AxisModel::Gwdl { w, dw } = policy.axis(0).unwrap().model() {
                 for (a, b) in w.slopes.iter().zip(&dw.slopes) {
                     assert!((a - b).abs() < 1e-9, "{a} vs {b}");
                 }
@@ -51,13 +55,13 @@ fn at_points_of_s_av_gwdl_is_w_and_dlwr_is_pi() {
     let demos = common::rich_demos(3, 120, 5, |i, s| (s[0] * 3.0).sin() + s[1] * s[3] + i as f64);
     let set = TrainingSet::new(&demos, &Default::default()).unwrap();
     for method in [Method::Gwdl, Method::Dlwr] {
-        let policy = fit(&demos, &FitOptions::new(method)).unwrap();
+        let policy = PolicyParams::new(method).check().unwrap().fit_aligned(&demos).unwrap();
         for i in 0..2 {
-            let ax = policy.axis(i);
+            let ax = policy.axis(i).unwrap();
             let s_av = &set.axes[i].s_av;
             for r in (0..s_av.rows).step_by(11) {
                 let q = s_av.row(r);
-                let f = ax.predict(q);
+                let f = ax.predict_unchecked(q);
                 match ax.model() {
                     AxisModel::Gwdl { w, .. } => assert_eq!(f, w.predict(q)),
                     AxisModel::Dlwr { pi, dpi } => {
@@ -75,13 +79,13 @@ fn at_points_of_s_av_gwdl_is_w_and_dlwr_is_pi() {
 fn tracked_equals_exhaustive_along_random_trajectories() {
     let demos = common::rich_demos(3, 300, 7, linear);
     for nearest in [NearestMetric::Raw, NearestMetric::Standardized] {
-        let mut opts = FitOptions::new(Method::Gwdl);
-        opts.nearest = nearest;
-        let policy = fit(&demos, &opts).unwrap();
+        let mut opts = PolicyParams::new(Method::Gwdl);
+        opts = opts.nearest(nearest);
+        let policy = opts.clone().check().unwrap().fit_aligned(&demos).unwrap();
         for seed in 0..5 {
             let q = common::rich_demos(1, 200, 1000 + seed, linear);
             for i in 0..2 {
-                let ax = policy.axis(i);
+                let ax = policy.axis(i).unwrap();
                 let s = policy.layout().inputs(i, q[0].trajectory()).unwrap();
                 let mut cursor = Cursor::default();
                 for r in 0..s.rows {
@@ -135,8 +139,8 @@ fn gwdl_by_hand_on_a_toy_set() {
     // Query s' = (0.2, 0.9, 0.5): squared distances 1.7, 2.5, 0.30, 3.9, 1.1 → s_min = (0,1,0).
     // Eq. 10: f' = w_v·1 + intercept + Δw_x·0.2 + Δw_v·(0.9 − 1) + Δw_a·0.5.
     let want = 0.125 + 23.0 / 15.0 + 21.0 / 12.0 * 0.2 + 0.5 * (0.9 - 1.0) + 7.0 / 6.0 * 0.5;
-    let policy = fit(&demos, &FitOptions::new(Method::Gwdl)).unwrap();
-    let AxisModel::Gwdl { w, dw } = policy.axis(0).model() else { panic!("not GWDL") };
+    let policy = PolicyParams::new(Method::Gwdl).check().unwrap().fit_aligned(&demos).unwrap();
+    let AxisModel::Gwdl { w, dw } = policy.axis(0).unwrap().model() else { panic!("not GWDL") };
     let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
     assert!(
         close(w.slopes[0], 0.5) && close(w.slopes[1], 0.125) && close(w.slopes[2], 7.0 / 6.0),
@@ -147,24 +151,34 @@ fn gwdl_by_hand_on_a_toy_set() {
         close(dw.slopes[0], 1.75) && close(dw.slopes[1], 0.5) && close(dw.slopes[2], 7.0 / 6.0),
         "{dw:?}"
     );
-    assert_eq!(policy.axis(0).average_path().nearest(&[0.2, 0.9, 0.5]), 2);
-    let got = policy.axis(0).predict(&[0.2, 0.9, 0.5]);
-    assert!(close(got, want), "{got} vs {want}");
+    assert_eq!(policy.axis(0).unwrap().average_path().nearest(&[0.2, 0.9, 0.5]), 2);
+    let got = policy.axis(0).unwrap().predict(&[0.2, 0.9, 0.5]).unwrap();
+    assert!(close(got.force, want), "{got:?} vs {want}");
+    assert_eq!(got.nearest, 2);
+    assert!(got.supported);
 }
 
 #[test]
 fn force_profile_clamps_flags_and_checks_the_desired_trajectory() {
     let demos = common::rich_demos(3, 150, 3, linear);
-    let mut policy = fit(&demos, &FitOptions::new(Method::Gwdl)).unwrap();
+    let mut policy = PolicyParams::new(Method::Gwdl).check().unwrap().fit_aligned(&demos).unwrap();
     let d = demos[1].trajectory().clone();
     let prof = policy.force_profile(&d).unwrap();
     assert_eq!(prof.force.len(), 2);
     assert_eq!(prof.force[0].len(), d.len());
-    assert!(prof.flagged.iter().all(|&c| c < d.len()));
-    policy.set_clamp(0.5).unwrap();
+    assert!(prof.count(Status::FAR).iter().all(|&c| c < d.len()));
+    // The default limit: a quarter of the demonstrated span beyond it, per axis.
+    for i in 0..2 {
+        let (lo, hi) = policy.force_ranges()[i];
+        let want = (lo - 0.25 * (hi - lo), hi + 0.25 * (hi - lo));
+        assert_eq!(policy.force_bounds(i).unwrap(), want);
+    }
+    policy.set_limits(Limits::default().force(ForceLimit::Absolute(0.5))).unwrap();
     let prof = policy.force_profile(&d).unwrap();
     assert!(prof.force.iter().flatten().all(|f| f.abs() <= 0.5));
-    assert!(prof.clamped[0] > 0);
+    assert!(prof.count(Status::CLAMPED)[0] > 0);
+    assert!(policy.set_limits(Limits::default().force(ForceLimit::Absolute(-1.0))).is_err());
+    assert!(policy.set_limits(Limits::default().distance_threshold(f64::NAN)).is_err());
     // A far-away trajectory is flagged as extrapolation.
     let (axes, t, x, v, a) = d.clone().into_parts();
     let far = Trajectory::new(
@@ -176,8 +190,8 @@ fn force_profile_clamps_flags_and_checks_the_desired_trajectory() {
     )
     .unwrap();
     let prof = policy.force_profile(&far).unwrap();
-    assert_eq!(prof.flagged, vec![d.len(), d.len()]);
-    assert_eq!(prof.out_of_range, vec![d.len(), d.len()]);
+    assert_eq!(prof.count(Status::FAR), vec![d.len(), d.len()]);
+    assert_eq!(prof.count(Status::OUT_OF_RANGE), vec![d.len(), d.len()]);
     // Missing axis, other Δt.
     let only_n = Trajectory::new(
         vec!["n".into()],
@@ -192,24 +206,22 @@ fn force_profile_clamps_flags_and_checks_the_desired_trajectory() {
     let slow = Trajectory::new(axes, t.iter().map(|t| t * 2.0).collect(), x, v, a).unwrap();
     assert!(matches!(policy.force_profile(&slow), Err(generalize::Error::DtMismatch { .. })));
     // The control-loop step refuses a NaN and agrees with the profile.
-    let mut cursors = [Cursor::default(); 2];
-    let (mut f, mut dist) = ([0.0; 2], [0.0; 2]);
-    let e = policy.step(&[f64::NAN, 0.0], &[0.0; 2], &[0.0; 2], &mut cursors, &mut f, &mut dist);
-    assert!(matches!(e, Err(generalize::Error::NonFiniteInput { .. })));
+    let mut state = policy.step_state();
+    let e = policy.step(&[f64::NAN, 0.0], &[0.0; 2], &[0.0; 2], &mut state);
+    assert!(matches!(e, Err(generalize::Error::NonFiniteState { channel: "x", .. })), "{e:?}");
     let prof = policy.force_profile(&d).unwrap();
     for k in [0, 50, 149] {
         let s = |ch: fn(&Trajectory, usize) -> &[f64]| [ch(&d, 0)[k], ch(&d, 1)[k]];
-        policy
+        let out = policy
             .step(
                 &s(Trajectory::position),
                 &s(Trajectory::velocity),
                 &s(Trajectory::acceleration),
-                &mut cursors,
-                &mut f,
-                &mut dist,
+                &mut state,
             )
             .unwrap();
-        assert_eq!(f[0], prof.force[0][k]);
-        assert_eq!(dist[1], prof.distance[1][k]);
+        assert_eq!(out[0].force, prof.force[0][k]);
+        assert_eq!(out[1].distance, prof.distance[1][k]);
+        assert_eq!(out[1].status, prof.status[1][k]);
     }
 }

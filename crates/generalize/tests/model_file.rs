@@ -2,9 +2,7 @@
 
 mod common;
 
-use generalize::{
-    Error, FORMAT_VERSION, FitOptions, MAGIC, Method, ModelFileError, TaskPolicy, fit,
-};
+use generalize::{Error, FORMAT_VERSION, MAGIC, Method, ModelFileError, PolicyParams, TaskPolicy};
 use motion::Trajectory;
 use proptest::prelude::*;
 
@@ -14,7 +12,7 @@ fn force(axis: usize, s: &[f64]) -> f64 {
 
 fn policy(method: Method) -> TaskPolicy {
     let demos = common::rich_demos(3, 90, 11, force);
-    fit(&demos, &FitOptions::new(method)).unwrap()
+    PolicyParams::new(method).check().unwrap().fit_aligned(&demos).unwrap()
 }
 
 fn reason(e: Error) -> ModelFileError {
@@ -139,15 +137,18 @@ fn an_axis_whose_parts_disagree_is_refused_not_evaluated() {
     // decoupled one (3 inputs): well-formed bytes, inconsistent content.
     let full = policy(Method::Dlwr);
     let demos = common::rich_demos(3, 90, 11, force);
-    let mut opts = FitOptions::new(Method::Dlwr);
+    let mut opts = PolicyParams::new(Method::Dlwr);
     opts.set("coupling", "none").unwrap();
-    let decoupled = fit(&demos, &opts).unwrap();
-    let bytes =
-        postcard::to_allocvec(&(full.axis(0).model(), decoupled.axis(0).average_path())).unwrap();
+    let decoupled = opts.clone().check().unwrap().fit_aligned(&demos).unwrap();
+    let bytes = postcard::to_allocvec(&(
+        full.axis(0).unwrap().model(),
+        decoupled.axis(0).unwrap().average_path(),
+    ))
+    .unwrap();
     // postcard reports every custom error as one generic message; what matters is that
     // decoding fails instead of evaluating a 5-input model on 3-input points.
     assert!(postcard::from_bytes::<generalize::AxisPolicy>(&bytes).is_err());
     // The same parts, well matched, decode.
-    let good = postcard::to_allocvec(full.axis(0)).unwrap();
+    let good = postcard::to_allocvec(full.axis(0).unwrap()).unwrap();
     assert!(postcard::from_bytes::<generalize::AxisPolicy>(&good).is_ok());
 }

@@ -4,7 +4,7 @@ mod common;
 
 use std::alloc::System;
 
-use generalize::{Cursor, FitOptions, Method, fit};
+use generalize::{Cursor, Method, PolicyParams};
 use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
 
 #[global_allocator]
@@ -17,30 +17,28 @@ fn predict_and_predict_tracked_do_not_allocate() {
     let demos = common::rich_demos(3, 120, 21, |i, s| s[0] * s[1] + (s[2] + i as f64).sin() + s[3]);
     let query = common::rich_demos(1, 120, 22, |_, _| 0.0);
     for method in Method::ALL {
-        let policy = fit(&demos, &FitOptions::new(method)).unwrap();
+        let policy = PolicyParams::new(method).check().unwrap().fit_aligned(&demos).unwrap();
         let s = policy.layout().inputs(0, query[0].trajectory()).unwrap();
-        let ax = policy.axis(0);
+        let ax = policy.axis(0).unwrap();
         let mut cursor = Cursor::default();
         let mut sum = 0.0;
-        let mut cursors = [Cursor::default(); 2];
-        let (mut f, mut d) = ([0.0; 2], [0.0; 2]);
+        let mut state = policy.step_state();
         let tr = query[0].trajectory();
         let region = Region::new(GLOBAL);
         for r in 0..s.rows {
-            sum += ax.predict(s.row(r));
-            sum += ax.predict_tracked(s.row(r), &mut cursor);
-            sum += ax.evaluate_tracked(s.row(r), &mut cursor).force;
+            sum += ax.predict_unchecked(s.row(r));
+            sum += ax.predict_tracked_unchecked(s.row(r), &mut cursor);
+            sum += ax.query_tracked_unchecked(s.row(r), &mut cursor).force;
             let k = r;
             policy
                 .step(
                     &[tr.position(0)[k], tr.position(1)[k]],
                     &[tr.velocity(0)[k], tr.velocity(1)[k]],
                     &[tr.acceleration(0)[k], tr.acceleration(1)[k]],
-                    &mut cursors,
-                    &mut f,
-                    &mut d,
+                    &mut state,
                 )
                 .unwrap();
+            sum += state.outputs()[1].force;
         }
         let stats = region.change();
         assert!(sum.is_finite());

@@ -11,11 +11,13 @@
 //! # Ok::<(), motion::Error>(())
 //! ```
 
+mod causal;
 mod csvio;
 mod error;
 mod savgol;
 mod trajectory;
 
+pub use causal::CausalDerivatives;
 pub use csvio::{
     ReadOptions, Table, WriteOptions, axes_of, demonstration_from_table, demonstration_table,
     push_number, read_demonstration, read_trajectory, trajectory_from_table, trajectory_table,

@@ -111,13 +111,13 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 
 /// For every position q of a window of W samples, the weights that map the window's
 /// samples to the `deriv`-th derivative of the fitted polynomial at q.
-struct WindowWeights {
+pub(crate) struct WindowWeights {
     w: usize,
     rows: Vec<f64>,
 }
 
 impl WindowWeights {
-    fn new(w: usize, order: usize, deriv: usize, dt: f64) -> Self {
+    pub(crate) fn new(w: usize, order: usize, deriv: usize, dt: f64) -> Self {
         let p = order + 1;
         let h = (w / 2) as f64;
         // Abscissae scaled to [-1, 1] keep the normal matrix well conditioned.
@@ -157,7 +157,7 @@ impl WindowWeights {
         Self { w, rows }
     }
 
-    fn row(&self, q: usize) -> &[f64] {
+    pub(crate) fn row(&self, q: usize) -> &[f64] {
         &self.rows[q * self.w..(q + 1) * self.w]
     }
 }

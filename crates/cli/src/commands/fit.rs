@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use align::Reference;
-use generalize::{FitOptions, Method};
+use generalize::{Method, PolicyParams};
 use motion::DerivativeMode;
 
 use super::CmdResult;
@@ -33,9 +33,12 @@ pub struct Args {
     /// derivatives of the positions) or logged (the file's `v_`/`a_` columns as written).
     #[arg(long, value_name = "recompute|logged", default_value = "recompute")]
     derivatives: DerivativeMode,
-    /// A fit option, `key=value` (repeatable): coupling=full|none|x,v…, fields=30,
-    /// bandwidth=1.0, ridge=1e-6, nearest=raw|standardized, clamp=100,
-    /// distance_threshold=3.
+    /// Sakoe–Chiba band half-width of the alignment, in samples (default: full DTW).
+    #[arg(long, value_name = "W")]
+    band: Option<usize>,
+    /// A fit option, `key=value` (repeatable): for every method coupling=full|none|x,v…
+    /// and nearest=raw|standardized; for lwr and dlwr fields=30, bandwidth=1.0,
+    /// ridge=1e-6; for lwpr epochs=10. A key the method does not use is an error.
     #[arg(long = "set", value_name = "key=value")]
     set: Vec<String>,
     /// The demonstrations (at least two).
@@ -57,22 +60,26 @@ fn reference(spec: &str, count: usize) -> Result<Reference, String> {
 
 /// Runs `forcegen fit`.
 pub fn run(args: Args) -> CmdResult {
-    let mut opts = FitOptions::new(args.method);
-    opts.derivatives = args.derivatives;
+    let mut params = PolicyParams::new(args.method).derivatives(args.derivatives).band(args.band);
     for kv in &args.set {
         let (k, v) = kv.split_once('=').ok_or_else(|| format!("--set {kv}: expected key=value"))?;
-        if k.trim() == "derivatives" {
-            return Err("use --derivatives, not --set derivatives=…".into());
+        match k.trim() {
+            "derivatives" => return Err("use --derivatives, not --set derivatives=…".into()),
+            "method" => return Err("use --method, not --set method=…".into()),
+            key => params.set(key, v.trim())?,
         }
-        opts.set(k.trim(), v.trim())?;
+    }
+    if args.aligned && args.band.is_some() {
+        return Err("--band sets the alignment; with --aligned nothing is aligned".into());
     }
     let demos = super::read_demonstrations(&args.demos, args.derivatives)?;
+    let params = params.reference(reference(&args.reference, demos.len())?).check()?;
     let fitted = if args.aligned {
-        generalize::fit(&demos, &opts)
+        params.fit_aligned(&demos)
     } else {
-        // `fit_raw` applies the derivative mode again (recomputing is idempotent) before
+        // `fit` applies the derivative mode again (recomputing is idempotent) before
         // aligning, so library and command line follow one path.
-        generalize::fit_raw(&demos, reference(&args.reference, demos.len())?, &opts).map(|f| f.0)
+        params.fit(&demos).map(|f| f.policy)
     };
     let policy = fitted.map_err(|e| {
         let hint = match e {
@@ -81,7 +88,10 @@ pub fn run(args: Args) -> CmdResult {
             }
             _ => "",
         };
-        super::name_files(&format!("{e}{hint}"), &args.demos)
+        match e.demonstration().and_then(|k| args.demos.get(k)) {
+            Some(path) => format!("{}: {e}{hint}", path.display()),
+            None => format!("{e}{hint}"),
+        }
     })?;
     policy.save(&args.out)?;
     let (k, n) = policy.training_size();

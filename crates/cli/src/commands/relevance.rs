@@ -27,8 +27,12 @@ pub struct Args {
 /// Runs `forcegen relevance`.
 pub fn run(args: Args) -> CmdResult {
     let demos = super::read_demonstrations(&args.demos, args.derivatives)?;
-    let table = generalize::relevance(&demos)
-        .map_err(|e| super::name_files(&e.to_string(), &args.demos))?;
+    let table = generalize::relevance(&demos).map_err(|e| {
+        match e.demonstration().and_then(|k| args.demos.get(k)) {
+            Some(path) => format!("{}: {e}", path.display()),
+            None => e.to_string(),
+        }
+    })?;
     let text = if args.json {
         let mut s = serde_json::to_string_pretty(&table)?;
         s.push('\n');
