@@ -31,6 +31,7 @@
 
 mod error;
 mod inputs;
+mod lwpr_baseline;
 mod methods;
 mod nearest;
 mod policy;
@@ -39,10 +40,11 @@ mod training;
 
 pub use error::{Error, ModelFileError, Result};
 pub use inputs::{Channel, Coupling, InputLayout, InputMatrix, MAX_INPUTS, Slot, desired_inputs};
+pub use lwpr_baseline::{BASELINE_EPOCHS, fit_lwpr_baseline};
 pub use methods::{
     AxisModel, DlwrFit, FitAxis, FitOptions, GwdlFit, LrFit, LwprFit, LwrFit, Method,
 };
-pub use nearest::{AveragePath, Cursor, NearestMetric, column_stats};
+pub use nearest::{AveragePath, Cursor, NearestMetric};
 pub use policy::{
     AxisPolicy, FORMAT_VERSION, ForceProfile, MAGIC, Query, TaskPolicy, fit, fit_raw, fit_set,
 };

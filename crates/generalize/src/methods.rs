@@ -1,7 +1,9 @@
 //! The methods: the direct baselines LR, LWR, LWPR and the paper's GWDL (Section 4.1)
 //! and DLWR (Section 4.2), all fitted per axis through [`FitAxis`].
 
-use regress::{Centres, LinearModel, LinearRegression, LwprModel, LwrModel, LwrParams, Predict};
+use regress::{
+    Centres, Dataset, Fit, LinearModel, LrParams, LwprModel, LwrModel, LwrParams, Predict,
+};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
@@ -272,7 +274,9 @@ impl FitAxis for LrFit {
     }
     fn fit_axis(&self, set: &TrainingSet, axis: usize) -> Result<AxisModel> {
         let a = &set.axes[axis];
-        let w = LinearRegression.fit(a.s.as_mat(), &a.f).map_err(regress_err(set, axis, "w"))?;
+        let w = Dataset::new(a.s.as_mat(), &a.f)
+            .and_then(|data| LrParams::default().fit(&data))
+            .map_err(regress_err(set, axis, "w"))?;
         Ok(AxisModel::Lr(w))
     }
 }
@@ -297,7 +301,9 @@ impl LwrFit {
             .bandwidth(self.bandwidth)
             .ridge(self.ridge)
             .centres(Centres::ArcLength { sequences: vec![set.average_sequence(axis)] });
-        regress::Lwr::new(params).fit(a.s.as_mat(), &a.f).map_err(regress_err(set, axis, "π"))
+        Dataset::new(a.s.as_mat(), &a.f)
+            .and_then(|data| params.fit(&data))
+            .map_err(regress_err(set, axis, "π"))
     }
 }
 
@@ -321,7 +327,7 @@ impl FitAxis for LwprFit {
     }
     fn fit_axis(&self, set: &TrainingSet, axis: usize) -> Result<AxisModel> {
         let a = &set.axes[axis];
-        let m = regress::fit_lwpr_baseline(a.s.as_mat(), &a.f, axis as u64)
+        let m = crate::lwpr_baseline::fit_lwpr_baseline(a.s.as_mat(), &a.f, axis as u64)
             .map_err(regress_err(set, axis, "lwpr"))?;
         Ok(AxisModel::Lwpr(m))
     }
@@ -337,26 +343,27 @@ impl FitAxis for GwdlFit {
     }
     fn fit_axis(&self, set: &TrainingSet, axis: usize) -> Result<AxisModel> {
         let a = &set.axes[axis];
-        let w = LinearRegression.fit(a.s.as_mat(), &a.f).map_err(regress_err(set, axis, "w"))?;
+        let lr = |x, y| Dataset::new(x, y).and_then(|data| LrParams::default().fit(&data));
+        let w = lr(a.s.as_mat(), &a.f).map_err(regress_err(set, axis, "w"))?;
         // An input that is the same in every demonstration has an all-zero column in D:
         // D carries no information on its slope, so it gets the minimum-norm value 0.
         let p = a.d_s.cols;
         let live: Vec<usize> =
             (0..p).filter(|&c| (0..a.d_s.rows).any(|r| a.d_s.row(r)[c] != 0.0)).collect();
         let dw = if live.len() == p {
-            LinearRegression.fit(a.d_s.as_mat(), &a.d_f).map_err(regress_err(set, axis, "Δw"))?
+            lr(a.d_s.as_mat(), &a.d_f).map_err(regress_err(set, axis, "Δw"))?
         } else {
             let sub = faer::Mat::from_fn(a.d_s.rows, live.len(), |r, j| a.d_s.row(r)[live[j]]);
-            let m = if live.is_empty() {
-                LinearModel { slopes: Vec::new(), intercept: 0.0 }
-            } else {
-                LinearRegression.fit(sub.as_ref(), &a.d_f).map_err(regress_err(set, axis, "Δw"))?
-            };
             let mut slopes = vec![0.0; p];
-            for (j, &c) in live.iter().enumerate() {
-                slopes[c] = m.slopes[j];
+            let mut intercept = 0.0;
+            if !live.is_empty() {
+                let m = lr(sub.as_ref(), &a.d_f).map_err(regress_err(set, axis, "Δw"))?;
+                for (j, &c) in live.iter().enumerate() {
+                    slopes[c] = m.slopes()[j];
+                }
+                intercept = m.intercept();
             }
-            LinearModel { slopes, intercept: m.intercept }
+            LinearModel::new(slopes, intercept).map_err(regress_err(set, axis, "Δw"))?
         };
         Ok(AxisModel::Gwdl { w, dw })
     }
@@ -384,8 +391,8 @@ impl FitAxis for DlwrFit {
             .ridge(self.lwr.ridge)
             .odd(true)
             .centres(Centres::ArcLength { sequences: set.difference_sequences(axis) });
-        let dpi = regress::Lwr::new(params)
-            .fit(a.d_s.as_mat(), &a.d_f)
+        let dpi = Dataset::new(a.d_s.as_mat(), &a.d_f)
+            .and_then(|data| params.fit(&data))
             .map_err(regress_err(set, axis, "Δπ"))?;
         Ok(AxisModel::Dlwr { pi, dpi })
     }

@@ -9,6 +9,7 @@
 //! rounded squares of rounded differences, and rounding is monotone), so no point that
 //! could tie or win is ever skipped.
 
+use regress::Standardizer;
 use serde::{Deserialize, Serialize};
 
 use crate::inputs::MAX_INPUTS;
@@ -96,8 +97,7 @@ pub struct AveragePath {
     n: usize,
     raw: Vec<f64>,
     metric: NearestMetric,
-    mean: Vec<f64>,
-    scale: Vec<f64>,
+    standardizer: Standardizer,
     /// Points in metric units (raw or z), N × p, in the order of `perm` (tree order).
     pts: Vec<f64>,
     /// `perm[j]`: the index in `s_av` of tree-order point j.
@@ -115,47 +115,18 @@ pub struct AveragePath {
 
 impl From<AveragePath> for AveragePathData {
     fn from(a: AveragePath) -> Self {
-        Self { p: a.p, raw: a.raw, metric: a.metric, mean: a.mean, scale: a.scale }
+        let (mean, scale) = (a.standardizer.mean().to_vec(), a.standardizer.scale().to_vec());
+        Self { p: a.p, raw: a.raw, metric: a.metric, mean, scale }
     }
 }
 
 impl TryFrom<AveragePathData> for AveragePath {
     type Error = String;
     fn try_from(d: AveragePathData) -> Result<Self, String> {
-        AveragePath::new(d.raw, d.p, d.metric, d.mean, d.scale)
+        let standardizer =
+            Standardizer::from_parts(d.mean, d.scale).map_err(|e| format!("average path: {e}"))?;
+        AveragePath::new(d.raw, d.p, d.metric, standardizer)
     }
-}
-
-/// Mean and standard deviation (population) of every column of a row-major matrix;
-/// a zero or non-finite deviation becomes 1 so constant inputs stay usable.
-pub fn column_stats(data: &[f64], cols: usize) -> (Vec<f64>, Vec<f64>) {
-    let rows = data.len() / cols.max(1);
-    let mut mean = vec![0.0; cols];
-    let mut scale = vec![0.0; cols];
-    if rows == 0 {
-        return (mean, vec![1.0; cols]);
-    }
-    for r in 0..rows {
-        for c in 0..cols {
-            mean[c] += data[r * cols + c];
-        }
-    }
-    for m in &mut mean {
-        *m /= rows as f64;
-    }
-    for r in 0..rows {
-        for c in 0..cols {
-            let d = data[r * cols + c] - mean[c];
-            scale[c] += d * d;
-        }
-    }
-    for s in &mut scale {
-        *s = (*s / rows as f64).sqrt();
-        if !(s.is_finite() && *s > 0.0) {
-            *s = 1.0;
-        }
-    }
-    (mean, scale)
 }
 
 #[inline(always)]
@@ -206,14 +177,13 @@ fn pair_lb(q: &[f64], b: &[f64]) -> (f64, f64) {
 }
 
 impl AveragePath {
-    /// `raw`: N × p row-major average trajectory; `mean`, `scale`: the standardizer of
-    /// `s_d` (p each, scale > 0).
+    /// `raw`: N × p row-major average trajectory; `standardizer`: the standardizer of `s_d`
+    /// (p inputs).
     pub fn new(
         raw: Vec<f64>,
         p: usize,
         metric: NearestMetric,
-        mean: Vec<f64>,
-        scale: Vec<f64>,
+        standardizer: Standardizer,
     ) -> Result<Self, String> {
         if p == 0 || p > MAX_INPUTS {
             return Err(format!("average path: {p} inputs (1 to {MAX_INPUTS} supported)"));
@@ -224,14 +194,13 @@ impl AveragePath {
                 raw.len()
             ));
         }
-        if mean.len() != p || scale.len() != p {
+        if standardizer.dim() != p {
             return Err("average path: standardizer length differs from the input count".into());
         }
-        if raw.iter().chain(&mean).any(|v| !v.is_finite())
-            || scale.iter().any(|s| !(s.is_finite() && *s > 0.0))
-        {
-            return Err("average path: non-finite point or non-positive scale".into());
+        if raw.iter().any(|v| !v.is_finite()) {
+            return Err("average path: non-finite point".into());
         }
+        let (mean, scale) = (standardizer.mean(), standardizer.scale());
         let n = raw.len() / p;
         if n >= u32::MAX as usize / 2 {
             return Err(format!("average path: {n} points is too many"));
@@ -240,13 +209,13 @@ impl AveragePath {
             NearestMetric::Raw => raw.clone(),
             NearestMetric::Standardized => raw
                 .chunks_exact(p)
-                .flat_map(|r| r.iter().zip(&mean).zip(&scale).map(|((v, m), s)| (v - m) / s))
+                .flat_map(|r| r.iter().zip(mean).zip(scale).map(|((v, m), s)| (v - m) / s))
                 .collect(),
         };
         let (perm, rank, nodes) = (Vec::new(), Vec::new(), Vec::new());
         let (root_box, pair_boxes) = (Vec::new(), Vec::new());
         let mut a =
-            Self { p, n, raw, metric, mean, scale, pts, perm, rank, nodes, root_box, pair_boxes };
+            Self { p, n, raw, metric, standardizer, pts, perm, rank, nodes, root_box, pair_boxes };
         a.build();
         Ok(a)
     }
@@ -336,17 +305,17 @@ impl AveragePath {
     }
     /// The standardizer of `s_d`: per-input mean.
     pub fn mean(&self) -> &[f64] {
-        &self.mean
+        self.standardizer.mean()
     }
     /// The standardizer of `s_d`: per-input standard deviation.
     pub fn scale(&self) -> &[f64] {
-        &self.scale
+        self.standardizer.scale()
     }
 
     /// Distance of `s` to point `i` of `s_av` in z-units of `s_d`.
     pub fn z_distance(&self, s: &[f64], i: usize) -> f64 {
         let mut acc = 0.0;
-        for ((a, b), sc) in s.iter().zip(self.point(i)).zip(&self.scale) {
+        for ((a, b), sc) in s.iter().zip(self.point(i)).zip(self.standardizer.scale()) {
             let d = (a - b) / sc;
             acc += d * d;
         }
@@ -359,7 +328,7 @@ impl AveragePath {
             NearestMetric::Raw => s,
             NearestMetric::Standardized => {
                 for (c, b) in buf.iter_mut().enumerate().take(self.p) {
-                    *b = (s[c] - self.mean[c]) / self.scale[c];
+                    *b = (s[c] - self.standardizer.mean()[c]) / self.standardizer.scale()[c];
                 }
                 &buf[..self.p]
             }
@@ -502,9 +471,10 @@ mod tests {
         fn tracked_and_tree_equal_exhaustive(seed in 0u64..1000, n in 1usize..300, p in 1usize..11,
                                             std in proptest::bool::ANY) {
             let raw = curve(n, p, seed);
-            let (mean, scale) = column_stats(&raw, p);
+            let x = regress::faer::Mat::from_fn(n, p, |i, j| raw[i * p + j]);
+            let standardizer = Standardizer::fit(x.as_ref()).unwrap();
             let metric = if std { NearestMetric::Standardized } else { NearestMetric::Raw };
-            let path = AveragePath::new(raw.clone(), p, metric, mean, scale).unwrap();
+            let path = AveragePath::new(raw.clone(), p, metric, standardizer).unwrap();
             // Queries along a perturbed random trajectory, plus exact points of the path.
             let qs = curve(120, p, seed + 7);
             let mut cursor = Cursor::default();
@@ -523,7 +493,7 @@ mod tests {
     #[test]
     fn ties_resolve_to_the_smallest_index() {
         let raw = vec![1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 5.0, 5.0];
-        let path = AveragePath::new(raw, 1, NearestMetric::Raw, vec![0.0], vec![1.0]).unwrap();
+        let path = AveragePath::new(raw, 1, NearestMetric::Raw, Standardizer::identity(1)).unwrap();
         let mut c = Cursor::default();
         assert_eq!(path.nearest_exhaustive(&[0.0]), 1);
         assert_eq!(path.nearest_tracked(&[5.0], &mut c), 6);

@@ -105,7 +105,7 @@ impl AxisPolicy {
                 let smin = self.path.point(i);
                 let mut delta = 0.0;
                 for k in 0..smin.len() {
-                    delta += dw.slopes[k] * (s[k] - smin[k]);
+                    delta += dw.slopes()[k] * (s[k] - smin[k]);
                 }
                 self.at_path[i] + delta
             }
@@ -261,13 +261,13 @@ pub fn fit_set(set: &TrainingSet, opts: &FitOptions) -> Result<TaskPolicy> {
                 what: "standardizer",
                 source,
             })?;
-            let path =
-                AveragePath::new(a.s_av.data.clone(), a.s.cols, opts.nearest, st.mean, st.scale)
-                    .map_err(|reason| Error::InvalidOption {
-                        name: "average trajectory".into(),
-                        value: set.layout.axes()[i].clone(),
-                        reason,
-                    })?;
+            let path = AveragePath::new(a.s_av.data.clone(), a.s.cols, opts.nearest, st).map_err(
+                |reason| Error::InvalidOption {
+                    name: "average trajectory".into(),
+                    value: set.layout.axes()[i].clone(),
+                    reason,
+                },
+            )?;
             AxisPolicy::new(model, path)
         })
         .collect::<Result<_>>()?;

@@ -9,7 +9,7 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use faer::Mat;
-use regress::{Centres, LinearRegression, Lwr, LwrParams, Predict};
+use regress::{Centres, Dataset, Fit, LrParams, LwrParams, ParamGuard, Predict};
 
 /// n smooth, correlated rows of p inputs (like positions, velocities, accelerations along
 /// a few trajectories) and a nonlinear target.
@@ -26,16 +26,19 @@ fn data(n: usize, p: usize) -> (Mat<f64>, Vec<f64>) {
 fn bench(c: &mut Criterion) {
     let (x6, y6) = data(15_000, 6);
     c.bench_function("lr_fit_15000x6", |b| {
-        b.iter(|| LinearRegression.fit(black_box(x6.as_ref()), black_box(&y6)).unwrap())
+        b.iter(|| {
+            let data = Dataset::new(black_box(x6.as_ref()), black_box(&y6)).unwrap();
+            LrParams::default().fit(&data).unwrap()
+        })
     });
 
     let (x5, y5) = data(15_000, 5);
-    let lwr = Lwr::new(LwrParams::default().fields(30));
+    let lwr = LwrParams::default().fields(30).check().unwrap();
     c.bench_function("lwr_fit_30_fields_15000x5", |b| {
-        b.iter(|| lwr.fit(black_box(x5.as_ref()), black_box(&y5)).unwrap())
+        b.iter(|| lwr.fit(&Dataset::new(black_box(x5.as_ref()), black_box(&y5)).unwrap()).unwrap())
     });
 
-    let model = lwr.fit(x5.as_ref(), &y5).unwrap();
+    let model = lwr.fit(&Dataset::new(x5.as_ref(), &y5).unwrap()).unwrap();
     // The same fit without the k-means++ placement: only the 30 local solves.
     let placed = Centres::Explicit {
         raw: model
@@ -48,9 +51,11 @@ fn bench(c: &mut Criterion) {
             })
             .collect(),
     };
-    let fixed = Lwr::new(LwrParams::default().centres(placed));
+    let fixed = LwrParams::default().centres(placed).check().unwrap();
     c.bench_function("lwr_fit_30_given_centres_15000x5", |b| {
-        b.iter(|| fixed.fit(black_box(x5.as_ref()), black_box(&y5)).unwrap())
+        b.iter(|| {
+            fixed.fit(&Dataset::new(black_box(x5.as_ref()), black_box(&y5)).unwrap()).unwrap()
+        })
     });
     let queries: Vec<[f64; 5]> = (0..1024)
         .map(|k| std::array::from_fn(|j| x5[((k * 14) % 15_000, j)] + 1e-3 * k as f64))

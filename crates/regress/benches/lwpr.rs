@@ -9,7 +9,9 @@ use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_mai
 use faer::Mat;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use regress::{FitOrder, Lwpr, LwprModel, LwprParams, Predict};
+use regress::{
+    Dataset, Fit, FitOrder, LwprModel, LwprParams, LwprValidParams, ParamGuard, Predict,
+};
 use std::hint::black_box;
 
 const N: usize = 500;
@@ -50,10 +52,16 @@ fn grid(dim: usize) -> Vec<Vec<f64>> {
     g.iter().flat_map(|&a| g.iter().map(move |&b| mix(a, b)[..dim].to_vec())).collect()
 }
 
+fn params() -> LwprValidParams {
+    LwprParams::default()
+        .epochs(EPOCHS)
+        .order(FitOrder::Shuffled { seed: 1, stream: 0 })
+        .check()
+        .unwrap()
+}
+
 fn trained(x: &Mat<f64>, y: &[f64]) -> LwprModel {
-    let mut m = Lwpr::new(LwprParams::default(), x.ncols()).unwrap();
-    m.fit(x.as_ref(), y, EPOCHS, FitOrder::Shuffled { seed: 1, stream: 0 }).unwrap();
-    m
+    params().fit(&Dataset::new(x.as_ref(), y).unwrap()).unwrap()
 }
 
 fn bench(c: &mut Criterion) {
@@ -64,15 +72,8 @@ fn bench(c: &mut Criterion) {
         group.throughput(Throughput::Elements((N * EPOCHS) as u64));
         group.sample_size(10);
         group.bench_function("fit_20_epochs", |b| {
-            b.iter_batched(
-                || Lwpr::new(LwprParams::default(), dim).unwrap(),
-                |mut m| {
-                    m.fit(x.as_ref(), &y, EPOCHS, FitOrder::Shuffled { seed: 1, stream: 0 })
-                        .unwrap();
-                    m
-                },
-                BatchSize::LargeInput,
-            )
+            let (params, data) = (params(), Dataset::new(x.as_ref(), &y).unwrap());
+            b.iter(|| params.fit(&data).unwrap())
         });
         let model = trained(&x, &y);
         // Steady-state updates of a trained model, cycling through the data.

@@ -2,22 +2,28 @@
 //! locally weighted regression (LWR) and locally weighted projection regression (LWPR),
 //! with input standardization. The crate knows nothing of where its data come from.
 //!
-//! Every method has a params type with `Default`, checked by `fit`, which returns a
-//! fitted model type that implements [`Predict`] and serde.
+//! Every method has the same shape, as in linfa: unchecked parameters (`LrParams`,
+//! `WlsParams`, `LwrParams`, `LwprParams`) with documented defaults and builder setters →
+//! [`ParamGuard::check`] → checked parameters (`*ValidParams`, the only way to build one) →
+//! [`Fit::fit`] on a [`Dataset`] (checked once when built) → a model that implements
+//! [`Predict`] and serde, and checks its payload when it is loaded.
 //!
 //! ```
-//! use faer::Mat;
-//! use regress::{LinearRegression, Lwr, LwrParams, Predict};
+//! use regress::faer::Mat;
+//! use regress::{Dataset, Fit, LrParams, LwrParams, ParamGuard, Predict};
 //!
 //! // 200 samples of f(a, b) = sin(a) + 0.5 b on a 20 × 10 grid.
 //! let x = Mat::from_fn(200, 2, |i, j| if j == 0 { (i % 20) as f64 * 0.3 } else { (i / 20) as f64 });
 //! let y: Vec<f64> = (0..200).map(|i| x[(i, 0)].sin() + 0.5 * x[(i, 1)]).collect();
+//! let data = Dataset::new(x.as_ref(), &y)?;
 //!
-//! let lr = LinearRegression.fit(x.as_ref(), &y)?;
-//! let lwr = Lwr::new(LwrParams::default().fields(20).bandwidth(0.5)).fit(x.as_ref(), &y)?;
+//! let lr = LrParams::default().fit(&data)?;
+//! let lwr = LwrParams::default().fields(20).bandwidth(0.5).check()?.fit(&data)?;
 //! let q = [1.5, 4.0];
 //! let truth = 1.5f64.sin() + 2.0;
 //! assert!((lwr.predict(&q) - truth).abs() < (lr.predict(&q) - truth).abs());
+//! // Far from every receptive field the LWR model says it has no support.
+//! assert!(lwr.evaluate(&q).supported && !lwr.evaluate(&[100.0, 100.0]).supported);
 //! # Ok::<(), regress::Error>(())
 //! ```
 
@@ -27,23 +33,40 @@ mod error;
 mod linear;
 mod lwpr;
 mod lwr;
+mod params;
 mod standardize;
 
 /// The faer version this crate's signatures use, re-exported so callers build matching
 /// `Mat`/`MatRef` values without naming faer themselves.
 pub use faer;
 
-pub use data::{check_matrix, check_query, check_vector, check_xy};
+pub use data::{Dataset, check_matrix, check_query, check_vector};
 pub use error::{Error, Result};
-pub use linear::{LinearModel, LinearRegression, WeightedLeastSquares, WlsParams};
-pub use lwpr::{BASELINE_EPOCHS, FitOrder, Lwpr, LwprModel, LwprParams, fit_lwpr_baseline};
-pub use lwr::{
-    Centres, LWR_MAX_INPUTS, LWR_MIN_WEIGHT, Lwr, LwrModel, LwrParams, SkipReason, SkippedField,
+pub use linear::{LinearModel, LrParams, LrValidParams, WlsParams, WlsValidParams};
+pub use lwpr::{
+    FitOrder, LWPR_MAX_EPOCHS, LWPR_MAX_FIELDS, LWPR_MAX_INPUTS, LwprModel, LwprParams,
+    LwprValidParams,
 };
-pub use standardize::Standardizer;
+pub use lwr::{
+    Centres, LWR_MAX_FIELDS, LWR_MAX_INPUTS, LWR_MIN_WEIGHT, LwrModel, LwrParams, LwrValidParams,
+    SkipReason, SkippedField,
+};
+pub use params::{Fit, ParamGuard};
+pub use standardize::{CONSTANT_REL, Standardizer};
 
 use faer::MatRef;
 use rayon::prelude::*;
+
+/// One prediction and whether the model has support for it at the query.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Prediction {
+    /// The model's output (for an unsupported query, the method's documented fallback).
+    pub value: f64,
+    /// Whether the model has data behind the query: always for LR and WLS; for LWR and LWPR,
+    /// whether some receptive field is active there (see `LwrModel` and `LwprModel`'s
+    /// `evaluate`).
+    pub supported: bool,
+}
 
 /// Rows above which [`Predict::predict_batch`] runs in parallel.
 pub const PARALLEL_BATCH_THRESHOLD: usize = 4096;
@@ -53,10 +76,17 @@ pub trait Predict: Sync {
     /// Number of inputs the model expects.
     fn n_inputs(&self) -> usize;
 
-    /// The prediction at `x` (`x.len() == n_inputs()`). Never allocates. The input is not
-    /// checked here (a wrong length panics, a NaN gives NaN): check untrusted input with
-    /// [`check_query`] or use [`Predict::predict_checked`].
+    /// The prediction at `x` (`x.len() == n_inputs()`). Never allocates. Unchecked: a wrong
+    /// length panics and a NaN gives NaN; check untrusted input with [`check_query`] or use
+    /// [`Predict::predict_checked`].
     fn predict(&self, x: &[f64]) -> f64;
+
+    /// The prediction at `x` and whether the model has support there. The default says
+    /// supported (LR, WLS); LWR and LWPR report no support where no receptive field is
+    /// active. Unchecked like [`Predict::predict`]; never allocates.
+    fn evaluate(&self, x: &[f64]) -> Prediction {
+        Prediction { value: self.predict(x), supported: true }
+    }
 
     /// [`Predict::predict`] after checking the length and finiteness of `x`.
     fn predict_checked(&self, x: &[f64]) -> Result<f64> {
@@ -70,7 +100,7 @@ pub trait Predict: Sync {
         let p = self.n_inputs();
         if x.ncols() != p {
             return Err(Error::DimensionMismatch {
-                what: "query columns (number of inputs)".into(),
+                what: "query columns (number of inputs)",
                 expected: p,
                 found: x.ncols(),
             });

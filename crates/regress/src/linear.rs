@@ -2,20 +2,74 @@
 //! (Eq. 5), both solved by Householder QR with column pivoting on faer.
 
 use faer::linalg::solvers::SolveLstsq;
-use faer::{Col, Mat, MatRef};
+use faer::{Col, Mat};
 use serde::{Deserialize, Serialize};
 
 use crate::Predict;
-use crate::data::{check_vector, check_xy};
-use crate::error::{Error, Result};
+use crate::data::Dataset;
+use crate::error::{Error, Result, bad_model, invalid};
+use crate::params::{Fit, param_guard};
+use crate::standardize::Standardizer;
 
 /// A fitted affine model `f(x) = slopesᵀ x + intercept`, in the raw units of the training data.
+///
+/// A loaded model is checked: at least one slope, every coefficient finite.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "LinearModelRepr", into = "LinearModelRepr")]
 pub struct LinearModel {
+    slopes: Vec<f64>,
+    intercept: f64,
+}
+
+/// The serialized form of [`LinearModel`].
+#[derive(Clone, Serialize, Deserialize)]
+struct LinearModelRepr {
+    slopes: Vec<f64>,
+    intercept: f64,
+}
+
+impl From<LinearModel> for LinearModelRepr {
+    fn from(m: LinearModel) -> Self {
+        Self { slopes: m.slopes, intercept: m.intercept }
+    }
+}
+
+impl TryFrom<LinearModelRepr> for LinearModel {
+    type Error = Error;
+    fn try_from(r: LinearModelRepr) -> Result<Self> {
+        Self::new(r.slopes, r.intercept)
+    }
+}
+
+impl LinearModel {
+    /// The model with these coefficients: at least one slope, every coefficient finite
+    /// ([`Error::InvalidModel`] otherwise).
+    pub fn new(slopes: Vec<f64>, intercept: f64) -> Result<Self> {
+        if slopes.is_empty() {
+            return Err(bad_model("linear", "slopes", "a model needs at least one input"));
+        }
+        if let Some(j) = slopes.iter().position(|v| !v.is_finite()) {
+            return Err(bad_model(
+                "linear",
+                format!("slope {j}"),
+                format!("{} is not finite", slopes[j]),
+            ));
+        }
+        if !intercept.is_finite() {
+            return Err(bad_model("linear", "intercept", format!("{intercept} is not finite")));
+        }
+        Ok(Self { slopes, intercept })
+    }
+
     /// One slope per input (output units per input unit).
-    pub slopes: Vec<f64>,
+    pub fn slopes(&self) -> &[f64] {
+        &self.slopes
+    }
+
     /// The output at `x = 0`.
-    pub intercept: f64,
+    pub fn intercept(&self) -> f64 {
+        self.intercept
+    }
 }
 
 impl Predict for LinearModel {
@@ -23,6 +77,7 @@ impl Predict for LinearModel {
         self.slopes.len()
     }
 
+    /// `slopesᵀ x + intercept`. Unchecked: a wrong length panics, a NaN gives NaN.
     #[inline]
     fn predict(&self, x: &[f64]) -> f64 {
         assert_eq!(x.len(), self.slopes.len(), "query length differs from the model's inputs");
@@ -30,101 +85,99 @@ impl Predict for LinearModel {
     }
 }
 
+/// Checked parameters of ordinary least squares; LR has no hyperparameters. Built by
+/// [`LrParams::check`](crate::ParamGuard::check).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LrValidParams {
+    _checked: (),
+}
+
+impl LrValidParams {
+    fn check_all(&self) -> Result<()> {
+        Ok(())
+    }
+}
+
 /// Ordinary least squares with an intercept, `w = argmin Σ_i (f_i − wᵀ[s_i, 1])²`
 /// (the paper's Eqs. 2–4), solved by column-pivoted Householder QR of the centred,
 /// column-scaled inputs (never the normal equations `H = Σ φφᵀ` of Eq. 4, which square the
-/// condition number).
-#[derive(Clone, Debug, Default)]
-pub struct LinearRegression;
+/// condition number). No hyperparameters; `LrParams::default()` is the method.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LrParams(LrValidParams);
 
-impl LinearRegression {
-    /// Fits `x` (n × p, raw units) to `y` (n). Needs n ≥ p + 1 rows and inputs that are not
-    /// collinear (a constant column is collinear with the intercept): otherwise
-    /// [`Error::TooFewRows`] or [`Error::Singular`] naming the column.
-    pub fn fit(&self, x: MatRef<'_, f64>, y: &[f64]) -> Result<LinearModel> {
-        check_xy(x, y)?;
-        solve(x, y, None, 0.0)
+param_guard!(LrParams, LrValidParams);
+
+impl Fit for LrValidParams {
+    type Model = LinearModel;
+
+    /// Fits the dataset (n × p, raw units, no weights: [`Error::UnusedWeights`]). Needs
+    /// n ≥ p + 1 rows and inputs that are not collinear (a constant column is collinear with
+    /// the intercept): otherwise [`Error::TooFewRows`], [`Error::ConstantColumn`] or
+    /// [`Error::CollinearColumn`] naming the column.
+    fn fit(&self, data: &Dataset<'_>) -> Result<LinearModel> {
+        if data.weights().is_some() {
+            return Err(Error::UnusedWeights { method: "LR" });
+        }
+        solve(data, 0.0)
     }
 }
 
-/// Parameters of [`WeightedLeastSquares`].
+/// Checked parameters of [`WlsParams`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct WlsParams {
-    /// Ridge λ ≥ 0 on the slopes (never the intercept): the fit minimizes
-    /// `Σ_i w_i (y_i − slopesᵀx_i − intercept)² + λ ‖slopes‖²`, slopes in raw units.
-    /// Default 0 (plain weighted least squares).
-    pub ridge: f64,
+pub struct WlsValidParams {
+    ridge: f64,
 }
 
-impl Default for WlsParams {
-    fn default() -> Self {
-        Self { ridge: 0.0 }
-    }
-}
-
-impl WlsParams {
-    /// Sets [`WlsParams::ridge`].
-    pub fn ridge(mut self, ridge: f64) -> Self {
-        self.ridge = ridge;
-        self
+impl WlsValidParams {
+    /// Ridge λ on the slopes.
+    pub fn ridge(&self) -> f64 {
+        self.ridge
     }
 
-    /// Checks the parameters: `ridge` finite and ≥ 0.
-    pub fn check(&self) -> Result<()> {
+    fn check_all(&self) -> Result<()> {
         if !(self.ridge.is_finite() && self.ridge >= 0.0) {
-            return Err(Error::InvalidParameter {
-                name: "ridge",
-                value: self.ridge.to_string(),
-                reason: "must be finite and >= 0".into(),
-            });
+            return Err(invalid("ridge", self.ridge, "must be finite and >= 0"));
         }
         Ok(())
     }
 }
 
-/// Weighted least squares (the paper's Eq. 5): per-row weights `w_i ≥ 0`, optional ridge on
-/// the slopes. Solved by QR of the √w-scaled, centred inputs (plus √λ rows for the ridge);
-/// no n × n weight matrix is formed.
-#[derive(Clone, Debug, Default)]
-pub struct WeightedLeastSquares {
-    /// The hyperparameters.
-    pub params: WlsParams,
-}
+/// Weighted least squares (the paper's Eq. 5): per-row weights `w_i ≥ 0` from the dataset
+/// (it must carry them: [`Error::MissingWeights`]), optional ridge on the slopes. Solved by QR
+/// of the √w-scaled, centred inputs (plus √λ rows for the ridge); no n × n weight matrix is
+/// formed. Rows of weight 0 do not enter the solve at all, so they cannot change the result.
+/// Without ridge, at least p + 1 rows need a positive weight.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WlsParams(WlsValidParams);
 
-impl WeightedLeastSquares {
-    /// A solver with the given parameters (checked by [`WeightedLeastSquares::fit`]).
-    pub fn new(params: WlsParams) -> Self {
-        Self { params }
-    }
-
-    /// Fits `x` (n × p, raw units) to `y` (n) with weights `w` (n, finite, ≥ 0, not all zero).
-    /// Rows of weight 0 do not enter the solve at all, so they cannot change the result.
-    /// Without ridge, at least p + 1 rows need a positive weight.
-    pub fn fit(&self, x: MatRef<'_, f64>, y: &[f64], w: &[f64]) -> Result<LinearModel> {
-        self.params.check()?;
-        check_xy(x, y)?;
-        check_weights(w, x.nrows())?;
-        solve(x, y, Some(w), self.params.ridge)
+impl Default for WlsParams {
+    /// Ridge 0: plain weighted least squares.
+    fn default() -> Self {
+        Self(WlsValidParams { ridge: 0.0 })
     }
 }
 
-/// Checks a weight vector for `n` rows: finite, ≥ 0, positive sum.
-pub(crate) fn check_weights(w: &[f64], n: usize) -> Result<()> {
-    if w.len() != n {
-        return Err(Error::DimensionMismatch {
-            what: "rows of weights vs inputs".into(),
-            expected: n,
-            found: w.len(),
-        });
+impl WlsParams {
+    /// Ridge λ ≥ 0 on the slopes (never the intercept): the fit minimizes
+    /// `Σ_i w_i (y_i − slopesᵀx_i − intercept)² + λ ‖slopes‖²`, slopes in raw units.
+    /// Default 0.
+    pub fn ridge(mut self, ridge: f64) -> Self {
+        self.0.ridge = ridge;
+        self
     }
-    check_vector("weights", w)?;
-    if let Some(row) = w.iter().position(|&v| v < 0.0) {
-        return Err(Error::NegativeWeight { row, value: w[row] });
+}
+
+param_guard!(WlsParams, WlsValidParams);
+
+impl Fit for WlsValidParams {
+    type Model = LinearModel;
+
+    fn fit(&self, data: &Dataset<'_>) -> Result<LinearModel> {
+        if data.weights().is_none() {
+            return Err(Error::MissingWeights { method: "WLS" });
+        }
+        solve(data, self.ridge)
     }
-    if w.iter().sum::<f64>() <= 0.0 {
-        return Err(Error::ZeroTotalWeight);
-    }
-    Ok(())
 }
 
 /// Relative size of a QR pivot below which its column counts as a combination of the others
@@ -135,39 +188,33 @@ const RANK_TOL: f64 = 1e-10;
 ///
 /// Centring on the weighted means removes the intercept from the solve exactly, so the ridge
 /// cannot touch it; scaling columns to unit weighted spread makes the pivot test scale-free.
-fn solve(x: MatRef<'_, f64>, y: &[f64], w: Option<&[f64]>, ridge: f64) -> Result<LinearModel> {
-    let (n, p) = (x.nrows(), x.ncols());
+fn solve(data: &Dataset<'_>, ridge: f64) -> Result<LinearModel> {
+    let (x, y, w) = (data.x(), data.y(), data.weights());
+    let p = x.ncols();
     let weight = |i: usize| w.map_or(1.0, |w| w[i]);
-    let rows: Vec<usize> = (0..n).filter(|&i| weight(i) > 0.0).collect();
+    let rows: Vec<usize> = (0..x.nrows()).filter(|&i| weight(i) > 0.0).collect();
     if ridge == 0.0 && rows.len() < p + 1 {
         return Err(Error::TooFewRows {
-            what: format!(
-                "{p} slopes and an intercept without ridge{}",
-                if w.is_some() { " (rows with positive weight)" } else { "" }
-            ),
+            what: if w.is_some() {
+                "rows with positive weight for the slopes and an intercept without ridge"
+            } else {
+                "rows for the slopes and an intercept"
+            },
             found: rows.len(),
             required: p + 1,
         });
     }
     let wsum: f64 = rows.iter().map(|&i| weight(i)).sum();
     let ymean = rows.iter().map(|&i| weight(i) * y[i]).sum::<f64>() / wsum;
-    let mut xmean = vec![0.0; p];
-    let mut xscale = vec![1.0; p];
-    for j in 0..p {
-        let m = rows.iter().map(|&i| weight(i) * x[(i, j)]).sum::<f64>() / wsum;
-        let var = rows.iter().map(|&i| weight(i) * (x[(i, j)] - m).powi(2)).sum::<f64>() / wsum;
-        let s = var.sqrt();
-        if s > 1e-12 * m.abs() && s > 0.0 {
-            xscale[j] = s;
-        } else if ridge == 0.0 {
-            return Err(Error::Singular(format!(
-                "input column {j} is constant{} (value {m}): its slope and the intercept are \
-                 not separately determined; drop the column or set a ridge",
-                if w.is_some() { " over the rows with positive weight" } else { "" }
-            )));
-        }
-        xmean[j] = m;
+    let (standardizer, constant) = Standardizer::fit_weighted(x, w)?;
+    if let (Some(&column), 0.0) = (constant.first(), ridge) {
+        return Err(Error::ConstantColumn {
+            column,
+            value: standardizer.mean()[column],
+            weighted: w.is_some(),
+        });
     }
+    let (xmean, xscale) = (standardizer.mean(), standardizer.scale());
     let extra = if ridge > 0.0 { p } else { 0 };
     let m_rows = rows.len() + extra;
     let mut a = Mat::<f64>::zeros(m_rows, p);
@@ -190,19 +237,21 @@ fn solve(x: MatRef<'_, f64>, y: &[f64], w: Option<&[f64]>, ridge: f64) -> Result
     let r00 = r[(0, 0)].abs();
     for k in 1..p {
         if r[(k, k)].abs() <= RANK_TOL * r00 {
-            let col = qr.P().arrays().0[k];
-            return Err(Error::Singular(format!(
-                "input column {col} is (nearly) a linear combination of the other columns \
-                 (relative QR pivot {:.3e}); drop it or set a ridge",
-                r[(k, k)].abs() / r00
-            )));
+            return Err(Error::CollinearColumn {
+                column: qr.P().arrays().0[k],
+                relative_pivot: r[(k, k)].abs() / r00,
+                limit: RANK_TOL,
+            });
         }
     }
     let sol = qr.solve_lstsq(&b);
     let slopes: Vec<f64> = (0..p).map(|j| sol[j] / xscale[j]).collect();
-    let intercept = ymean - slopes.iter().zip(&xmean).map(|(b, m)| b * m).sum::<f64>();
-    if !intercept.is_finite() || slopes.iter().any(|v| !v.is_finite()) {
-        return Err(Error::Singular("the least-squares solution is not finite".into()));
+    let intercept = ymean - slopes.iter().zip(xmean).map(|(b, m)| b * m).sum::<f64>();
+    if slopes.iter().any(|v| !v.is_finite()) {
+        return Err(Error::NonFiniteSolution { what: "slopes" });
+    }
+    if !intercept.is_finite() {
+        return Err(Error::NonFiniteSolution { what: "intercept" });
     }
     Ok(LinearModel { slopes, intercept })
 }
@@ -210,12 +259,13 @@ fn solve(x: MatRef<'_, f64>, y: &[f64], w: Option<&[f64]>, ridge: f64) -> Result
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::ParamGuard;
 
     #[test]
     fn line_through_two_points() {
         let x = Mat::from_fn(2, 1, |i, _| [1.0, 3.0][i]);
-        let m = LinearRegression.fit(x.as_ref(), &[2.0, 6.0]).unwrap();
-        assert!((m.slopes[0] - 2.0).abs() < 1e-14 && m.intercept.abs() < 1e-14, "{m:?}");
+        let m = LrParams::default().fit(&Dataset::new(x.as_ref(), &[2.0, 6.0]).unwrap()).unwrap();
+        assert!((m.slopes()[0] - 2.0).abs() < 1e-14 && m.intercept().abs() < 1e-14, "{m:?}");
     }
 
     #[test]
@@ -225,8 +275,9 @@ mod tests {
             1 => (i * i) as f64,
             _ => 2.0 * i as f64 + 1.0,
         });
-        let e = LinearRegression.fit(x.as_ref(), &[1.0; 6]).unwrap_err();
-        assert!(matches!(e, Error::Singular(_)), "{e}");
+        let data = Dataset::new(x.as_ref(), &[1.0; 6]).unwrap();
+        let e = LrParams::default().fit(&data).unwrap_err();
+        assert!(matches!(e, Error::CollinearColumn { .. }), "{e}");
         assert!(e.to_string().contains("column"), "{e}");
     }
 
@@ -235,19 +286,42 @@ mod tests {
         let x = Mat::from_fn(4, 1, |i, _| [-1.5, -0.5, 0.5, 1.5][i]);
         let y = [2.0 - 3.0, 2.0 - 1.0, 2.0 + 1.0, 2.0 + 3.0];
         let w = [1.0; 4];
-        let plain = WeightedLeastSquares::default().fit(x.as_ref(), &y, &w).unwrap();
-        let ridged = WeightedLeastSquares::new(WlsParams::default().ridge(5.0))
-            .fit(x.as_ref(), &y, &w)
-            .unwrap();
+        let data = Dataset::new(x.as_ref(), &y).unwrap().with_weights(&w).unwrap();
+        let plain = WlsParams::default().fit(&data).unwrap();
+        let ridged = WlsParams::default().ridge(5.0).fit(&data).unwrap();
         // Σ x² = 5, so the ridge halves the slope; the centred design keeps the intercept.
-        assert!((plain.slopes[0] - 2.0).abs() < 1e-14);
-        assert!((ridged.slopes[0] - 1.0).abs() < 1e-14, "{ridged:?}");
-        assert!((ridged.intercept - 2.0).abs() < 1e-14);
+        assert!((plain.slopes()[0] - 2.0).abs() < 1e-14);
+        assert!((ridged.slopes()[0] - 1.0).abs() < 1e-14, "{ridged:?}");
+        assert!((ridged.intercept() - 2.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn weights_go_to_wls_only() {
+        let x = Mat::from_fn(4, 1, |i, _| i as f64);
+        let y = [0.0, 1.0, 2.0, 3.0];
+        let plain = Dataset::new(x.as_ref(), &y).unwrap();
+        let weighted = plain.with_weights(&[1.0; 4]).unwrap();
+        assert_eq!(
+            LrParams::default().fit(&weighted).unwrap_err(),
+            Error::UnusedWeights { method: "LR" }
+        );
+        assert_eq!(
+            WlsParams::default().fit(&plain).unwrap_err(),
+            Error::MissingWeights { method: "WLS" }
+        );
     }
 
     #[test]
     fn bad_ridge_is_named() {
         let e = WlsParams::default().ridge(-1.0).check().unwrap_err();
         assert!(e.to_string().contains("`ridge` = -1"), "{e}");
+    }
+
+    #[test]
+    fn loaded_models_are_checked() {
+        assert!(LinearModel::new(vec![1.0], 0.0).is_ok());
+        assert!(LinearModel::new(vec![], 0.0).is_err());
+        assert!(LinearModel::new(vec![f64::NAN], 0.0).is_err());
+        assert!(LinearModel::new(vec![1.0], f64::INFINITY).is_err());
     }
 }

@@ -9,21 +9,31 @@
 //! with `z` the z-scores of the input `s` (standardizer fitted on the training inputs),
 //! `S̃` the n × (p + 1) matrix of rows `[z_i − c_m, 1]` and `W_m = diag(w_m(z_i))`.
 
-use faer::MatRef;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::Predict;
 use crate::centres::{arc_length, kmeans_pp, merge_close};
-use crate::data::{check_vector, check_xy};
-use crate::error::{Error, Result};
+use crate::data::Dataset;
+use crate::error::{Error, Result, bad_model, invalid};
+use crate::params::{Fit, param_guard};
 use crate::standardize::Standardizer;
+use crate::{Prediction, check_vector};
 
 /// The most inputs an [`LwrModel`] takes: its `predict` standardizes into a stack buffer of
 /// this size so that it never allocates.
 pub const LWR_MAX_INPUTS: usize = 32;
 
-/// Below this weight at a query for every field, the nearest field's local model answers.
+/// The most receptive fields an LWR model places (`fields`, or the rows of explicit
+/// centres; with `odd`, the positive half). Every query evaluates every receptive field and
+/// a fit solves one local system per receptive field over all rows, so query time, fit time
+/// and model size grow linearly with it; the bound is far above the tens of receptive fields
+/// the paper's tasks need.
+pub const LWR_MAX_FIELDS: usize = 10_000;
+
+/// A query where every receptive field's kernel weight is below this has no support: the
+/// normalized sum of Eq. 6 would divide rounding noise by rounding noise, so the local model
+/// of the nearest centre answers instead and [`Prediction::supported`] is false.
 pub const LWR_MIN_WEIGHT: f64 = 1e-12;
 
 /// Where the receptive-field centres go.
@@ -44,7 +54,7 @@ pub enum Centres {
         sequences: Vec<Vec<Vec<f64>>>,
     },
     /// These centres, in raw units, standardized by the model's standardizer (`fields` is
-    /// ignored: one field per row).
+    /// ignored: one receptive field per row).
     Explicit {
         /// Rows of p raw input values.
         raw: Vec<Vec<f64>>,
@@ -57,121 +67,214 @@ impl Default for Centres {
     }
 }
 
-/// Hyperparameters of [`Lwr`], checked by [`Lwr::fit`].
+/// Checked parameters of LWR, built by [`LwrParams::check`](crate::ParamGuard::check); see
+/// [`LwrParams`] for their meaning. Stored in every [`LwrModel`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct LwrParams {
-    /// Number of receptive fields M placed by k-means++ or arc length (default 30;
-    /// with `odd`, the number of the positive half).
-    pub fields: usize,
-    /// Gaussian kernel width σ in z-units (default 1.0: a field sees about one standard
-    /// deviation of every input around its centre).
-    pub bandwidth: f64,
-    /// Relative ridge on the local slopes, `γ_m = ridge · tr(S̃ᵀW_mS̃)/p` (default 1e-6:
-    /// scale-free, and small enough to leave well-determined directions untouched).
-    pub ridge: f64,
-    /// Centre placement (default k-means++ with seed 0).
-    pub centres: Centres,
-    /// Constrain the model to be odd, `f(−x) = −f(x)` bit for bit (default false); see
-    /// [`Lwr`].
-    pub odd: bool,
+pub struct LwrValidParams {
+    fields: usize,
+    bandwidth: f64,
+    ridge: f64,
+    centres: Centres,
+    odd: bool,
 }
 
-impl Default for LwrParams {
-    fn default() -> Self {
-        Self { fields: 30, bandwidth: 1.0, ridge: 1e-6, centres: Centres::default(), odd: false }
+impl LwrValidParams {
+    /// Number of receptive fields M placed by k-means++ or arc length.
+    pub fn fields(&self) -> usize {
+        self.fields
     }
-}
-
-impl LwrParams {
-    /// Sets [`LwrParams::fields`].
-    pub fn fields(mut self, fields: usize) -> Self {
-        self.fields = fields;
-        self
+    /// Gaussian kernel width σ in z-units.
+    pub fn bandwidth(&self) -> f64 {
+        self.bandwidth
     }
-    /// Sets [`LwrParams::bandwidth`].
-    pub fn bandwidth(mut self, bandwidth: f64) -> Self {
-        self.bandwidth = bandwidth;
-        self
+    /// Relative ridge on the local slopes.
+    pub fn ridge(&self) -> f64 {
+        self.ridge
     }
-    /// Sets [`LwrParams::ridge`].
-    pub fn ridge(mut self, ridge: f64) -> Self {
-        self.ridge = ridge;
-        self
+    /// Centre placement.
+    pub fn centres(&self) -> &Centres {
+        &self.centres
     }
-    /// Sets [`LwrParams::centres`].
-    pub fn centres(mut self, centres: Centres) -> Self {
-        self.centres = centres;
-        self
-    }
-    /// Sets [`LwrParams::odd`].
-    pub fn odd(mut self, odd: bool) -> Self {
-        self.odd = odd;
-        self
+    /// Whether the model is odd.
+    pub fn odd(&self) -> bool {
+        self.odd
     }
 
-    /// Checks the parameters for `p` inputs; the error names the parameter and its value.
-    pub fn check(&self, p: usize) -> Result<()> {
-        let bad = |name, value: String, reason: &str| {
-            Err(Error::InvalidParameter { name, value, reason: reason.into() })
-        };
+    /// The one check of LWR's parameters; the length of centre rows against the data's
+    /// inputs is checked by the fit, which knows them.
+    fn check_all(&self) -> Result<()> {
         if !(self.bandwidth.is_finite() && self.bandwidth > 0.0) {
-            return bad("bandwidth", self.bandwidth.to_string(), "must be finite and > 0");
+            return Err(invalid("bandwidth", self.bandwidth, "must be finite and > 0"));
         }
         if !(self.ridge.is_finite() && self.ridge >= 0.0) {
-            return bad("ridge", self.ridge.to_string(), "must be finite and >= 0");
+            return Err(invalid("ridge", self.ridge, "must be finite and >= 0"));
+        }
+        let too_many = |name: &'static str, n: usize| {
+            invalid(
+                name,
+                n,
+                format!(
+                    "at most {LWR_MAX_FIELDS} receptive fields: every query evaluates all of \
+                     them, so query time and model size grow with their number"
+                ),
+            )
+        };
+        match &self.centres {
+            Centres::KMeansPlusPlus { .. } | Centres::ArcLength { .. } => {
+                if self.fields == 0 {
+                    return Err(invalid("fields", 0, "must be >= 1"));
+                }
+                if self.fields > LWR_MAX_FIELDS {
+                    return Err(too_many("fields", self.fields));
+                }
+            }
+            Centres::Explicit { .. } => {}
         }
         match &self.centres {
-            Centres::KMeansPlusPlus { .. } | Centres::ArcLength { .. } if self.fields == 0 => {
-                bad("fields", "0".into(), "must be >= 1")
-            }
             Centres::Explicit { raw } => {
                 if raw.is_empty() {
-                    return bad(
+                    return Err(invalid(
                         "centres",
-                        "Explicit with no rows".into(),
+                        "Explicit with no rows",
                         "give at least one centre",
-                    );
+                    ));
                 }
-                check_rows("centres", raw.iter(), p)
+                if raw.len() > LWR_MAX_FIELDS {
+                    return Err(too_many("centres", raw.len()));
+                }
+                check_rows(raw.iter())
             }
             Centres::ArcLength { sequences } => {
                 if sequences.iter().all(Vec::is_empty) {
-                    return bad(
+                    return Err(invalid(
                         "centres",
-                        "ArcLength with no rows".into(),
+                        "ArcLength with no rows",
                         "give at least one row",
-                    );
+                    ));
                 }
-                check_rows("centres", sequences.iter().flatten(), p)
+                check_rows(sequences.iter().flatten())
             }
             Centres::KMeansPlusPlus { .. } => Ok(()),
         }
     }
+
+    /// The number of values of every centre row, if the placement has rows.
+    fn centre_row_len(&self) -> Option<usize> {
+        match &self.centres {
+            Centres::Explicit { raw } => raw.first().map(Vec::len),
+            Centres::ArcLength { sequences } => sequences.iter().flatten().next().map(Vec::len),
+            Centres::KMeansPlusPlus { .. } => None,
+        }
+    }
 }
 
-fn check_rows<'a>(
-    name: &'static str,
-    rows: impl Iterator<Item = &'a Vec<f64>>,
-    p: usize,
-) -> Result<()> {
-    for (i, r) in rows.enumerate() {
+/// Centre rows: non-empty, all of one length, finite.
+fn check_rows<'a>(mut rows: impl Iterator<Item = &'a Vec<f64>>) -> Result<()> {
+    let Some(first) = rows.next() else { return Ok(()) };
+    let p = first.len();
+    if p == 0 {
+        return Err(invalid(
+            "centres",
+            "row 0 with no values",
+            "every centre row needs one value per input",
+        ));
+    }
+    for (i, r) in std::iter::once(first).chain(rows).enumerate() {
         if r.len() != p {
-            return Err(Error::InvalidParameter {
-                name,
-                value: format!("row {i} with {} values", r.len()),
-                reason: format!("every centre row needs {p} values (one per input)"),
-            });
+            return Err(invalid(
+                "centres",
+                format!("row {i} with {} values", r.len()),
+                format!("every centre row needs the {p} values of row 0 (one per input)"),
+            ));
         }
         if let Some(j) = r.iter().position(|v| !v.is_finite()) {
-            return Err(Error::InvalidParameter {
-                name,
-                value: format!("row {i}, column {j} = {}", r[j]),
-                reason: "centre rows must be finite".into(),
-            });
+            return Err(invalid(
+                "centres",
+                format!("row {i}, column {j} = {}", r[j]),
+                "centre rows must be finite",
+            ));
         }
     }
     Ok(())
 }
+
+/// Locally weighted regression (Eq. 6); see the module documentation for the formulas.
+///
+/// Each receptive field's local model is a real weighted least-squares solve over the
+/// augmented, centred input `[z − c_m, 1]` (the paper prints `b_m` as a vector divided by a
+/// scalar, which is weighted least squares only for one regressor): the (p + 1) × (p + 1)
+/// normal matrix is formed row by row and solved by Cholesky, with the relative ridge `γ_m`
+/// on the slopes only. Receptive fields with too few effective points are left out and
+/// reported ([`LwrModel::skipped_fields`]). Fields are solved in parallel; the result does
+/// not depend on the thread count. Inputs: at most [`LWR_MAX_INPUTS`]; no per-row weights.
+///
+/// With `odd = true` the standardizer is [`Standardizer::zero_mean`], every placed centre
+/// `c` gets a twin `−c` whose local model is the mirror of `c`'s (same slopes, negated
+/// intercept), and the model is odd bit for bit, so `f(0) = 0` exactly. On training data
+/// that are symmetric under negation (a set and its negative) this is, in exact arithmetic,
+/// the unconstrained fit with the same centres.
+///
+/// ```
+/// use regress::{Dataset, Fit, LwrParams, ParamGuard, Predict};
+/// use regress::faer::Mat;
+///
+/// let x = Mat::from_fn(50, 1, |i, _| i as f64 * 0.1);
+/// let y: Vec<f64> = (0..50).map(|i| (i as f64 * 0.1).sin()).collect();
+/// let params = LwrParams::default().fields(10).bandwidth(0.3).check()?;
+/// let model = params.fit(&Dataset::new(x.as_ref(), &y)?)?;
+/// assert!((model.predict(&[2.0]) - 2f64.sin()).abs() < 0.05);
+/// assert!(!model.evaluate(&[1e3]).supported);
+/// # Ok::<(), regress::Error>(())
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct LwrParams(LwrValidParams);
+
+impl Default for LwrParams {
+    /// 30 receptive fields by k-means++ with seed 0, bandwidth 1, ridge 1e-6, not odd.
+    fn default() -> Self {
+        Self(LwrValidParams {
+            fields: 30,
+            bandwidth: 1.0,
+            ridge: 1e-6,
+            centres: Centres::default(),
+            odd: false,
+        })
+    }
+}
+
+impl LwrParams {
+    /// Number of receptive fields M placed by k-means++ or arc length (1 to
+    /// [`LWR_MAX_FIELDS`]; default 30; with `odd`, the number of the positive half).
+    pub fn fields(mut self, fields: usize) -> Self {
+        self.0.fields = fields;
+        self
+    }
+    /// Gaussian kernel width σ in z-units (> 0; default 1.0: a receptive field sees about
+    /// one standard deviation of every input around its centre).
+    pub fn bandwidth(mut self, bandwidth: f64) -> Self {
+        self.0.bandwidth = bandwidth;
+        self
+    }
+    /// Relative ridge on the local slopes, `γ_m = ridge · tr(S̃ᵀW_mS̃)/p` (≥ 0; default 1e-6:
+    /// scale-free, and small enough to leave well-determined directions untouched).
+    pub fn ridge(mut self, ridge: f64) -> Self {
+        self.0.ridge = ridge;
+        self
+    }
+    /// Centre placement (default k-means++ with seed 0; at most [`LWR_MAX_FIELDS`] explicit
+    /// rows).
+    pub fn centres(mut self, centres: Centres) -> Self {
+        self.0.centres = centres;
+        self
+    }
+    /// Constrain the model to be odd, `f(−x) = −f(x)` bit for bit (default false).
+    pub fn odd(mut self, odd: bool) -> Self {
+        self.0.odd = odd;
+        self
+    }
+}
+
+param_guard!(LwrParams, LwrValidParams);
 
 /// Why a field was left out of a model.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -195,57 +298,33 @@ pub struct SkippedField {
     pub reason: SkipReason,
 }
 
-/// Locally weighted regression (Eq. 6); see the module documentation for the formulas.
-///
-/// Each field's local model is a real weighted least-squares solve over the augmented,
-/// centred input `[z − c_m, 1]` (the paper prints `b_m` as a vector divided by a scalar,
-/// which is weighted least squares only for one regressor): the (p + 1) × (p + 1) normal
-/// matrix is formed row by row and solved by Cholesky, with the relative ridge `γ_m` on
-/// the slopes only. Fields with too few effective points are left out and reported
-/// ([`LwrModel::skipped_fields`]).
-///
-/// With `odd = true` the standardizer is [`Standardizer::zero_mean`], every placed centre
-/// `c` gets a twin `−c` whose local model is the mirror of `c`'s (same slopes, negated
-/// intercept), and the model is odd bit for bit, so `f(0) = 0` exactly. On training data
-/// that are symmetric under negation (a set and its negative) this is, in exact arithmetic,
-/// the unconstrained fit with the same centres.
-#[derive(Clone, Debug, Default)]
-pub struct Lwr {
-    params: LwrParams,
-}
-
-/// The outcome of one field's solve.
+/// The outcome of one receptive field's solve.
 enum FieldFit {
     Used { slopes: Vec<f64>, intercept: f64 },
     Skipped { n_eff: f64, reason: SkipReason },
 }
 
-impl Lwr {
-    /// A learner with the given parameters (checked by [`Lwr::fit`]).
-    pub fn new(params: LwrParams) -> Self {
-        Self { params }
-    }
+impl Fit for LwrValidParams {
+    type Model = LwrModel;
 
-    /// The parameters.
-    pub fn params(&self) -> &LwrParams {
-        &self.params
-    }
-
-    /// Fits `x` (n × p raw inputs, p ≤ [`LWR_MAX_INPUTS`]) to `y` (n). Fields are solved in
-    /// parallel; the result does not depend on the thread count.
-    pub fn fit(&self, x: MatRef<'_, f64>, y: &[f64]) -> Result<LwrModel> {
-        check_xy(x, y)?;
+    fn fit(&self, data: &Dataset<'_>) -> Result<LwrModel> {
+        if data.weights().is_some() {
+            return Err(Error::UnusedWeights { method: "LWR" });
+        }
+        let (x, y) = (data.x(), data.y());
         let (n, p) = (x.nrows(), x.ncols());
         if p > LWR_MAX_INPUTS {
-            return Err(Error::DimensionMismatch {
-                what: format!("LWR inputs (at most {LWR_MAX_INPUTS} are supported)"),
-                expected: LWR_MAX_INPUTS,
-                found: p,
-            });
+            return Err(Error::TooManyInputs { method: "LWR", found: p, max: LWR_MAX_INPUTS });
         }
-        self.params.check(p)?;
+        if let Some(len) = self.centre_row_len().filter(|&len| len != p) {
+            return Err(invalid(
+                "centres",
+                format!("rows of {len} values"),
+                format!("the data have {p} inputs: every centre row needs one value per input"),
+            ));
+        }
         let standardizer =
-            if self.params.odd { Standardizer::zero_mean(x)? } else { Standardizer::fit(x)? };
+            if self.odd { Standardizer::zero_mean(x)? } else { Standardizer::fit(x)? };
         let mut z = vec![0.0; n * p];
         let mut xrow = vec![0.0; p];
         for i in 0..n {
@@ -259,17 +338,17 @@ impl Lwr {
             standardizer.transform_into(raw, &mut out);
             out
         };
-        let placed: Vec<f64> = match &self.params.centres {
-            Centres::KMeansPlusPlus { seed } => kmeans_pp(&z, p, self.params.fields, *seed),
+        let placed: Vec<f64> = match &self.centres {
+            Centres::KMeansPlusPlus { seed } => kmeans_pp(&z, p, self.fields, *seed),
             Centres::Explicit { raw } => raw.iter().flat_map(to_z).collect(),
             Centres::ArcLength { sequences } => {
                 let zs: Vec<Vec<Vec<f64>>> =
                     sequences.iter().map(|s| s.iter().map(to_z).collect()).collect();
-                merge_close(arc_length(&zs, p, self.params.fields), p)
+                merge_close(arc_length(&zs, p, self.fields), p)
             }
         };
-        let inv2s2 = 0.5 / (self.params.bandwidth * self.params.bandwidth);
-        let ridge = self.params.ridge;
+        let inv2s2 = 0.5 / (self.bandwidth * self.bandwidth);
+        let ridge = self.ridge;
         let fits: Vec<FieldFit> =
             placed.par_chunks_exact(p).map(|c| fit_field(&z, y, c, inv2s2, ridge)).collect();
         let mut centres = Vec::new();
@@ -297,7 +376,7 @@ impl Lwr {
         }
         // The model keeps the centres it placed, not the data they were placed along: an
         // arc-length placement over long sequences would otherwise store every input row.
-        let mut params = self.params.clone();
+        let mut params = self.clone();
         if let Centres::ArcLength { .. } = params.centres {
             params.centres = Centres::Explicit {
                 raw: placed
@@ -402,12 +481,16 @@ fn cholesky_solve(a: &mut [f64], r: &mut [f64], q: usize) -> Option<()> {
     r.iter().all(|v| v.is_finite()).then_some(())
 }
 
-/// A fitted LWR model (Eq. 6): the standardizer, the used fields' centres (z-units) and
-/// local models `b_mᵀ[z − c_m, 1]`, and the fields that were left out.
+/// A fitted LWR model (Eq. 6): the standardizer, the used receptive fields' centres
+/// (z-units) and local models `b_mᵀ[z − c_m, 1]`, and the receptive fields that were left out.
+///
+/// A loaded model is checked: its parameters pass [`LwrParams`]'s check, 1 to
+/// [`LWR_MAX_INPUTS`] inputs, 1 to [`LWR_MAX_FIELDS`] receptive fields, centres and slopes of
+/// fields × inputs values, every value finite, the standardizer valid (zero means when odd).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "LwrModelRepr", into = "LwrModelRepr")]
 pub struct LwrModel {
-    params: LwrParams,
+    params: LwrValidParams,
     standardizer: Standardizer,
     dim: usize,
     /// Used fields (the positive half when odd), row-major K × p, z-units.
@@ -425,7 +508,7 @@ pub struct LwrModel {
 /// error instead of a model that panics in `predict`.
 #[derive(Clone, Serialize, Deserialize)]
 struct LwrModelRepr {
-    params: LwrParams,
+    params: LwrValidParams,
     standardizer: Standardizer,
     centres: Vec<f64>,
     slopes: Vec<f64>,
@@ -449,35 +532,61 @@ impl From<LwrModel> for LwrModelRepr {
 impl TryFrom<LwrModelRepr> for LwrModel {
     type Error = Error;
     fn try_from(r: LwrModelRepr) -> Result<Self> {
+        const M: &str = "LWR";
+        r.params.check_all().map_err(|e| bad_model(M, "params", e.to_string()))?;
         let p = r.standardizer.dim();
         let k = r.intercepts.len();
-        let sizes_ok = r.standardizer.scale.len() == p
-            && (1..=LWR_MAX_INPUTS).contains(&p)
-            && k >= 1
-            && r.centres.len() == k * p
-            && r.slopes.len() == k * p;
-        if !sizes_ok {
-            return Err(Error::DimensionMismatch {
-                what: "stored LWR model: centres/slopes vs fields × inputs".into(),
-                expected: k * p,
-                found: r.centres.len().max(r.slopes.len()),
-            });
+        if !(1..=LWR_MAX_INPUTS).contains(&p) {
+            return Err(bad_model(
+                M,
+                "standardizer",
+                format!("{p} inputs, not 1 to {LWR_MAX_INPUTS}"),
+            ));
         }
-        check_vector("inputs", &r.standardizer.mean)?;
-        if r.standardizer.scale.iter().any(|s| !(s.is_finite() && *s > 0.0)) {
-            return Err(Error::Singular("stored LWR model has a non-positive scale".into()));
+        if !(1..=LWR_MAX_FIELDS).contains(&k) {
+            return Err(bad_model(
+                M,
+                "intercepts",
+                format!("{k} receptive fields, not 1 to {LWR_MAX_FIELDS}"),
+            ));
         }
-        check_vector("inputs", &r.centres)?;
-        check_vector("inputs", &r.slopes)?;
-        check_vector("targets", &r.intercepts)?;
-        if !(r.params.bandwidth.is_finite() && r.params.bandwidth > 0.0) {
-            return Err(Error::InvalidParameter {
-                name: "bandwidth",
-                value: r.params.bandwidth.to_string(),
-                reason: "must be finite and > 0".into(),
-            });
+        for (part, v) in [("centres", &r.centres), ("slopes", &r.slopes)] {
+            if v.len() != k * p {
+                return Err(bad_model(
+                    M,
+                    part,
+                    format!("{} values for {k} receptive fields × {p} inputs", v.len()),
+                ));
+            }
+        }
+        for (part, v) in
+            [("centres", &r.centres), ("slopes", &r.slopes), ("intercepts", &r.intercepts)]
+        {
+            check_vector("model", v).map_err(|e| bad_model(M, part, e.to_string()))?;
+        }
+        if let Some(len) = r.params.centre_row_len().filter(|&len| len != p) {
+            return Err(bad_model(
+                M,
+                "params.centres",
+                format!("rows of {len} values for {p} inputs"),
+            ));
+        }
+        if r.params.odd && r.standardizer.mean().iter().any(|&m| m != 0.0) {
+            return Err(bad_model(M, "standardizer", "an odd model standardizes with mean 0"));
+        }
+        for (i, f) in r.skipped.iter().enumerate() {
+            if f.centre_z.len() != p || !(f.n_eff.is_finite() && f.n_eff >= 0.0) {
+                return Err(bad_model(
+                    M,
+                    format!("skipped field {i}"),
+                    "needs one centre value per input and a finite effective sample size ≥ 0",
+                ));
+            }
         }
         let inv2s2 = 0.5 / (r.params.bandwidth * r.params.bandwidth);
+        if !inv2s2.is_finite() {
+            return Err(bad_model(M, "params.bandwidth", "so small that 1/(2σ²) overflows"));
+        }
         Ok(Self {
             params: r.params,
             standardizer: r.standardizer,
@@ -532,11 +641,11 @@ impl LwrModel {
     /// The parameters the model was fitted with; arc-length placements are recorded as
     /// the explicit centres they produced (raw units), so the model does not carry the
     /// sequences it was placed along.
-    pub fn params(&self) -> &LwrParams {
+    pub fn params(&self) -> &LwrValidParams {
         &self.params
     }
 
-    /// Number of fields the model uses (with `odd`, both halves).
+    /// Number of receptive fields the model uses (with `odd`, both halves).
     pub fn n_fields(&self) -> usize {
         self.intercepts.len() * if self.params.odd { 2 } else { 1 }
     }
@@ -560,7 +669,7 @@ impl LwrModel {
     }
 
     #[inline]
-    fn predict_plain(&self, z: &[f64]) -> f64 {
+    fn predict_plain(&self, z: &[f64]) -> Prediction {
         let (mut wsum, mut ysum, mut wmax) = (0.0, 0.0, 0.0f64);
         let (mut near_d2, mut near_y) = (f64::INFINITY, 0.0);
         let fields = self.centres.chunks_exact(self.dim).zip(self.slopes.chunks_exact(self.dim));
@@ -581,13 +690,17 @@ impl LwrModel {
                 near_y = local;
             }
         }
-        if wmax < LWR_MIN_WEIGHT { near_y } else { ysum / wsum }
+        if wmax >= LWR_MIN_WEIGHT {
+            Prediction { value: ysum / wsum, supported: true }
+        } else {
+            Prediction { value: near_y, supported: false }
+        }
     }
 
     /// The odd model sums each field and its twin first, so that the sum at `−z` is the
     /// negated sum at `z` term by term, bit for bit.
     #[inline]
-    fn predict_odd(&self, z: &[f64]) -> f64 {
+    fn predict_odd(&self, z: &[f64]) -> Prediction {
         let (mut wsum, mut ysum, mut wmax) = (0.0, 0.0, 0.0f64);
         let (mut near_d2, mut near_y) = (f64::INFINITY, 0.0);
         let fields = self.centres.chunks_exact(self.dim).zip(self.slopes.chunks_exact(self.dim));
@@ -618,7 +731,11 @@ impl LwrModel {
                 };
             }
         }
-        if wmax < LWR_MIN_WEIGHT { near_y } else { ysum / wsum }
+        if wmax >= LWR_MIN_WEIGHT {
+            Prediction { value: ysum / wsum, supported: true }
+        } else {
+            Prediction { value: near_y, supported: false }
+        }
     }
 }
 
@@ -627,10 +744,19 @@ impl Predict for LwrModel {
         self.dim
     }
 
-    /// Eq. 6 at the raw input `x`; when every field's weight is below [`LWR_MIN_WEIGHT`],
-    /// the local model of the nearest centre (z-units). Does not allocate.
+    /// [`Predict::evaluate`]'s value. Unchecked: a wrong length panics, a NaN gives NaN.
     #[inline]
     fn predict(&self, x: &[f64]) -> f64 {
+        self.evaluate(x).value
+    }
+
+    /// Eq. 6 at the raw input `x`, supported when some receptive field's kernel weight is at
+    /// least [`LWR_MIN_WEIGHT`]. Otherwise unsupported, with the local model of the nearest
+    /// centre (z-units) as the value: the same local model that answers just inside the
+    /// edge, continued linearly (0 when even the squared distances overflow). Unchecked like
+    /// [`Predict::predict`]; does not allocate.
+    #[inline]
+    fn evaluate(&self, x: &[f64]) -> Prediction {
         let mut buf = [0.0; LWR_MAX_INPUTS];
         let z = &mut buf[..self.dim];
         self.standardizer.transform_into(x, z);
@@ -641,7 +767,12 @@ impl Predict for LwrModel {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::ParamGuard;
     use faer::Mat;
+
+    fn fit(params: LwrParams, x: &Mat<f64>, y: &[f64]) -> Result<LwrModel> {
+        params.fit(&Dataset::new(x.as_ref(), y).unwrap())
+    }
 
     fn grid(n: usize) -> Mat<f64> {
         Mat::from_fn(n * n, 2, |i, j| if j == 0 { (i % n) as f64 } else { (i / n) as f64 * 0.5 })
@@ -663,9 +794,7 @@ mod tests {
         let x = grid(6);
         let y: Vec<f64> = (0..36).map(|i| i as f64).collect();
         let far = vec![vec![100.0, 100.0], vec![2.5, 1.25]];
-        let m = Lwr::new(LwrParams::default().centres(Centres::Explicit { raw: far }))
-            .fit(x.as_ref(), &y)
-            .unwrap();
+        let m = fit(LwrParams::default().centres(Centres::Explicit { raw: far }), &x, &y).unwrap();
         assert_eq!(m.n_fields(), 1);
         assert_eq!(m.skipped_fields().len(), 1);
         assert_eq!(m.skipped_fields()[0].index, 0);
@@ -676,7 +805,7 @@ mod tests {
     fn all_fields_skipped_is_an_error() {
         let x = grid(3);
         let y = vec![1.0; 9];
-        let e = Lwr::new(LwrParams::default().bandwidth(1e-3)).fit(x.as_ref(), &y).unwrap_err();
+        let e = fit(LwrParams::default().bandwidth(1e-3), &x, &y).unwrap_err();
         assert!(matches!(e, Error::NoUsableFields { required: 3, .. }), "{e}");
     }
 
@@ -684,8 +813,7 @@ mod tests {
     fn far_queries_use_the_nearest_field() {
         let x = grid(6);
         let y: Vec<f64> = (0..36).map(|i| ((i % 6) as f64).sin()).collect();
-        let m =
-            Lwr::new(LwrParams::default().fields(4).bandwidth(0.5)).fit(x.as_ref(), &y).unwrap();
+        let m = fit(LwrParams::default().fields(4).bandwidth(0.5), &x, &y).unwrap();
         let q = [1e4, 1e4];
         let mut z = [0.0; 2];
         m.standardizer().transform_into(&q, &mut z);
@@ -694,7 +822,16 @@ mod tests {
         let k = (0..cs.len()).min_by(|&a, &b| d2(&cs[a]).total_cmp(&d2(&cs[b]))).unwrap();
         let want = ls[k].0[0] * (z[0] - cs[k][0]) + ls[k].0[1] * (z[1] - cs[k][1]) + ls[k].1;
         assert_eq!(m.predict(&q), want);
+        assert_eq!(m.evaluate(&q), Prediction { value: want, supported: false });
         assert!(m.max_weight(&q) < LWR_MIN_WEIGHT);
+        assert!(m.evaluate(&[2.0, 1.0]).supported);
+    }
+
+    #[test]
+    fn check_names_the_bound_and_why() {
+        let e = LwrParams::default().fields(LWR_MAX_FIELDS + 1).check().unwrap_err();
+        let msg = e.to_string();
+        assert!(msg.contains("`fields` = 10001") && msg.contains("at most 10000"), "{msg}");
     }
 
     #[test]
@@ -705,9 +842,15 @@ mod tests {
             (LwrParams::default().fields(0), "fields"),
             (LwrParams::default().bandwidth(-1.0), "bandwidth"),
             (LwrParams::default().ridge(f64::NAN), "ridge"),
+            (LwrParams::default().fields(LWR_MAX_FIELDS + 1), "fields"),
             (LwrParams::default().centres(Centres::Explicit { raw: vec![vec![1.0]] }), "centres"),
+            (
+                LwrParams::default()
+                    .centres(Centres::Explicit { raw: vec![vec![1.0, 2.0], vec![1.0]] }),
+                "centres",
+            ),
         ] {
-            let e = Lwr::new(p).fit(x.as_ref(), &y).unwrap_err();
+            let e = fit(p, &x, &y).unwrap_err();
             assert!(matches!(e, Error::InvalidParameter { name: n, .. } if n == name), "{e}");
         }
     }
@@ -716,11 +859,17 @@ mod tests {
     fn serde_rejects_inconsistent_models() {
         let x = grid(4);
         let y: Vec<f64> = (0..16).map(|i| i as f64).collect();
-        let m = Lwr::new(LwrParams::default().fields(2)).fit(x.as_ref(), &y).unwrap();
+        let m = fit(LwrParams::default().fields(2), &x, &y).unwrap();
         let mut repr = LwrModelRepr::from(m.clone());
         let back = LwrModel::try_from(repr.clone()).unwrap();
         assert_eq!(back, m);
-        repr.slopes.pop();
+        let mut short = repr.clone();
+        short.slopes.pop();
+        assert!(matches!(LwrModel::try_from(short), Err(Error::InvalidModel { .. })));
+        let mut nan = repr.clone();
+        nan.centres[0] = f64::NAN;
+        assert!(LwrModel::try_from(nan).is_err());
+        repr.params.bandwidth = 0.0;
         assert!(LwrModel::try_from(repr).is_err());
     }
 }

@@ -5,9 +5,21 @@ use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use regress::{
-    Centres, Error, LinearRegression, Lwr, LwrParams, Predict, Standardizer, WeightedLeastSquares,
-    WlsParams,
+    Centres, Dataset, Error, Fit, LinearModel, LrParams, LwrModel, LwrParams, ParamGuard, Predict,
+    Result, Standardizer, WlsParams,
 };
+
+fn lr(x: &Mat<f64>, y: &[f64]) -> Result<LinearModel> {
+    LrParams::default().fit(&Dataset::new(x.as_ref(), y)?)
+}
+
+fn wls(params: &WlsParams, x: &Mat<f64>, y: &[f64], w: &[f64]) -> Result<LinearModel> {
+    params.fit(&Dataset::new(x.as_ref(), y)?.with_weights(w)?)
+}
+
+fn lwr(params: LwrParams, x: &Mat<f64>, y: &[f64]) -> Result<LwrModel> {
+    params.check()?.fit(&Dataset::new(x.as_ref(), y)?)
+}
 
 /// A deterministic, irregular design: n rows of p inputs in roughly [−2, 2].
 fn design(n: usize, p: usize) -> Mat<f64> {
@@ -30,11 +42,11 @@ fn lr_through_exact_points_recovers_the_coefficients() {
     let x = design(12, 3);
     let b = [1.5, -2.0, 0.25];
     let y = linear(&x, &b, 4.0);
-    let m = LinearRegression.fit(x.as_ref(), &y).unwrap();
-    for (got, want) in m.slopes.iter().zip(b) {
+    let m = lr(&x, &y).unwrap();
+    for (got, want) in m.slopes().iter().zip(b) {
         assert!((got - want).abs() < 1e-12, "{m:?}");
     }
-    assert!((m.intercept - 4.0).abs() < 1e-12, "{m:?}");
+    assert!((m.intercept() - 4.0).abs() < 1e-12, "{m:?}");
     assert!((m.predict(&[1.0, 1.0, 1.0]) - 3.75).abs() < 1e-12);
 }
 
@@ -43,8 +55,8 @@ fn a_zero_weight_row_does_not_change_wls() {
     let x = design(15, 2);
     let y: Vec<f64> = (0..15).map(|i| (i as f64 * 0.7).cos() + x[(i, 0)]).collect();
     let w: Vec<f64> = (0..15).map(|i| 0.5 + (i % 4) as f64).collect();
-    let wls = WeightedLeastSquares::new(WlsParams::default().ridge(0.1));
-    let base = wls.fit(x.as_ref(), &y, &w).unwrap();
+    let params = WlsParams::default().ridge(0.1);
+    let base = wls(&params, &x, &y, &w).unwrap();
     // The same data with a wild extra row of weight 0 in the middle.
     let x2 = Mat::from_fn(16, 2, |i, j| match i.cmp(&7) {
         std::cmp::Ordering::Less => x[(i, j)],
@@ -55,16 +67,16 @@ fn a_zero_weight_row_does_not_change_wls() {
     y2.insert(7, -1e9);
     let mut w2 = w.clone();
     w2.insert(7, 0.0);
-    assert_eq!(wls.fit(x2.as_ref(), &y2, &w2).unwrap(), base);
+    assert_eq!(wls(&params, &x2, &y2, &w2).unwrap(), base);
 }
 
 #[test]
 fn wls_with_unit_weights_is_lr() {
     let x = design(30, 3);
     let y: Vec<f64> = (0..30).map(|i| (i as f64).sqrt() - x[(i, 1)]).collect();
-    let a = LinearRegression.fit(x.as_ref(), &y).unwrap();
-    let b = WeightedLeastSquares::default().fit(x.as_ref(), &y, &[1.0; 30]).unwrap();
-    for (u, v) in a.slopes.iter().zip(&b.slopes) {
+    let a = lr(&x, &y).unwrap();
+    let b = wls(&WlsParams::default(), &x, &y, &[1.0; 30]).unwrap();
+    for (u, v) in a.slopes().iter().zip(b.slopes()) {
         assert!((u - v).abs() < 1e-12);
     }
 }
@@ -79,7 +91,7 @@ fn lwr_with_ridge_zero_reproduces_linear_functions() {
     for fields in [1, 2, 5, 12, 30] {
         for bandwidth in [0.3, 0.7, 1.0, 3.0] {
             let params = LwrParams::default().fields(fields).bandwidth(bandwidth).ridge(0.0);
-            let m = match Lwr::new(params).fit(x.as_ref(), &y) {
+            let m = match lwr(params, &x, &y) {
                 Ok(m) if m.skipped_fields().is_empty() => m,
                 _ => continue,
             };
@@ -102,10 +114,8 @@ fn lwr_with_ridge_zero_reproduces_linear_functions() {
 fn one_wide_lwr_field_is_lr() {
     let x = design(60, 2);
     let y: Vec<f64> = (0..60).map(|i| (x[(i, 0)] * 2.0).sin() + x[(i, 1)].powi(2)).collect();
-    let lr = LinearRegression.fit(x.as_ref(), &y).unwrap();
-    let lwr = Lwr::new(LwrParams::default().fields(1).bandwidth(1e6).ridge(0.0))
-        .fit(x.as_ref(), &y)
-        .unwrap();
+    let lr = lr(&x, &y).unwrap();
+    let lwr = lwr(LwrParams::default().fields(1).bandwidth(1e6).ridge(0.0), &x, &y).unwrap();
     assert_eq!(lwr.n_fields(), 1);
     for i in 0..60 {
         let q = row(&x, i);
@@ -118,8 +128,8 @@ fn one_wide_lwr_field_is_lr() {
 fn lwr_follows_a_curve_that_lr_cannot() {
     let x = Mat::from_fn(200, 1, |i, _| i as f64 * 0.05);
     let y: Vec<f64> = (0..200).map(|i| (x[(i, 0)]).sin()).collect();
-    let m = Lwr::new(LwrParams::default().fields(30).bandwidth(0.1)).fit(x.as_ref(), &y).unwrap();
-    let lr = LinearRegression.fit(x.as_ref(), &y).unwrap();
+    let m = lwr(LwrParams::default().fields(30).bandwidth(0.1), &x, &y).unwrap();
+    let lr = lr(&x, &y).unwrap();
     let err =
         |f: &dyn Fn(f64) -> f64| (0..200).map(|i| (f(x[(i, 0)]) - y[i]).abs()).fold(0.0, f64::max);
     let (e_lwr, e_lr) = (err(&|v| m.predict(&[v])), err(&|v| lr.predict(&[v])));
@@ -131,10 +141,11 @@ fn arc_length_centres_span_the_reference_sequence() {
     let x = design(80, 2);
     let y = linear(&x, &[1.0, 1.0], 0.0);
     let seq: Vec<Vec<f64>> = (0..=10).map(|k| vec![-1.0 + 0.2 * k as f64, 0.5]).collect();
-    let m = Lwr::new(
+    let m = lwr(
         LwrParams::default().fields(6).centres(Centres::ArcLength { sequences: vec![seq] }),
+        &x,
+        &y,
     )
-    .fit(x.as_ref(), &y)
     .unwrap();
     let s = m.standardizer();
     let c = m.centres_z();
@@ -154,13 +165,14 @@ fn odd_lwr_is_bit_exactly_odd_and_matches_the_free_fit_on_symmetric_data() {
     let x = Mat::from_fn(120, 3, |i, j| if i < 60 { half[(i, j)] } else { -half[(i - 60, j)] });
     let y: Vec<f64> = (0..120).map(|i| f(&row(&x, i))).collect();
     let raw = vec![vec![0.5, 0.2, -0.3], vec![1.2, -0.8, 0.4], vec![0.0, 0.0, 0.0]];
-    let odd = Lwr::new(
+    let odd = lwr(
         LwrParams::default()
             .bandwidth(0.8)
             .odd(true)
             .centres(Centres::Explicit { raw: raw.clone() }),
+        &x,
+        &y,
     )
-    .fit(x.as_ref(), &y)
     .unwrap();
     assert_eq!(odd.n_fields(), 6);
     assert_eq!(odd.predict(&[0.0, 0.0, 0.0]), 0.0);
@@ -174,8 +186,7 @@ fn odd_lwr_is_bit_exactly_odd_and_matches_the_free_fit_on_symmetric_data() {
     let both: Vec<Vec<f64>> =
         raw.iter().cloned().chain(raw.iter().map(|c| c.iter().map(|v| -v).collect())).collect();
     let free =
-        Lwr::new(LwrParams::default().bandwidth(0.8).centres(Centres::Explicit { raw: both }))
-            .fit(x.as_ref(), &y)
+        lwr(LwrParams::default().bandwidth(0.8).centres(Centres::Explicit { raw: both }), &x, &y)
             .unwrap();
     for i in 0..60 {
         let q = row(&x, 2 * i);
@@ -188,7 +199,7 @@ fn odd_lwr_is_bit_exactly_odd_and_matches_the_free_fit_on_symmetric_data() {
 fn lwr_model_round_trips_through_serde() {
     let x = design(50, 2);
     let y: Vec<f64> = (0..50).map(|i| x[(i, 0)].exp()).collect();
-    let m = Lwr::new(LwrParams::default().fields(5)).fit(x.as_ref(), &y).unwrap();
+    let m = lwr(LwrParams::default().fields(5), &x, &y).unwrap();
     let bytes = postcard::to_allocvec(&m).unwrap();
     let back: regress::LwrModel = postcard::from_bytes(&bytes).unwrap();
     assert_eq!(back, m);
@@ -210,9 +221,9 @@ fn nan_in_inputs_or_targets_is_located() {
     let y = vec![1.0; 10];
     x[(3, 1)] = f64::NAN;
     for e in [
-        LinearRegression.fit(x.as_ref(), &y).unwrap_err(),
-        Lwr::default().fit(x.as_ref(), &y).unwrap_err(),
-        WeightedLeastSquares::default().fit(x.as_ref(), &y, &[1.0; 10]).unwrap_err(),
+        lr(&x, &y).unwrap_err(),
+        lwr(LwrParams::default(), &x, &y).unwrap_err(),
+        wls(&WlsParams::default(), &x, &y, &[1.0; 10]).unwrap_err(),
     ] {
         assert!(matches!(e, Error::NonFinite { what: "inputs", row: 3, column: 1, .. }), "{e}");
         assert!(e.to_string().contains("row 3, column 1"), "{e}");
@@ -220,16 +231,16 @@ fn nan_in_inputs_or_targets_is_located() {
     let x = design(10, 2);
     let mut y = vec![1.0; 10];
     y[7] = f64::INFINITY;
-    let e = LinearRegression.fit(x.as_ref(), &y).unwrap_err();
+    let e = lr(&x, &y).unwrap_err();
     assert!(matches!(e, Error::NonFinite { what: "targets", row: 7, .. }), "{e}");
 }
 
 #[test]
 fn mismatched_rows_are_an_error() {
     let x = design(10, 2);
-    let e = LinearRegression.fit(x.as_ref(), &[1.0; 9]).unwrap_err();
+    let e = lr(&x, &[1.0; 9]).unwrap_err();
     assert!(matches!(e, Error::DimensionMismatch { expected: 10, found: 9, .. }), "{e}");
-    let e = WeightedLeastSquares::default().fit(x.as_ref(), &[1.0; 10], &[1.0; 11]).unwrap_err();
+    let e = wls(&WlsParams::default(), &x, &[1.0; 10], &[1.0; 11]).unwrap_err();
     assert!(matches!(e, Error::DimensionMismatch { expected: 10, found: 11, .. }), "{e}");
 }
 
@@ -237,19 +248,17 @@ fn mismatched_rows_are_an_error() {
 fn fewer_rows_than_parameters_needs_a_ridge() {
     let x = design(3, 3);
     let y = [1.0, 2.0, 3.0];
-    let e = LinearRegression.fit(x.as_ref(), &y).unwrap_err();
+    let e = lr(&x, &y).unwrap_err();
     assert!(matches!(e, Error::TooFewRows { found: 3, required: 4, .. }), "{e}");
     let w = [1.0, 1.0, 1.0];
-    assert!(WeightedLeastSquares::default().fit(x.as_ref(), &y, &w).is_err());
-    let ridged = WeightedLeastSquares::new(WlsParams { ridge: 1e-3 }).fit(x.as_ref(), &y, &w);
+    assert!(wls(&WlsParams::default(), &x, &y, &w).is_err());
+    let ridged = wls(&WlsParams::default().ridge(1e-3), &x, &y, &w);
     assert!(ridged.is_ok(), "{ridged:?}");
     // Positive weights on only three rows of five is also too few.
     let x = design(5, 3);
-    let e = WeightedLeastSquares::default()
-        .fit(x.as_ref(), &[1.0; 5], &[1.0, 0.0, 1.0, 0.0, 1.0])
-        .unwrap_err();
+    let e = wls(&WlsParams::default(), &x, &[1.0; 5], &[1.0, 0.0, 1.0, 0.0, 1.0]).unwrap_err();
     assert!(matches!(e, Error::TooFewRows { found: 3, required: 4, .. }), "{e}");
-    let e = Lwr::new(LwrParams::default().ridge(0.0)).fit(design(3, 3).as_ref(), &y).unwrap_err();
+    let e = lwr(LwrParams::default().ridge(0.0), &design(3, 3), &y).unwrap_err();
     assert!(matches!(e, Error::NoUsableFields { required: 4, .. }), "{e}");
 }
 
@@ -257,23 +266,23 @@ fn fewer_rows_than_parameters_needs_a_ridge() {
 fn bad_weights_are_errors() {
     let x = design(8, 1);
     let y = vec![0.0; 8];
-    let wls = WeightedLeastSquares::default();
-    let e = wls.fit(x.as_ref(), &y, &[0.0; 8]).unwrap_err();
+    let params = WlsParams::default();
+    let e = wls(&params, &x, &y, &[0.0; 8]).unwrap_err();
     assert_eq!(e, Error::ZeroTotalWeight);
     let mut w = vec![1.0; 8];
     w[5] = -0.5;
-    let e = wls.fit(x.as_ref(), &y, &w).unwrap_err();
+    let e = wls(&params, &x, &y, &w).unwrap_err();
     assert_eq!(e, Error::NegativeWeight { row: 5, value: -0.5 });
     assert!(e.to_string().contains("row 5"), "{e}");
     w[5] = f64::NAN;
-    let e = wls.fit(x.as_ref(), &y, &w).unwrap_err();
+    let e = wls(&params, &x, &y, &w).unwrap_err();
     assert!(matches!(e, Error::NonFinite { what: "weights", row: 5, .. }), "{e}");
 }
 
 #[test]
 fn predict_checked_rejects_bad_queries() {
     let x = design(10, 2);
-    let m = LinearRegression.fit(x.as_ref(), &linear(&x, &[1.0, 2.0], 0.0)).unwrap();
+    let m = lr(&x, &linear(&x, &[1.0, 2.0], 0.0)).unwrap();
     assert!(matches!(m.predict_checked(&[1.0]), Err(Error::DimensionMismatch { .. })));
     assert!(matches!(m.predict_checked(&[1.0, f64::NAN]), Err(Error::NonFinite { .. })));
     let q = Mat::from_fn(3, 3, |_, _| 0.0);
@@ -284,7 +293,7 @@ fn predict_checked_rejects_bad_queries() {
 fn predict_batch_matches_predict_serial_and_parallel() {
     let x = design(200, 2);
     let y: Vec<f64> = (0..200).map(|i| (x[(i, 0)] - x[(i, 1)]).tanh()).collect();
-    let m = Lwr::new(LwrParams::default().fields(8)).fit(x.as_ref(), &y).unwrap();
+    let m = lwr(LwrParams::default().fields(8), &x, &y).unwrap();
     let q = design(regress::PARALLEL_BATCH_THRESHOLD + 10, 2);
     let batch = m.predict_batch(q.as_ref()).unwrap();
     for i in (0..q.nrows()).step_by(97) {
@@ -322,12 +331,12 @@ proptest! {
         let x = Mat::from_fn(n, p, |_, _| rng.random_range(-10.0..10.0));
         let b = &coef[..p];
         let y = linear(&x, b, intercept);
-        let m = LinearRegression.fit(x.as_ref(), &y).unwrap();
+        let m = lr(&x, &y).unwrap();
         let norm = b.iter().map(|v| v * v).sum::<f64>().sqrt().max(intercept.abs()).max(1e-3);
-        for (got, want) in m.slopes.iter().zip(b) {
-            prop_assert!((got - want).abs() <= 1e-9 * norm, "{:?} vs {:?}", m.slopes, b);
+        for (got, want) in m.slopes().iter().zip(b) {
+            prop_assert!((got - want).abs() <= 1e-9 * norm, "{:?} vs {:?}", m.slopes(), b);
         }
-        prop_assert!((m.intercept - intercept).abs() <= 1e-9 * norm);
+        prop_assert!((m.intercept() - intercept).abs() <= 1e-9 * norm);
     }
 
     #[test]
@@ -336,10 +345,10 @@ proptest! {
         let y: Vec<f64> = (0..60).map(|i| (x[(i, 0)] * 1.5).sin() + 0.3 * x[(i, 1)]).collect();
         let (xp, yp) = permuted(&x, &y, seed);
         let params = LwrParams::default().fields(6).bandwidth(0.7);
-        let a = Lwr::new(params.clone()).fit(x.as_ref(), &y).unwrap();
-        let b = Lwr::new(params).fit(xp.as_ref(), &yp).unwrap();
-        let la = LinearRegression.fit(x.as_ref(), &y).unwrap();
-        let lb = LinearRegression.fit(xp.as_ref(), &yp).unwrap();
+        let a = lwr(params.clone(), &x, &y).unwrap();
+        let b = lwr(params, &xp, &yp).unwrap();
+        let la = lr(&x, &y).unwrap();
+        let lb = lr(&xp, &yp).unwrap();
         for i in 0..20 {
             let q = row(&x, i * 3);
             let (u, v) = (a.predict(&q), b.predict(&q));
@@ -366,7 +375,7 @@ proptest! {
             s.inverse_into(&zi, &mut xi);
             for j in 0..cols.len() {
                 prop_assert_eq!(zi[j], z[(i, j)]);
-                prop_assert!((xi[j] - r[j]).abs() <= 1e-12 * (r[j].abs() + s.scale[j]));
+                prop_assert!((xi[j] - r[j]).abs() <= 1e-12 * (r[j].abs() + s.scale()[j]));
             }
         }
         for j in 0..cols.len() {

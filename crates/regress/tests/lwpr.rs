@@ -3,7 +3,9 @@
 use faer::Mat;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use regress::{Error, FitOrder, Lwpr, LwprModel, LwprParams, Predict, fit_lwpr_baseline};
+use regress::{
+    Dataset, Error, Fit, FitOrder, LWPR_MAX_EPOCHS, LwprModel, LwprParams, ParamGuard, Predict,
+};
 
 mod common;
 use common::{cross, gauss};
@@ -48,19 +50,21 @@ fn cross_nmse(mut predict: impl FnMut(f64, f64) -> f64) -> f64 {
     se / n / var
 }
 
+/// Fits `params` with `epochs` passes in `order` on `x`, `y`.
+fn train(params: LwprParams, x: &Mat<f64>, y: &[f64], epochs: usize, order: FitOrder) -> LwprModel {
+    params.epochs(epochs).order(order).fit(&Dataset::new(x.as_ref(), y).unwrap()).unwrap()
+}
+
 fn train_cross(params: LwprParams) -> LwprModel {
     let (x, y) = sample(500, 2, 0.1, 7, |r| cross(r[0], r[1]));
-    let mut model = Lwpr::new(params, 2).unwrap();
-    model.fit(x.as_ref(), &y, 20, FitOrder::Shuffled { seed: 1, stream: 0 }).unwrap();
-    model
+    train(params, &x, &y, 20, FitOrder::Shuffled { seed: 1, stream: 0 })
 }
 
 #[test]
 fn cross_with_defaults_and_with_the_papers_tuning() {
     let default = train_cross(LwprParams::default());
     let nmse_default = cross_nmse(|a, b| default.predict(&[a, b]));
-    let tuned_params =
-        LwprParams { init_d: 50.0, init_alpha: 250.0, w_gen: 0.2, ..LwprParams::default() };
+    let tuned_params = LwprParams::default().init_d(50.0).init_alpha(250.0).w_gen(0.2);
     let tuned = train_cross(tuned_params);
     let nmse_tuned = cross_nmse(|a, b| tuned.predict(&[a, b]));
     eprintln!(
@@ -85,8 +89,7 @@ fn cross_with_defaults_and_with_the_papers_tuning() {
 fn noisy_sine_1d() {
     let f = |r: &[f64]| (3.0 * r[0]).sin();
     let (x, y) = sample(400, 1, 0.1, 11, f);
-    let mut model = Lwpr::new(LwprParams::default(), 1).unwrap();
-    model.fit(x.as_ref(), &y, 20, FitOrder::Shuffled { seed: 2, stream: 0 }).unwrap();
+    let model = train(LwprParams::default(), &x, &y, 20, FitOrder::Shuffled { seed: 2, stream: 0 });
     let grid: Vec<f64> = (0..201).map(|i| -0.95 + 1.9 * i as f64 / 200.0).collect();
     let mse = grid.iter().map(|&g| (model.predict(&[g]) - f(&[g])).powi(2)).sum::<f64>() / 201.0;
     eprintln!("sine: MSE {mse:.5}, {} fields", model.n_receptive_fields());
@@ -106,10 +109,8 @@ fn five_inputs_two_relevant() {
         |r: &[f64]| [r[0], r[1], 0.5 * (r[0] + r[1]), 0.5 * (r[0] - r[1]), 0.8 * r[0] - 0.2 * r[1]];
     let (x2, y) = sample(500, 2, 0.1, 7, |r| cross(r[0], r[1]));
     let x5 = Mat::from_fn(500, 5, |i, j| mix(&[x2[(i, 0)], x2[(i, 1)]])[j]);
-    let mut m2 = Lwpr::new(LwprParams::default(), 2).unwrap();
-    m2.fit(x2.as_ref(), &y, 20, FitOrder::Shuffled { seed: 1, stream: 0 }).unwrap();
-    let mut m5 = Lwpr::new(LwprParams::default(), 5).unwrap();
-    m5.fit(x5.as_ref(), &y, 20, FitOrder::Shuffled { seed: 1, stream: 0 }).unwrap();
+    let m2 = train(LwprParams::default(), &x2, &y, 20, FitOrder::Shuffled { seed: 1, stream: 0 });
+    let m5 = train(LwprParams::default(), &x5, &y, 20, FitOrder::Shuffled { seed: 1, stream: 0 });
     let nmse2 = cross_nmse(|a, b| m2.predict(&[a, b]));
     let nmse5 = cross_nmse(|a, b| m5.predict(&mix(&[a, b])));
     let max_proj = m5.n_projections().into_iter().max().unwrap();
@@ -133,10 +134,8 @@ fn cross_with_three_irrelevant_inputs() {
     let (x2, y) = sample(500, 2, 0.1, 7, |r| cross(r[0], r[1]));
     let mut rng = ChaCha8Rng::seed_from_u64(70);
     let x5 = Mat::from_fn(500, 5, |i, j| if j < 2 { x2[(i, j)] } else { 0.05 * gauss(&mut rng) });
-    let mut m2 = Lwpr::new(LwprParams::default(), 2).unwrap();
-    m2.fit(x2.as_ref(), &y, 20, FitOrder::Shuffled { seed: 1, stream: 0 }).unwrap();
-    let mut m5 = Lwpr::new(LwprParams::default(), 5).unwrap();
-    m5.fit(x5.as_ref(), &y, 20, FitOrder::Shuffled { seed: 1, stream: 0 }).unwrap();
+    let m2 = train(LwprParams::default(), &x2, &y, 20, FitOrder::Shuffled { seed: 1, stream: 0 });
+    let m5 = train(LwprParams::default(), &x5, &y, 20, FitOrder::Shuffled { seed: 1, stream: 0 });
     let nmse2 = cross_nmse(|a, b| m2.predict(&[a, b]));
     // Queries draw fresh noise for inputs 3–5: a local model that fitted slopes on them errs.
     let mut q_rng = ChaCha8Rng::seed_from_u64(71);
@@ -173,9 +172,8 @@ fn cross_with_three_irrelevant_inputs() {
 fn linear_function_few_fields_small_error() {
     let f = |r: &[f64]| 0.5 + 2.0 * r[0] - r[1];
     let (x, y) = sample(300, 2, 0.0, 5, f);
-    let params = LwprParams { init_d: 1.0, ..LwprParams::default() };
-    let mut model = Lwpr::new(params, 2).unwrap();
-    model.fit(x.as_ref(), &y, 10, FitOrder::File).unwrap();
+    let params = LwprParams::default().init_d(1.0);
+    let model = train(params, &x, &y, 10, FitOrder::File);
     let mut worst: f64 = 0.0;
     for i in 0..11 {
         for j in 0..11 {
@@ -192,8 +190,7 @@ fn linear_function_few_fields_small_error() {
 fn same_seed_same_bytes_other_seed_other_model() {
     let (x, y) = sample(200, 2, 0.1, 3, |r| cross(r[0], r[1]));
     let fit = |seed: u64, stream: u64| {
-        let mut m = Lwpr::new(LwprParams::default(), 2).unwrap();
-        m.fit(x.as_ref(), &y, 3, FitOrder::Shuffled { seed, stream }).unwrap();
+        let m = train(LwprParams::default(), &x, &y, 3, FitOrder::Shuffled { seed, stream });
         serde_json::to_string(&m).unwrap()
     };
     let a = fit(4, 0);
@@ -209,24 +206,9 @@ fn same_seed_same_bytes_other_seed_other_model() {
 }
 
 #[test]
-fn baseline_helper_normalizes_by_std() {
-    // Inputs on very different scales: the baseline divides each by its standard deviation.
-    let (x, y) = sample(300, 2, 0.05, 9, |r| cross(r[0], r[1]));
-    let scaled = Mat::from_fn(300, 2, |i, j| x[(i, j)] * if j == 0 { 100.0 } else { 0.01 });
-    let model = fit_lwpr_baseline(scaled.as_ref(), &y, 1).unwrap();
-    let sd = LwprParams::std_norm_in(scaled.as_ref());
-    assert_eq!(model.params().norm_in, sd);
-    assert!((sd[0] / 100.0 - 1.0 / 3f64.sqrt()).abs() < 0.05);
-    let nmse = cross_nmse(|a, b| model.predict(&[100.0 * a, 0.01 * b]));
-    assert!(nmse < 0.3, "nMSE {nmse}");
-    let constant = Mat::from_fn(10, 1, |_, _| 2.0);
-    assert_eq!(LwprParams::std_norm_in(constant.as_ref()), vec![1.0]);
-}
-
-#[test]
 fn meta_learning_and_full_metric_run_and_learn() {
     for (diag_only, meta) in [(false, false), (true, true), (false, true)] {
-        let params = LwprParams { diag_only, meta, ..LwprParams::default() };
+        let params = LwprParams::default().diag_only(diag_only).meta(meta);
         let model = train_cross(params);
         let nmse = cross_nmse(|a, b| model.predict(&[a, b]));
         eprintln!("diag_only={diag_only} meta={meta}: nMSE {nmse:.4}");
@@ -236,7 +218,7 @@ fn meta_learning_and_full_metric_run_and_learn() {
 
 #[test]
 fn pruning_removes_overlapping_fields() {
-    let params = LwprParams { w_gen: 0.2, w_prune: 0.3, ..LwprParams::default() };
+    let params = LwprParams::default().w_gen(0.2).w_prune(0.3);
     let model = train_cross(params);
     assert!(model.n_pruned() > 0);
     let default = train_cross(LwprParams::default());
@@ -246,7 +228,8 @@ fn pruning_removes_overlapping_fields() {
 
 #[test]
 fn bad_input_gives_typed_errors() {
-    let mut model = Lwpr::new(LwprParams::default(), 2).unwrap();
+    let checked = LwprParams::default().check().unwrap();
+    let mut model = LwprModel::new(&checked, 2).unwrap();
     assert!(matches!(model.update(&[f64::NAN, 0.0], 1.0), Err(Error::NonFinite { .. })));
     assert!(matches!(
         model.update(&[0.0, 0.0], f64::INFINITY),
@@ -261,18 +244,29 @@ fn bad_input_gives_typed_errors() {
     assert!(model.predict_checked(&[0.0, f64::NAN]).is_err());
 
     let x = Mat::from_fn(3, 3, |i, j| (i + j) as f64);
+    let data = Dataset::new(x.as_ref(), &[1.0, 2.0, 3.0]).unwrap();
     assert!(matches!(
-        model.fit(x.as_ref(), &[1.0, 2.0, 3.0], 1, FitOrder::File),
+        model.train(&data, 1, FitOrder::File),
         Err(Error::DimensionMismatch { expected: 2, found: 3, .. })
     ));
-    let mut x2 = Mat::from_fn(3, 2, |i, j| (i + j) as f64);
-    x2[(2, 1)] = f64::NAN;
+    let x2 = Mat::from_fn(3, 2, |i, j| (i + j) as f64);
+    let data2 = Dataset::new(x2.as_ref(), &[1.0, 2.0, 3.0]).unwrap();
     assert!(matches!(
-        model.fit(x2.as_ref(), &[1.0, 2.0, 3.0], 1, FitOrder::File),
-        Err(Error::NonFinite { row: 2, column: 1, .. })
+        model.train(&data2, 0, FitOrder::File),
+        Err(Error::InvalidParameter { name: "epochs", .. })
     ));
+    let weighted = data2.with_weights(&[1.0; 3]).unwrap();
+    assert_eq!(checked.fit(&weighted).unwrap_err(), Error::UnusedWeights { method: "LWPR" });
     assert_eq!(model.n_updates(), 0, "no partial update on bad data");
 
+    // Text that does not parse is refused by `set`; values outside their domain by `check`.
+    for (key, value) in [("diag_only", "yes"), ("init_alpha", "fast"), ("max_fields", "-1")] {
+        let mut p = LwprParams::default();
+        match p.set(key, value) {
+            Err(Error::InvalidParameter { name, .. }) => assert_eq!(name, key),
+            other => panic!("{key}={value}: {other:?}"),
+        }
+    }
     for (key, value) in [
         ("init_d", "0"),
         ("init_d", "-3"),
@@ -281,71 +275,103 @@ fn bad_input_gives_typed_errors() {
         ("w_gen", "1.5"),
         ("init_lambda", "1.2"),
         ("norm_in", "1,0"),
-        ("diag_only", "yes"),
-        ("init_alpha", "fast"),
+        ("max_fields", "0"),
+        ("max_fields", "10001"),
     ] {
         let mut p = LwprParams::default();
-        match p.set(key, value) {
+        p.set(key, value).unwrap();
+        match p.check() {
             Err(Error::InvalidParameter { name, .. }) => assert_eq!(name, key),
             other => panic!("{key}={value}: {other:?}"),
         }
     }
     let mut p = LwprParams::default();
     assert!(matches!(p.set("bandwidth", "1"), Err(Error::InvalidParameter { .. })));
-    p.init_d = 0.0;
-    assert!(matches!(Lwpr::new(p, 2), Err(Error::InvalidParameter { name: "init_d", .. })));
-    let p = LwprParams::default().with_norm_in(vec![1.0, 2.0, 3.0]);
-    assert!(matches!(Lwpr::new(p, 2), Err(Error::DimensionMismatch { .. })));
-    assert!(Lwpr::new(LwprParams::default(), 0).is_err());
+    let e = LwprParams::default().epochs(LWPR_MAX_EPOCHS + 1).check().unwrap_err();
+    assert!(e.to_string().contains("full pass"), "{e}");
+    let p = LwprParams::default().norm_in(vec![1.0, 2.0, 3.0]).check().unwrap();
+    assert!(matches!(LwprModel::new(&p, 2), Err(Error::DimensionMismatch { .. })));
+    assert!(LwprModel::new(&checked, 0).is_err());
+    assert!(matches!(LwprModel::new(&checked, 33), Err(Error::TooManyInputs { max: 32, .. })));
 }
 
 #[test]
 fn set_parses_every_key_and_defaults_match_the_library() {
-    let d = LwprParams::default();
+    let d = LwprParams::default().check().unwrap();
     assert_eq!(
-        (d.init_d, d.init_alpha, d.w_gen, d.w_prune, d.penalty),
+        (d.init_d(), d.init_alpha(), d.w_gen(), d.w_prune(), d.penalty()),
         (25.0, 50.0, 0.1, 1.0, 1e-6)
     );
-    assert!(d.diag_only && d.update_d && !d.meta);
-    assert_eq!((d.meta_rate, d.init_lambda, d.final_lambda), (250.0, 0.999, 0.99999));
-    assert_eq!((d.tau_lambda, d.init_s2, d.add_threshold, d.cutoff), (0.9999, 1e-10, 0.5, 0.001));
-    assert!(d.norm_in.is_empty());
+    assert!(d.diag_only() && d.update_d() && !d.meta());
+    assert_eq!((d.meta_rate(), d.init_lambda(), d.final_lambda()), (250.0, 0.999, 0.99999));
+    assert_eq!(
+        (d.tau_lambda(), d.init_s2(), d.add_threshold(), d.cutoff()),
+        (0.9999, 1e-10, 0.5, 0.001)
+    );
+    assert!(d.norm_in().is_empty());
+    assert_eq!((d.epochs(), d.order()), (10, FitOrder::Shuffled { seed: 0, stream: 0 }));
 
     let mut p = LwprParams::default();
     p.set("init_d", "50").unwrap();
     p.set("diag_only", "false").unwrap();
     p.set("meta", "true").unwrap();
     p.set("norm_in", "0.5, 2").unwrap();
-    assert_eq!(p.init_d, 50.0);
-    assert!(!p.diag_only && p.meta);
-    assert_eq!(p.norm_in, vec![0.5, 2.0]);
+    p.set("max_fields", "7").unwrap();
+    let p = p.check().unwrap();
+    assert_eq!(p.init_d(), 50.0);
+    assert!(!p.diag_only() && p.meta());
+    assert_eq!(p.norm_in(), &[0.5, 2.0]);
+    assert_eq!(p.max_fields(), 7);
     for key in LwprParams::KEYS {
         let mut q = LwprParams::default();
         let value = match *key {
             "diag_only" | "update_d" | "meta" => "true".to_string(),
             "norm_in" => "1".to_string(),
             "w_prune" => "0.9".to_string(),
+            "max_fields" => "100".to_string(),
             k => format!("{}", field(&d, k) * 0.5),
         };
         q.set(key, &value).unwrap_or_else(|e| panic!("{key}: {e}"));
+        q.check().unwrap_or_else(|e| panic!("{key}: {e}"));
     }
 }
 
-fn field(p: &LwprParams, key: &str) -> f64 {
+fn field(p: &regress::LwprValidParams, key: &str) -> f64 {
     match key {
-        "init_d" => p.init_d,
-        "init_alpha" => p.init_alpha,
-        "w_gen" => p.w_gen,
-        "penalty" => p.penalty,
-        "meta_rate" => p.meta_rate,
-        "init_lambda" => p.init_lambda,
-        "final_lambda" => p.final_lambda,
-        "tau_lambda" => p.tau_lambda,
-        "init_s2" => p.init_s2,
-        "add_threshold" => p.add_threshold,
-        "cutoff" => p.cutoff,
+        "init_d" => p.init_d(),
+        "init_alpha" => p.init_alpha(),
+        "w_gen" => p.w_gen(),
+        "penalty" => p.penalty(),
+        "meta_rate" => p.meta_rate(),
+        "init_lambda" => p.init_lambda(),
+        "final_lambda" => p.final_lambda(),
+        "tau_lambda" => p.tau_lambda(),
+        "init_s2" => p.init_s2(),
+        "add_threshold" => p.add_threshold(),
+        "cutoff" => p.cutoff(),
         other => panic!("no numeric field {other}"),
     }
+}
+
+#[test]
+fn max_fields_stops_growth_but_not_learning() {
+    let (x, y) = sample(300, 2, 0.0, 5, |r| cross(r[0], r[1]));
+    let free = train(LwprParams::default(), &x, &y, 2, FitOrder::File);
+    assert!(free.n_receptive_fields() > 5, "{}", free.n_receptive_fields());
+    let capped = train(LwprParams::default().max_fields(5), &x, &y, 2, FitOrder::File);
+    assert_eq!(capped.n_receptive_fields(), 5);
+    assert_eq!(capped.n_updates(), free.n_updates());
+}
+
+#[test]
+fn no_active_field_means_no_support() {
+    let model = train_cross(LwprParams::default());
+    let inside = model.evaluate(&[0.0, 0.0]);
+    assert!(inside.supported);
+    assert_eq!(inside.value.to_bits(), model.predict(&[0.0, 0.0]).to_bits());
+    let far = model.evaluate(&[50.0, 50.0]);
+    assert_eq!(far, regress::Prediction { value: 0.0, supported: false });
+    assert_eq!(model.predict_with_confidence(&[50.0, 50.0]), (0.0, f64::INFINITY));
 }
 
 #[test]

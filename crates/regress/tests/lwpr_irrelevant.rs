@@ -7,7 +7,7 @@ use faer::Mat;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
-use regress::{FitOrder, Lwpr, LwprModel, LwprParams, Predict};
+use regress::{Dataset, FitOrder, LwprModel, LwprParams, ParamGuard, Predict};
 
 mod common;
 use common::{cross, gauss};
@@ -83,20 +83,17 @@ struct Config {
 /// Trains on `n` samples and reports after each checkpoint of total updates.
 fn run(cfg: Config, dim: usize, n: usize, checkpoints: &[usize]) -> Vec<String> {
     let (x, y) = sample(n, dim, cfg.seed);
-    let params = LwprParams {
-        init_d: cfg.init_d,
-        meta: cfg.meta,
-        penalty: cfg.penalty,
-        ..LwprParams::default()
-    };
-    let mut model = Lwpr::new(params, dim).unwrap();
+    let params =
+        LwprParams::default().init_d(cfg.init_d).meta(cfg.meta).penalty(cfg.penalty).check();
+    let mut model = LwprModel::new(&params.unwrap(), dim).unwrap();
+    let data = Dataset::new(x.as_ref(), &y).unwrap();
     let mut done = 0;
     let mut epoch = 0u64;
     let mut out = Vec::new();
     for &updates in checkpoints {
         while done < updates {
             // One seed, one stream per epoch: every epoch a fresh permutation.
-            model.fit(x.as_ref(), &y, 1, FitOrder::Shuffled { seed: 1, stream: epoch }).unwrap();
+            model.train(&data, 1, FitOrder::Shuffled { seed: 1, stream: epoch }).unwrap();
             epoch += 1;
             done += n;
         }

@@ -1,9 +1,10 @@
-//! `predict` of the fitted models must not allocate: it runs inside control loops.
+//! `predict` and `evaluate` of the fitted models must not allocate: they run inside control
+//! loops.
 
 use std::alloc::System;
 
 use faer::Mat;
-use regress::{Centres, LinearRegression, Lwr, LwrParams, Predict};
+use regress::{Centres, Dataset, Fit, LrParams, LwprParams, LwrParams, Predict};
 use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
 
 #[global_allocator]
@@ -12,32 +13,43 @@ static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
 // One test function only: the counters are global, and a second test running on another
 // thread would allocate inside our measured region.
 #[test]
-fn predict_does_not_allocate() {
+fn predict_and_evaluate_do_not_allocate() {
     let n = 300;
     let x = Mat::from_fn(n, 5, |i, j| ((i * (j + 3)) % 17) as f64 * 0.1 + j as f64);
     let y: Vec<f64> =
         (0..n).map(|i| (x[(i, 0)] * 1.3).sin() + x[(i, 2)] - 0.2 * x[(i, 4)]).collect();
-    let lr = LinearRegression.fit(x.as_ref(), &y).unwrap();
-    let lwr = Lwr::new(LwrParams::default().fields(10)).fit(x.as_ref(), &y).unwrap();
-    let odd = Lwr::new(
-        LwrParams::default().odd(true).centres(Centres::Explicit { raw: vec![vec![1.0; 5]] }),
-    )
-    .fit(x.as_ref(), &y)
-    .unwrap();
+    let data = Dataset::new(x.as_ref(), &y).unwrap();
+    let lr = LrParams::default().fit(&data).unwrap();
+    let lwr = LwrParams::default().fields(10).fit(&data).unwrap();
+    let odd = LwrParams::default()
+        .odd(true)
+        .centres(Centres::Explicit { raw: vec![vec![1.0; 5]] })
+        .fit(&data)
+        .unwrap();
+    let lwpr = LwprParams::default().epochs(3).fit(&data).unwrap();
     let queries: Vec<[f64; 5]> =
         (0..50).map(|k| std::array::from_fn(|j| x[(k * 5, j)] + 0.01 * k as f64)).collect();
-    // Far outside the data every weight underflows and the nearest-field branch answers.
+    // Far outside the data every weight underflows and the fallbacks answer.
     let far = [1e6; 5];
 
     let region = Region::new(GLOBAL);
     let mut acc = 0.0;
-    for q in &queries {
+    let mut supported = 0;
+    for q in queries.iter().chain([&far]) {
         acc += lr.predict(q) + lwr.predict(q) + odd.predict(q) + lwr.max_weight(q);
+        acc += lwpr.predict(q) + lwpr.predict_with_confidence(q).0;
+        for p in [lr.evaluate(q), lwr.evaluate(q), odd.evaluate(q), lwpr.evaluate(q)] {
+            acc += p.value;
+            supported += usize::from(p.supported);
+        }
     }
-    acc += lwr.predict(&far) + odd.predict(&far);
     let stats = region.change();
 
     assert!(acc.is_finite());
+    // LR is always supported; far away neither LWR model nor LWPR is.
+    assert!((51..4 * 51 - 3).contains(&supported), "{supported}");
+    assert!(!lwr.evaluate(&far).supported && !odd.evaluate(&far).supported);
+    assert!(!lwpr.evaluate(&far).supported);
     assert_eq!(stats.allocations, 0, "{stats:?}");
     assert_eq!(stats.reallocations, 0, "{stats:?}");
 }

@@ -1,0 +1,47 @@
+//! The paper's LWPR baseline (the LWPR column of Table 1): the reference library's defaults
+//! with every input divided by its standard deviation, trained for a fixed number of shuffled
+//! epochs. Kept here, with the paper, rather than in `regress`, which knows no robots.
+
+use regress::faer::MatRef;
+use regress::{Dataset, Fit, FitOrder, LwprModel, LwprParams, Standardizer};
+
+/// Number of epochs of the paper's LWPR baseline ([`fit_lwpr_baseline`]).
+pub const BASELINE_EPOCHS: usize = 10;
+
+/// The paper's LWPR baseline on `x` (n × p) and `y` (n): the library's defaults with
+/// `norm_in` = the population standard deviation of every column of `x` (the
+/// [`Standardizer`]'s scale, so 1 for a constant column), trained for [`BASELINE_EPOCHS`]
+/// epochs in `Shuffled { seed: 0, stream }` order.
+pub fn fit_lwpr_baseline(x: MatRef<'_, f64>, y: &[f64], stream: u64) -> regress::Result<LwprModel> {
+    let data = Dataset::new(x, y)?;
+    LwprParams::default()
+        .norm_in(Standardizer::fit(x)?.scale().to_vec())
+        .epochs(BASELINE_EPOCHS)
+        .order(FitOrder::Shuffled { seed: 0, stream })
+        .fit(&data)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use regress::Predict;
+    use regress::faer::Mat;
+
+    #[test]
+    fn baseline_scales_inputs_by_their_deviation() {
+        // The same data in two unit systems give the same model once divided by the
+        // standard deviation.
+        let x = Mat::from_fn(300, 1, |i, _| -1.0 + 2.0 * i as f64 / 299.0);
+        let y: Vec<f64> = (0..300).map(|i| (3.0 * x[(i, 0)]).sin()).collect();
+        let scaled = Mat::from_fn(300, 1, |i, _| 1000.0 * x[(i, 0)]);
+        let a = fit_lwpr_baseline(x.as_ref(), &y, 1).unwrap();
+        let b = fit_lwpr_baseline(scaled.as_ref(), &y, 1).unwrap();
+        assert_eq!(a.n_receptive_fields(), b.n_receptive_fields());
+        let (qa, qb) = ([0.3], [300.0]);
+        assert!((a.predict(&qa) - b.predict(&qb)).abs() < 1e-9);
+        assert!((a.predict(&qa) - 0.9f64.sin()).abs() < 0.05, "{}", a.predict(&qa));
+        let sd = Standardizer::fit(scaled.as_ref()).unwrap().scale()[0];
+        assert_eq!(b.params().norm_in(), &[sd]);
+        assert_eq!(b.params().epochs(), BASELINE_EPOCHS);
+    }
+}

@@ -1,0 +1,689 @@
+//! One LWPR receptive field: its Gaussian activation, the incremental PLS regression, the
+//! gradient step on its distance metric and the growth of its projections (Vijayakumar,
+//! D'Souza & Schaal, Neural Computation 17, 2005, with the reference library's safeguards).
+
+use serde::{Deserialize, Serialize};
+
+use super::LwprValidParams;
+
+/// One receptive field. Projection r of the PLS regression occupies `[r·n, (r+1)·n)` of the
+/// n × n arrays (`u`, `p`, `sxresyres`, `ssxres`): capacity for n projections is allocated up
+/// front, so the field never reallocates. `m`, `d`, `alpha`, `b`, `h` are n × n row-major; `m`
+/// is upper triangular.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub(super) struct Field {
+    pub(super) n_reg: usize,
+    pub(super) trustworthy: bool,
+    pub(super) c: Vec<f64>,
+    pub(super) m: Vec<f64>,
+    pub(super) d: Vec<f64>,
+    pub(super) alpha: Vec<f64>,
+    pub(super) b: Vec<f64>,
+    pub(super) h: Vec<f64>,
+    pub(super) beta0: f64,
+    pub(super) mean_x: Vec<f64>,
+    pub(super) var_x: Vec<f64>,
+    pub(super) beta: Vec<f64>,
+    pub(super) u: Vec<f64>,
+    pub(super) p: Vec<f64>,
+    pub(super) sxresyres: Vec<f64>,
+    pub(super) ssxres: Vec<f64>,
+    pub(super) ss2: Vec<f64>,
+    pub(super) ssyres: Vec<f64>,
+    pub(super) trace_h: Vec<f64>,
+    pub(super) trace_r: Vec<f64>,
+    pub(super) sum_w: Vec<f64>,
+    pub(super) sum_e_cv2: Vec<f64>,
+    pub(super) n_data: Vec<f64>,
+    pub(super) lambda: Vec<f64>,
+    pub(super) s: Vec<f64>,
+    pub(super) sum_e2: f64,
+    pub(super) ssp: f64,
+    /// The local model as one linear map of the centred input, `yₖ = β₀ + slopeᵀ (x − mean_x)`,
+    /// refreshed after every update so predictions need no PLS pass.
+    pub(super) slope: Vec<f64>,
+}
+
+/// Scratch vectors of one update, allocated once per model.
+#[derive(Clone, Debug, Default)]
+pub(super) struct Workspace {
+    pub(super) xn: Vec<f64>,
+    pub(super) dx: Vec<f64>,
+    pub(super) xmz: Vec<f64>,
+    pub(super) z: Vec<f64>,
+    pub(super) xres: Vec<f64>,
+    pub(super) e_cv: Vec<f64>,
+    pub(super) ok: Vec<bool>,
+    pub(super) ps: Vec<f64>,
+    pub(super) pse: Vec<f64>,
+    pub(super) djdm: Vec<f64>,
+    pub(super) ddjdmdm: Vec<f64>,
+}
+
+impl Workspace {
+    pub(super) fn new(n: usize) -> Self {
+        Self {
+            xn: vec![0.0; n],
+            dx: vec![0.0; n],
+            xmz: vec![0.0; n],
+            z: vec![0.0; n],
+            xres: vec![0.0; n * n],
+            e_cv: vec![0.0; n],
+            ok: vec![false; n],
+            ps: vec![0.0; n],
+            pse: vec![0.0; n],
+            djdm: vec![0.0; n * n],
+            ddjdmdm: vec![0.0; n * n],
+        }
+    }
+}
+
+#[inline]
+pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(a, b)| a * b).sum()
+}
+
+impl Field {
+    /// A fresh field at `c` (normalized units) with offset `y`; metric from the model defaults
+    /// or copied from `template` (library: a field born next to a trusted one inherits its metric).
+    pub(super) fn new(
+        n: usize,
+        params: &LwprValidParams,
+        c: &[f64],
+        y: f64,
+        template: Option<&Field>,
+    ) -> Self {
+        let (m, d, alpha, beta0, n_reg) = match template {
+            Some(t) => (t.m.clone(), t.d.clone(), t.alpha.clone(), t.beta0, t.n_reg),
+            None => {
+                let mut m = vec![0.0; n * n];
+                let mut d = vec![0.0; n * n];
+                for j in 0..n {
+                    m[j * n + j] = params.init_d.sqrt();
+                    d[j * n + j] = params.init_d;
+                }
+                (m, d, vec![params.init_alpha; n * n], y, if n > 1 { 2 } else { 1 })
+            }
+        };
+        let b = alpha.iter().map(|a| (a + 1e-10).ln()).collect();
+        let mut u = vec![0.0; n * n];
+        let mut p = vec![0.0; n * n];
+        for r in 0..n_reg {
+            u[r * n + r] = 1.0;
+            p[r * n + r] = 1.0;
+        }
+        let per_reg = |init: f64| {
+            let mut v = vec![0.0; n];
+            v[..n_reg].fill(init);
+            v
+        };
+        let mut field = Self {
+            n_reg,
+            trustworthy: false,
+            c: c.to_vec(),
+            m,
+            d,
+            alpha,
+            b,
+            h: vec![0.0; n * n],
+            beta0,
+            mean_x: vec![0.0; n],
+            var_x: vec![0.0; n],
+            beta: vec![0.0; n],
+            u,
+            p,
+            sxresyres: vec![0.0; n * n],
+            ssxres: vec![0.0; n * n],
+            ss2: per_reg(params.init_s2),
+            ssyres: vec![0.0; n],
+            trace_h: vec![0.0; n],
+            trace_r: vec![0.0; n],
+            sum_w: per_reg(1e-10),
+            sum_e_cv2: vec![0.0; n],
+            n_data: per_reg(1e-10),
+            lambda: per_reg(params.init_lambda),
+            s: vec![0.0; n],
+            sum_e2: 0.0,
+            ssp: 0.0,
+            slope: vec![0.0; n],
+        };
+        field.refresh_slope(n);
+        field
+    }
+
+    /// Projections used for prediction: the newest one only after it has seen 2n samples.
+    #[inline]
+    pub(super) fn n_used(&self, n: usize) -> usize {
+        if self.n_data[self.n_reg - 1] <= 2.0 * n as f64 { self.n_reg - 1 } else { self.n_reg }
+    }
+
+    /// `(x − c)ᵀ D (x − c)` for normalized `xn`.
+    #[inline]
+    pub(super) fn dist(&self, xn: &[f64], n: usize, diag_only: bool) -> f64 {
+        if diag_only {
+            (0..n).map(|j| self.d[j * n + j] * (xn[j] - self.c[j]).powi(2)).sum()
+        } else {
+            let mut q = 0.0;
+            for i in 0..n {
+                let xi = xn[i] - self.c[i];
+                let row = &self.d[i * n..(i + 1) * n];
+                let mut acc = 0.0;
+                for j in 0..n {
+                    acc += row[j] * (xn[j] - self.c[j]);
+                }
+                q += xi * acc;
+            }
+            q
+        }
+    }
+
+    /// One sample with activation `w > 0.001`: means, PLS regression, distance metric,
+    /// projection growth, then the data counts and forgetting factors (library order).
+    pub(super) fn update(
+        &mut self,
+        params: &LwprValidParams,
+        n: usize,
+        ws: &mut Workspace,
+        y: f64,
+        w: f64,
+    ) {
+        let swl = self.sum_w[0] * self.lambda[0];
+        let inv = 1.0 / (swl + w);
+        for i in 0..n {
+            let mx = (swl * self.mean_x[i] + w * ws.xn[i]) * inv;
+            self.mean_x[i] = mx;
+            let d = ws.xn[i] - mx;
+            ws.xmz[i] = d;
+            self.var_x[i] = (swl * self.var_x[i] + w * d * d) * inv;
+        }
+        self.beta0 = (swl * self.beta0 + w * y) * inv;
+        let ymz = y - self.beta0;
+
+        let (e_cv, e) = self.update_regression(n, ws, ymz, w);
+        if params.update_d {
+            self.update_metric(params, n, ws, w, e_cv, e);
+        }
+        self.check_add_projection(params, n);
+        for r in 0..self.n_reg {
+            self.n_data[r] = self.n_data[r] * self.lambda[r] + 1.0;
+            self.lambda[r] = params.tau_lambda * self.lambda[r]
+                + params.final_lambda * (1.0 - params.tau_lambda);
+        }
+        self.refresh_slope(n);
+    }
+
+    /// Incremental PLS (2005 paper, Table 3): returns the leave-one-out error of the
+    /// projections used for prediction and the error after the update.
+    fn update_regression(&mut self, n: usize, ws: &mut Workspace, y: f64, w: f64) -> (f64, f64) {
+        let r_all = self.n_reg;
+        // Residual inputs before each projection, with the current (old) directions.
+        ws.xres[..n].copy_from_slice(&ws.xmz[..n]);
+        for j in 0..r_all {
+            let (head, tail) = ws.xres.split_at_mut((j + 1) * n);
+            let z = &head[j * n..];
+            let sj = dot(&self.u[j * n..(j + 1) * n], z);
+            self.s[j] = sj;
+            if j + 1 < r_all {
+                let pj = &self.p[j * n..(j + 1) * n];
+                for ((next, zi), pi) in tail[..n].iter_mut().zip(z).zip(pj) {
+                    *next = zi - pi * sj;
+                }
+            }
+        }
+        let mut acc = 0.0;
+        for j in 0..r_all {
+            acc += self.beta[j] * self.s[j];
+            self.sum_w[j] = self.sum_w[j] * self.lambda[j] + w;
+            ws.e_cv[j] = y - acc;
+        }
+        let mut ws2_ss2 = 0.0;
+        for j in 0..r_all {
+            let ytarget = if j == 0 { y } else { ws.e_cv[j - 1] };
+            let lam = self.lambda[j];
+            // The projection directions forget more slowly than the regressions on them.
+            let lam_slow = 0.9 + 0.1 * lam;
+            let wy = w * ytarget;
+            let z = &ws.xres[j * n..(j + 1) * n];
+            let sx = &mut self.sxresyres[j * n..(j + 1) * n];
+            let mut norm2 = 0.0;
+            for (s, zi) in sx.iter_mut().zip(z) {
+                *s = *s * lam_slow + wy * zi;
+                norm2 += *s * *s;
+            }
+            if norm2 > 1e-24 {
+                let inv = 1.0 / norm2.sqrt();
+                for (u, s) in self.u[j * n..(j + 1) * n].iter_mut().zip(sx.iter()) {
+                    *u = s * inv;
+                }
+            }
+            let wsj = w * self.s[j];
+            self.ss2[j] = lam * self.ss2[j] + self.s[j] * wsj;
+            self.ssyres[j] = lam * self.ssyres[j] + ytarget * wsj;
+            let inv_ss2 = 1.0 / self.ss2[j];
+            self.beta[j] = self.ssyres[j] * inv_ss2;
+            let ssx = &mut self.ssxres[j * n..(j + 1) * n];
+            let pj = &mut self.p[j * n..(j + 1) * n];
+            for ((q, pp), zi) in ssx.iter_mut().zip(pj.iter_mut()).zip(z) {
+                *q = lam * *q + wsj * zi;
+                *pp = *q * inv_ss2;
+            }
+            ws2_ss2 += wsj * wsj * inv_ss2;
+        }
+        self.ssp = self.lambda[r_all - 1] * self.ssp + ws2_ss2;
+
+        // Projections with the updated directions.
+        ws.z.copy_from_slice(&ws.xmz);
+        for j in 0..r_all {
+            let sj = dot(&self.u[j * n..(j + 1) * n], &ws.z);
+            self.s[j] = sj;
+            if j + 1 < r_all {
+                for (zi, pi) in ws.z.iter_mut().zip(&self.p[j * n..(j + 1) * n]) {
+                    *zi -= pi * sj;
+                }
+            }
+        }
+        let r_used = self.n_used(n);
+        let ypred: f64 = (0..r_used).map(|j| self.beta[j] * self.s[j]).sum();
+        let e_cv = if r_used == 0 { y } else { ws.e_cv[r_used - 1] };
+        let e = y - ypred;
+        if self.n_data[0] * (1.0 - self.lambda[0]) > 0.1 {
+            self.sum_e2 = self.sum_e2 * self.lambda[r_all - 1] + w * e * e;
+            for j in 0..r_all {
+                self.sum_e_cv2[j] =
+                    self.sum_e_cv2[j] * self.lambda[j] + w * ws.e_cv[j] * ws.e_cv[j];
+            }
+        }
+        if self.n_data[0] > 2.0 * n as f64 {
+            self.trustworthy = true;
+        }
+        (e_cv, e)
+    }
+
+    /// One gradient step on `M` for the penalized leave-one-out cost (2005 paper, Eqs. 3.1,
+    /// 3.2 and Table 4), with the library's safeguards: only projections that have seen enough
+    /// data contribute, a transient multiplier damps steps while the cost is still being
+    /// estimated, and an element whose step would exceed a tenth of `max |M|` is not moved but
+    /// has its learning rate halved.
+    fn update_metric(
+        &mut self,
+        params: &LwprValidParams,
+        n: usize,
+        ws: &mut Workspace,
+        w: f64,
+        e_cv: f64,
+        e: f64,
+    ) {
+        let r_all = self.n_reg;
+        let lam0 = self.lambda[0];
+        for r in 0..r_all {
+            ws.ok[r] = self.n_data[r] * (1.0 - lam0) > 0.1;
+        }
+        if !ws.ok[0] {
+            return;
+        }
+        let penalty = params.penalty / n as f64;
+        let e2 = e * e;
+        let e_cv2 = e_cv * e_cv;
+        let mut h = 0.0;
+        for r in 0..r_all {
+            if ws.ok[r] {
+                h += self.s[r] * self.s[r] / self.ss2[r];
+            }
+        }
+        h *= w;
+        let big_w = self.sum_w[0];
+        let big_e = if r_all == 1 {
+            self.sum_e_cv2[0]
+        } else if self.n_data[r_all - 1] > 2.0 * n as f64 {
+            self.sum_e_cv2[r_all - 1]
+        } else {
+            self.sum_e_cv2[r_all - 2]
+        };
+        let mut tm = self.sum_e2 / (big_e + 1e-10);
+        tm *= tm;
+        tm *= tm;
+        let tm = tm.min(1.0);
+
+        let mut dj1dw = -big_e / big_w + e_cv2;
+        for r in 0..r_all {
+            if ws.ok[r] {
+                let ps = self.s[r] / self.ss2[r];
+                let pse = e * ps;
+                ws.ps[r] = ps;
+                ws.pse[r] = pse;
+                dj1dw -= 2.0 * pse * self.trace_h[r] + 2.0 * ps * ps * self.trace_r[r];
+            } else {
+                ws.ps[r] = 0.0;
+                ws.pse[r] = 0.0;
+            }
+        }
+        dj1dw /= big_w;
+        let ddj1dwdw = if params.meta {
+            let spse: f64 = (0..r_all).map(|r| self.s[r] * ws.pse[r]).sum();
+            let mut v = 2.0 * (e2 * h / w - e_cv2 / big_w) + big_e / (big_w * big_w);
+            for r in 0..r_all {
+                v += 4.0 * (ws.pse[r] / big_w + ws.ps[r] * spse) * self.trace_h[r];
+            }
+            v / big_w
+        } else {
+            0.0
+        };
+        let ww = w / big_w;
+        let dwdq = -0.5 * w;
+        let ddwdqdq = 0.25 * w;
+        let pen2 = 2.0 * penalty;
+        for i in 0..n {
+            ws.dx[i] = ws.xn[i] - self.c[i];
+        }
+
+        // dJ/dM (and the curvature for meta-learning) on the free elements of M.
+        let mut max_m: f64 = 0.0;
+        if params.diag_only {
+            for j in 0..n {
+                let k = j * n + j;
+                max_m = max_m.max(self.m[k].abs());
+                let aux = 2.0 * self.m[k];
+                let dqdm = ws.dx[j] * ws.dx[j] * aux;
+                let dwdm = dqdm * dwdq;
+                ws.djdm[k] = ww * pen2 * self.d[k] * aux + dwdm * dj1dw;
+                if params.meta {
+                    let ddwdmdm = ddwdqdq * dqdm * dqdm + 2.0 * dwdq * ws.dx[j] * ws.dx[j];
+                    let ddj2 = pen2 * (2.0 * self.d[k] + aux * aux);
+                    ws.ddjdmdm[k] = ww * ddj2 + ddwdmdm * dj1dw + dwdm * dwdm * ddj1dwdw;
+                }
+            }
+        } else {
+            for a in 0..n {
+                for mm in a..n {
+                    let mut dq = 0.0;
+                    let mut sum_aux = 0.0;
+                    let mut sum_aux1 = 0.0;
+                    for i in a..n {
+                        let m_ai = self.m[a * n + i];
+                        dq += ws.dx[i] * m_ai;
+                        sum_aux += self.d[i * n + mm] * m_ai;
+                        sum_aux1 += if i == mm { 2.0 * m_ai * m_ai } else { m_ai * m_ai };
+                    }
+                    let k = a * n + mm;
+                    max_m = max_m.max(self.m[k].abs());
+                    let dqdm = 2.0 * ws.dx[mm] * dq;
+                    let dwdm = dqdm * dwdq;
+                    ws.djdm[k] = ww * 2.0 * pen2 * sum_aux + dwdm * dj1dw;
+                    if params.meta {
+                        let ddwdmdm = ddwdqdq * dqdm * dqdm + 2.0 * dwdq * ws.dx[mm] * ws.dx[mm];
+                        let ddj2 = 2.0 * pen2 * (self.d[mm * n + mm] + sum_aux1);
+                        ws.ddjdmdm[k] = ww * ddj2 + ddwdmdm * dj1dw + dwdm * dwdm * ddj1dwdw;
+                    }
+                }
+            }
+        }
+
+        let step = |k: usize, field: &mut Field, ws: &Workspace| {
+            let djdm = ws.djdm[k];
+            if params.meta {
+                // Incremental delta-bar-delta (Sutton 1992) on log learning rates, clipped.
+                let aux = (params.meta_rate * tm * djdm * field.h[k]).clamp(-0.1, 0.1);
+                field.b[k] = (field.b[k] - aux).clamp(-10.0, 10.0);
+                let alpha = field.b[k].exp();
+                field.alpha[k] = alpha;
+                let decay = (1.0 - alpha * ws.ddjdmdm[k] * tm).max(0.0);
+                field.h[k] = field.h[k] * decay - alpha * tm * djdm;
+            }
+            let delta = field.alpha[k] * tm * djdm;
+            if delta > 0.1 * max_m {
+                field.alpha[k] *= 0.5;
+            } else {
+                field.m[k] -= delta;
+            }
+        };
+        if params.diag_only {
+            for j in 0..n {
+                step(j * n + j, self, ws);
+                self.d[j * n + j] = self.m[j * n + j] * self.m[j * n + j];
+            }
+        } else {
+            for a in 0..n {
+                for mm in a..n {
+                    step(a * n + mm, self, ws);
+                }
+            }
+            for i in 0..n {
+                for j in i..n {
+                    let v: f64 = (0..=i).map(|k| self.m[k * n + i] * self.m[k * n + j]).sum();
+                    self.d[i * n + j] = v;
+                    self.d[j * n + i] = v;
+                }
+            }
+        }
+
+        // Memory traces of the leave-one-out cost, after the step, from trusted projections.
+        for r in 0..r_all {
+            if ws.ok[r] {
+                let lam = self.lambda[r];
+                self.trace_h[r] = lam * self.trace_h[r] + (w / (1.0 - h)) * self.s[r] * e_cv * tm;
+                self.trace_r[r] = lam * self.trace_r[r]
+                    + (w * w * e_cv2 / (1.0 - h)) * self.s[r] * self.s[r] * tm;
+            }
+        }
+    }
+
+    /// Adds a projection when the newest one reduced the leave-one-out error below
+    /// `add_threshold` times that of the one before, with enough data behind both.
+    fn check_add_projection(&mut self, params: &LwprValidParams, n: usize) {
+        let r = self.n_reg;
+        if r >= n {
+            return;
+        }
+        let mse_r = self.sum_e_cv2[r - 1] / self.sum_w[r - 1] + 1e-10;
+        let mse_r1 = self.sum_e_cv2[r - 2] / self.sum_w[r - 2] + 1e-10;
+        if mse_r < params.add_threshold * mse_r1
+            && self.n_data[r - 1] > 0.99 * self.n_data[0]
+            && self.n_data[r - 1] * (1.0 - self.lambda[r - 1]) > 0.5
+        {
+            let span = r * n..(r + 1) * n;
+            for v in [&mut self.u, &mut self.p, &mut self.sxresyres, &mut self.ssxres] {
+                v[span.clone()].fill(0.0);
+            }
+            self.u[r * n + r] = 1.0;
+            self.p[r * n + r] = 1.0;
+            self.beta[r] = 0.0;
+            self.ss2[r] = params.init_s2;
+            self.ssyres[r] = 0.0;
+            self.trace_h[r] = 0.0;
+            self.trace_r[r] = 0.0;
+            self.sum_w[r] = 1e-10;
+            self.sum_e_cv2[r] = 0.0;
+            self.n_data[r] = 0.0;
+            self.lambda[r] = params.init_lambda;
+            self.s[r] = 0.0;
+            self.ssp = 0.0;
+            self.n_reg = r + 1;
+        }
+    }
+
+    /// Collapses the used projections into one slope: with `z₁ = x − mean_x`,
+    /// `s_r = u_rᵀ z_r`, `z_{r+1} = z_r − p_r s_r`, the local prediction `Σ β_r s_r` is linear
+    /// in `z₁` with gradient `v₁`, `v_r = v_{r+1} + u_r (β_r − p_rᵀ v_{r+1})`.
+    fn refresh_slope(&mut self, n: usize) {
+        let r_used = self.n_used(n);
+        self.slope.fill(0.0);
+        for r in (0..r_used).rev() {
+            let u = &self.u[r * n..(r + 1) * n];
+            let pv = dot(&self.p[r * n..(r + 1) * n], &self.slope);
+            let coef = self.beta[r] - pv;
+            for (v, ui) in self.slope.iter_mut().zip(u) {
+                *v += ui * coef;
+            }
+        }
+    }
+}
+
+impl Field {
+    /// The activation `w = exp(−½ (x̃ − c)ᵀ D (x̃ − c))` at the raw input `x`, with
+    /// `x̃_j = x_j · inv_norm_j`; `None` when the squared distance reaches `dist_bound` or the
+    /// activation is at or below `cutoff` (the field is not active there).
+    #[inline]
+    pub(super) fn activation(
+        &self,
+        x: &[f64],
+        inv_norm: &[f64],
+        diag_only: bool,
+        dist_bound: f64,
+        cutoff: f64,
+    ) -> Option<f64> {
+        let n = inv_norm.len();
+        let xc = |j: usize| x[j] * inv_norm[j] - self.c[j];
+        let dist = if diag_only {
+            let mut q = 0.0;
+            for j in 0..n {
+                let v = xc(j);
+                q += self.d[j * n + j] * v * v;
+            }
+            q
+        } else {
+            let mut q = 0.0;
+            for i in 0..n {
+                let row = &self.d[i * n..(i + 1) * n];
+                q += xc(i) * (0..n).map(|j| row[j] * xc(j)).sum::<f64>();
+            }
+            q
+        };
+        if dist >= dist_bound {
+            return None;
+        }
+        let w = (-0.5 * dist).exp();
+        (w > cutoff).then_some(w)
+    }
+
+    /// The local model's prediction at the raw input `x`.
+    #[inline]
+    pub(super) fn local_prediction(&self, x: &[f64], inv_norm: &[f64]) -> f64 {
+        let mut yk = self.beta0;
+        for (((s, xi), k), m) in self.slope.iter().zip(x).zip(inv_norm).zip(&self.mean_x) {
+            yk += s * (xi * k - m);
+        }
+        yk
+    }
+
+    /// Checks a loaded field for a model of `n` inputs: every array of its length, every
+    /// value finite, the projection count in range, the statistics that are divided by
+    /// positive, and the distance metric `D` positive definite (its diagonal when
+    /// `diag_only`, which is all the activation reads then).
+    pub(super) fn check_loaded(&self, n: usize, diag_only: bool) -> Result<(), String> {
+        let vectors: [(&str, &Vec<f64>, usize); 23] = [
+            ("c", &self.c, n),
+            ("m", &self.m, n * n),
+            ("d", &self.d, n * n),
+            ("alpha", &self.alpha, n * n),
+            ("b", &self.b, n * n),
+            ("h", &self.h, n * n),
+            ("mean_x", &self.mean_x, n),
+            ("var_x", &self.var_x, n),
+            ("beta", &self.beta, n),
+            ("u", &self.u, n * n),
+            ("p", &self.p, n * n),
+            ("sxresyres", &self.sxresyres, n * n),
+            ("ssxres", &self.ssxres, n * n),
+            ("ss2", &self.ss2, n),
+            ("ssyres", &self.ssyres, n),
+            ("trace_h", &self.trace_h, n),
+            ("trace_r", &self.trace_r, n),
+            ("sum_w", &self.sum_w, n),
+            ("sum_e_cv2", &self.sum_e_cv2, n),
+            ("n_data", &self.n_data, n),
+            ("lambda", &self.lambda, n),
+            ("s", &self.s, n),
+            ("slope", &self.slope, n),
+        ];
+        for (name, v, len) in vectors {
+            if v.len() != len {
+                return Err(format!("{name}: {} values, {len} expected for {n} inputs", v.len()));
+            }
+            if let Some(i) = v.iter().position(|v| !v.is_finite()) {
+                return Err(format!("{name}[{i}] = {} is not finite", v[i]));
+            }
+        }
+        for (name, v) in [("beta0", self.beta0), ("sum_e2", self.sum_e2), ("ssp", self.ssp)] {
+            if !v.is_finite() {
+                return Err(format!("{name} = {v} is not finite"));
+            }
+        }
+        // A field of two or more inputs starts with two projections, and the growth test
+        // compares the last two; one input allows one.
+        let min_reg = n.min(2);
+        if !(min_reg..=n).contains(&self.n_reg) {
+            return Err(format!("{} projections, not {min_reg} to {n}", self.n_reg));
+        }
+        for r in 0..self.n_reg {
+            if !(self.ss2[r] > 0.0 && self.sum_w[r] > 0.0 && self.n_data[r] >= 0.0) {
+                return Err(format!(
+                    "projection {r}: ss2 and sum_w must be > 0 and n_data ≥ 0, found {}, {}, {}",
+                    self.ss2[r], self.sum_w[r], self.n_data[r]
+                ));
+            }
+            if !(self.lambda[r] > 0.0 && self.lambda[r] <= 1.0) {
+                return Err(format!(
+                    "projection {r}: lambda = {} is not in (0, 1]",
+                    self.lambda[r]
+                ));
+            }
+        }
+        if diag_only {
+            if let Some(j) = (0..n).find(|&j| !(self.d[j * n + j] > 0.0)) {
+                return Err(format!(
+                    "d: diagonal entry {j} = {} is not positive (the metric must be positive \
+                     definite)",
+                    self.d[j * n + j]
+                ));
+            }
+        } else if !positive_definite(&self.d, n) {
+            return Err("d: the metric is not symmetric positive definite".into());
+        }
+        Ok(())
+    }
+}
+
+/// Whether the symmetric n × n row-major matrix `a` is positive definite (Cholesky with
+/// pivots clearly above rounding).
+fn positive_definite(a: &[f64], n: usize) -> bool {
+    for i in 0..n {
+        for j in 0..i {
+            if a[i * n + j] != a[j * n + i] {
+                return false;
+            }
+        }
+    }
+    let mut l = vec![0.0; n * n];
+    for j in 0..n {
+        let mut piv = a[j * n + j];
+        for k in 0..j {
+            piv -= l[j * n + k] * l[j * n + k];
+        }
+        if !(piv.is_finite() && piv > 1e-13 * a[j * n + j].abs()) {
+            return false;
+        }
+        let ljj = piv.sqrt();
+        l[j * n + j] = ljj;
+        for i in j + 1..n {
+            let mut v = a[i * n + j];
+            for k in 0..j {
+                v -= l[i * n + k] * l[j * n + k];
+            }
+            l[i * n + j] = v / ljj;
+        }
+    }
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn positive_definite_accepts_spd_and_refuses_the_rest() {
+        assert!(positive_definite(&[4.0, 2.0, 2.0, 3.0], 2));
+        assert!(!positive_definite(&[1.0, 2.0, 2.0, 1.0], 2));
+        assert!(!positive_definite(&[1.0, 0.5, 0.4, 1.0], 2));
+        assert!(!positive_definite(&[0.0, 0.0, 0.0, 1.0], 2));
+    }
+}
