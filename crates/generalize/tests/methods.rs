@@ -38,7 +38,7 @@ fn every_method_reproduces_an_exactly_linear_policy() {
         if method == Method::Gwdl {
             // Δw = w when the policy is linear.
             if let AxisModel::Gwdl { w, dw } = policy.axis(0).model() {
-                for (a, b) in w.slopes.iter().zip(&dw.slopes) {
+                for (a, b) in w.slopes().iter().zip(dw.slopes()) {
                     assert!((a - b).abs() < 1e-9, "{a} vs {b}");
                 }
             }
@@ -139,12 +139,12 @@ fn gwdl_by_hand_on_a_toy_set() {
     let AxisModel::Gwdl { w, dw } = policy.axis(0).model() else { panic!("not GWDL") };
     let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
     assert!(
-        close(w.slopes[0], 0.5) && close(w.slopes[1], 0.125) && close(w.slopes[2], 7.0 / 6.0),
+        close(w.slopes()[0], 0.5) && close(w.slopes()[1], 0.125) && close(w.slopes()[2], 7.0 / 6.0),
         "{w:?}"
     );
-    assert!(close(w.intercept, 23.0 / 15.0));
+    assert!(close(w.intercept(), 23.0 / 15.0));
     assert!(
-        close(dw.slopes[0], 1.75) && close(dw.slopes[1], 0.5) && close(dw.slopes[2], 7.0 / 6.0),
+        close(dw.slopes()[0], 1.75) && close(dw.slopes()[1], 0.5) && close(dw.slopes()[2], 7.0 / 6.0),
         "{dw:?}"
     );
     assert_eq!(policy.axis(0).average_path().nearest(&[0.2, 0.9, 0.5]), 2);

@@ -7,9 +7,7 @@ use std::path::{Path, PathBuf};
 
 use motion::Table;
 use regress::faer::Mat;
-use regress::{
-    Centres, LinearRegression, Lwr, LwrParams, Predict, WeightedLeastSquares, WlsParams,
-};
+use regress::{Centres, Dataset, Fit, LrParams, LwrParams, Predict, WlsParams};
 
 use super::{CmdResult, emit};
 
@@ -144,7 +142,7 @@ fn run_lr(
     query: &Mat<f64>,
 ) -> Result<Output, Box<dyn std::error::Error + Send + Sync>> {
     Settings::parse("lr", &[], &args.set)?;
-    let model = LinearRegression.fit(train.x.as_ref(), &train.y)?;
+    let model = LrParams::default().fit(&Dataset::new(train.x.as_ref(), &train.y)?)?;
     Ok((vec!["y_pred"], vec![model.predict_batch(query.as_ref())?]))
 }
 
@@ -156,7 +154,7 @@ fn run_wls(
     let set = Settings::parse("wls", &["ridge"], &args.set)?;
     let mut params = WlsParams::default();
     if let Some(r) = set.get("ridge")? {
-        params.ridge = r;
+        params = params.ridge(r);
     }
     let ones;
     let w = match &train.w {
@@ -166,7 +164,7 @@ fn run_wls(
             &ones
         }
     };
-    let model = WeightedLeastSquares::new(params).fit(train.x.as_ref(), &train.y, w)?;
+    let model = params.fit(&Dataset::new(train.x.as_ref(), &train.y)?.with_weights(w)?)?;
     Ok((vec!["y_pred"], vec![model.predict_batch(query.as_ref())?]))
 }
 
@@ -189,7 +187,7 @@ fn run_lwr(
     if let Some(seed) = set.get("seed")? {
         params = params.centres(Centres::KMeansPlusPlus { seed });
     }
-    let model = Lwr::new(params).fit(train.x.as_ref(), &train.y)?;
+    let model = params.fit(&Dataset::new(train.x.as_ref(), &train.y)?)?;
     if !model.skipped_fields().is_empty() {
         eprintln!(
             "forcegen: note: {} receptive field(s) left out (too few effective points or a \

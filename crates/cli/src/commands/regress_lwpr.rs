@@ -2,7 +2,7 @@
 //! over the training rows, then a prediction and its confidence bound per query row.
 
 use regress::faer::MatRef;
-use regress::{FitOrder, Lwpr, LwprParams};
+use regress::{Dataset, Fit, FitOrder, LwprParams};
 
 /// Epochs over the training rows unless `--epochs` says otherwise.
 pub const DEFAULT_EPOCHS: usize = 20;
@@ -54,8 +54,7 @@ pub fn fit_predict(
     if epochs == 0 {
         return Err("--epochs must be at least 1".into());
     }
-    let mut model = Lwpr::new(params, x.ncols())?;
-    model.fit(x, y, epochs, order)?;
+    let model = params.epochs(epochs).order(order).fit(&Dataset::new(x, y)?)?;
     if query.ncols() != x.ncols() {
         return Err(format!(
             "query has {} feature columns, training has {}",
