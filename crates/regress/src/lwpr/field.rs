@@ -629,7 +629,7 @@ impl Field {
             }
         }
         if diag_only {
-            if let Some(j) = (0..n).find(|&j| !(self.d[j * n + j] > 0.0)) {
+            if let Some(j) = (0..n).find(|&j| self.d[j * n + j] <= 0.0) {
                 return Err(format!(
                     "d: diagonal entry {j} = {} is not positive (the metric must be positive \
                      definite)",
