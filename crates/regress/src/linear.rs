@@ -87,7 +87,7 @@ impl Predict for LinearModel {
 
 /// Checked parameters of ordinary least squares; LR has no hyperparameters. Built by
 /// [`LrParams::check`](crate::ParamGuard::check).
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct LrValidParams {
     _checked: (),
 }
@@ -102,8 +102,14 @@ impl LrValidParams {
 /// (the paper's Eqs. 2–4), solved by column-pivoted Householder QR of the centred,
 /// column-scaled inputs (never the normal equations `H = Σ φφᵀ` of Eq. 4, which square the
 /// condition number). No hyperparameters; `LrParams::default()` is the method.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct LrParams(LrValidParams);
+
+impl Default for LrParams {
+    fn default() -> Self {
+        Self(LrValidParams { _checked: () })
+    }
+}
 
 param_guard!(LrParams, LrValidParams);
 
@@ -123,7 +129,7 @@ impl Fit for LrValidParams {
 }
 
 /// Checked parameters of [`WlsParams`].
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct WlsValidParams {
     ridge: f64,
 }

@@ -69,13 +69,43 @@ impl Default for Centres {
 
 /// Checked parameters of LWR, built by [`LwrParams::check`](crate::ParamGuard::check); see
 /// [`LwrParams`] for their meaning. Stored in every [`LwrModel`].
+///
+/// Deserializing one checks it, so a stored value is as valid as a checked one.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "LwrParamsRepr", into = "LwrParamsRepr")]
 pub struct LwrValidParams {
     fields: usize,
     bandwidth: f64,
     ridge: f64,
     centres: Centres,
     odd: bool,
+}
+
+/// The serialized form of [`LwrValidParams`].
+#[derive(Clone, Serialize, Deserialize)]
+struct LwrParamsRepr {
+    fields: usize,
+    bandwidth: f64,
+    ridge: f64,
+    centres: Centres,
+    odd: bool,
+}
+
+impl From<LwrValidParams> for LwrParamsRepr {
+    fn from(p: LwrValidParams) -> Self {
+        let LwrValidParams { fields, bandwidth, ridge, centres, odd } = p;
+        Self { fields, bandwidth, ridge, centres, odd }
+    }
+}
+
+impl TryFrom<LwrParamsRepr> for LwrValidParams {
+    type Error = Error;
+    fn try_from(r: LwrParamsRepr) -> Result<Self> {
+        let LwrParamsRepr { fields, bandwidth, ridge, centres, odd } = r;
+        let p = Self { fields, bandwidth, ridge, centres, odd };
+        p.check_all()?;
+        Ok(p)
+    }
 }
 
 impl LwrValidParams {
@@ -533,7 +563,6 @@ impl TryFrom<LwrModelRepr> for LwrModel {
     type Error = Error;
     fn try_from(r: LwrModelRepr) -> Result<Self> {
         const M: &str = "LWR";
-        r.params.check_all().map_err(|e| bad_model(M, "params", e.to_string()))?;
         let p = r.standardizer.dim();
         let k = r.intercepts.len();
         if !(1..=LWR_MAX_INPUTS).contains(&p) {

@@ -73,7 +73,10 @@ pub enum FitOrder {
 
 /// Checked parameters of LWPR, built by [`LwprParams::check`](crate::ParamGuard::check); see
 /// [`LwprParams`] for their meaning and defaults. Stored in every [`LwprModel`].
+///
+/// Deserializing one checks it, so a stored value is as valid as a checked one.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "LwprParamsRepr", into = "LwprParamsRepr")]
 pub struct LwprValidParams {
     init_d: f64,
     init_alpha: f64,
@@ -94,6 +97,127 @@ pub struct LwprValidParams {
     max_fields: usize,
     epochs: usize,
     order: FitOrder,
+}
+
+/// The serialized form of [`LwprValidParams`].
+#[derive(Clone, Serialize, Deserialize)]
+struct LwprParamsRepr {
+    init_d: f64,
+    init_alpha: f64,
+    w_gen: f64,
+    w_prune: f64,
+    penalty: f64,
+    diag_only: bool,
+    update_d: bool,
+    meta: bool,
+    meta_rate: f64,
+    init_lambda: f64,
+    final_lambda: f64,
+    tau_lambda: f64,
+    init_s2: f64,
+    add_threshold: f64,
+    norm_in: Vec<f64>,
+    cutoff: f64,
+    max_fields: usize,
+    epochs: usize,
+    order: FitOrder,
+}
+
+impl From<LwprValidParams> for LwprParamsRepr {
+    fn from(p: LwprValidParams) -> Self {
+        let LwprValidParams {
+            init_d,
+            init_alpha,
+            w_gen,
+            w_prune,
+            penalty,
+            diag_only,
+            update_d,
+            meta,
+            meta_rate,
+            init_lambda,
+            final_lambda,
+            tau_lambda,
+            init_s2,
+            add_threshold,
+            norm_in,
+            cutoff,
+            max_fields,
+            epochs,
+            order,
+        } = p;
+        Self {
+            init_d,
+            init_alpha,
+            w_gen,
+            w_prune,
+            penalty,
+            diag_only,
+            update_d,
+            meta,
+            meta_rate,
+            init_lambda,
+            final_lambda,
+            tau_lambda,
+            init_s2,
+            add_threshold,
+            norm_in,
+            cutoff,
+            max_fields,
+            epochs,
+            order,
+        }
+    }
+}
+
+impl TryFrom<LwprParamsRepr> for LwprValidParams {
+    type Error = Error;
+    fn try_from(r: LwprParamsRepr) -> Result<Self> {
+        let LwprParamsRepr {
+            init_d,
+            init_alpha,
+            w_gen,
+            w_prune,
+            penalty,
+            diag_only,
+            update_d,
+            meta,
+            meta_rate,
+            init_lambda,
+            final_lambda,
+            tau_lambda,
+            init_s2,
+            add_threshold,
+            norm_in,
+            cutoff,
+            max_fields,
+            epochs,
+            order,
+        } = r;
+        let p = Self {
+            init_d,
+            init_alpha,
+            w_gen,
+            w_prune,
+            penalty,
+            diag_only,
+            update_d,
+            meta,
+            meta_rate,
+            init_lambda,
+            final_lambda,
+            tau_lambda,
+            init_s2,
+            add_threshold,
+            norm_in,
+            cutoff,
+            max_fields,
+            epochs,
+            order,
+        };
+        p.check_all()?;
+        Ok(p)
+    }
 }
 
 /// Hyperparameters of LWPR: unchecked, with the reference library's defaults and builder
@@ -453,7 +577,6 @@ impl TryFrom<LwprModelRepr> for LwprModel {
     type Error = Error;
     fn try_from(r: LwprModelRepr) -> Result<Self> {
         const M: &str = "LWPR";
-        r.params.check_all().map_err(|e| bad_model(M, "params", e.to_string()))?;
         let mut model =
             LwprModel::new(&r.params, r.n_in).map_err(|e| bad_model(M, "n_in", e.to_string()))?;
         if r.rfs.len() > r.params.max_fields {
