@@ -386,3 +386,31 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn evaluate_is_predict_with_support() {
+    let x = design(80, 2);
+    let y: Vec<f64> = (0..80).map(|i| (x[(i, 0)] * 1.3).sin() - x[(i, 1)]).collect();
+    let plain = lwr(LwrParams::default().fields(6).bandwidth(0.5), &x, &y).unwrap();
+    let odd = lwr(
+        LwrParams::default().odd(true).centres(Centres::Explicit { raw: vec![vec![0.5, 0.5]] }),
+        &x,
+        &y,
+    )
+    .unwrap();
+    let linear = lr(&x, &y).unwrap();
+    // From inside the data out to 1e4 standard deviations.
+    for k in 0..40 {
+        let q = [0.3 * 1.35f64.powi(k), -0.2 * 1.35f64.powi(k)];
+        for m in [&plain as &dyn Predict, &odd, &linear] {
+            let e = m.evaluate(&q);
+            assert_eq!(e.value.to_bits(), m.predict(&q).to_bits(), "k = {k}");
+        }
+        // Support is exactly "some receptive field weighs at least LWR_MIN_WEIGHT".
+        for m in [&plain, &odd] {
+            assert_eq!(m.evaluate(&q).supported, m.max_weight(&q) >= regress::LWR_MIN_WEIGHT);
+        }
+        assert!(linear.evaluate(&q).supported);
+    }
+    assert!(plain.evaluate(&[0.0, 0.0]).supported && !plain.evaluate(&[1e4, 1e4]).supported);
+}
