@@ -41,7 +41,6 @@ mod nearest;
 mod params;
 mod policy;
 mod relevance;
-mod support_shim;
 mod training;
 
 pub use error::{Error, ModelFileError, Result};
@@ -52,7 +51,7 @@ pub use limits::{
 pub use lwpr_baseline::BASELINE_EPOCHS;
 pub use methods::{AxisModel, Method};
 pub use model_file::{FORMAT_VERSION, MAGIC};
-pub use nearest::{AveragePath, Cursor, NearestMetric, column_stats};
+pub use nearest::{AveragePath, Cursor, NearestMetric};
 pub use params::{
     Alignment, CheckedPolicyParams, LwprOptions, LwrOptions, MAX_EPOCHS, MAX_FIELDS, MethodParams,
     PolicyParams, TrainingParams,

@@ -2,7 +2,9 @@
 //! and DLWR (Section 4.2), each fitted per axis by [`fit_axis`] from its
 //! [`MethodParams`].
 
-use regress::{Centres, LinearModel, LinearRegression, LwprModel, LwrModel, LwrParams, Predict};
+use regress::{
+    Centres, Dataset, Fit, LinearModel, LrParams, LwprModel, LwrModel, LwrParams, Predict,
+};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
@@ -171,7 +173,9 @@ fn fit_lr(
     axis: usize,
     what: &'static str,
 ) -> Result<LinearModel> {
-    LinearRegression.fit(x, y).map_err(regress_err(set, axis, what))
+    Dataset::new(x, y)
+        .and_then(|data| LrParams::default().fit(&data))
+        .map_err(regress_err(set, axis, what))
 }
 
 /// LWR on `{s_d, f_d}` with `fields` centres at equal arc-length spacing along `s_av`
@@ -183,7 +187,9 @@ fn fit_pi(o: &LwrOptions, set: &TrainingSet, axis: usize) -> Result<LwrModel> {
         .bandwidth(o.bandwidth)
         .ridge(o.ridge)
         .centres(Centres::ArcLength { sequences: vec![set.average_sequence(axis)] });
-    regress::Lwr::new(params).fit(a.s.as_mat(), &a.f).map_err(regress_err(set, axis, "π"))
+    Dataset::new(a.s.as_mat(), &a.f)
+        .and_then(|data| params.fit(&data))
+        .map_err(regress_err(set, axis, "π"))
 }
 
 /// GWDL (Section 4.1): `w` = LR on `{s_d, f_d}`, `Δw` = LR on D (Eqs. 7–8).
@@ -199,16 +205,16 @@ fn fit_gwdl(set: &TrainingSet, axis: usize) -> Result<AxisModel> {
         fit_lr(a.d_s.as_mat(), &a.d_f, set, axis, "Δw")?
     } else {
         let sub = faer::Mat::from_fn(a.d_s.rows, live.len(), |r, j| a.d_s.row(r)[live[j]]);
-        let m = if live.is_empty() {
-            LinearModel { slopes: Vec::new(), intercept: 0.0 }
-        } else {
-            fit_lr(sub.as_ref(), &a.d_f, set, axis, "Δw")?
-        };
         let mut slopes = vec![0.0; p];
-        for (j, &c) in live.iter().enumerate() {
-            slopes[c] = m.slopes[j];
+        let mut intercept = 0.0;
+        if !live.is_empty() {
+            let m = fit_lr(sub.as_ref(), &a.d_f, set, axis, "Δw")?;
+            for (j, &c) in live.iter().enumerate() {
+                slopes[c] = m.slopes()[j];
+            }
+            intercept = m.intercept();
         }
-        LinearModel { slopes, intercept: m.intercept }
+        LinearModel::new(slopes, intercept).map_err(regress_err(set, axis, "Δw"))?
     };
     Ok(AxisModel::Gwdl { w, dw })
 }
@@ -225,8 +231,8 @@ fn fit_dlwr(o: &LwrOptions, set: &TrainingSet, axis: usize) -> Result<AxisModel>
         .ridge(o.ridge)
         .odd(true)
         .centres(Centres::ArcLength { sequences: set.difference_sequences(axis) });
-    let dpi = regress::Lwr::new(params)
-        .fit(a.d_s.as_mat(), &a.d_f)
+    let dpi = Dataset::new(a.d_s.as_mat(), &a.d_f)
+        .and_then(|data| params.fit(&data))
         .map_err(regress_err(set, axis, "Δπ"))?;
     Ok(AxisModel::Dlwr { pi, dpi })
 }

@@ -13,8 +13,6 @@ use crate::limits::{Limits, OutsideData, Status};
 use crate::methods::{AxisModel, Method, fit_axis};
 use crate::nearest::{AveragePath, Cursor};
 use crate::params::{CheckedPolicyParams, TrainingParams};
-#[allow(unused_imports)]
-use crate::support_shim::Evaluate;
 use crate::training::{DT_TOLERANCE, TrainingSet};
 
 /// The answer of one axis's model to one query, before the policy's limits.
@@ -125,7 +123,7 @@ impl AxisPolicy {
                 let smin = self.path.point(i);
                 let mut delta = 0.0;
                 for k in 0..smin.len() {
-                    delta += dw.slopes[k] * (s[k] - smin[k]);
+                    delta += dw.slopes()[k] * (s[k] - smin[k]);
                 }
                 (self.at_path[i] + delta, true)
             }
@@ -380,18 +378,12 @@ impl CheckedPolicyParams {
                 let st = regress::Standardizer::fit(a.s.as_mat()).map_err(|source| {
                     Error::Regress { axis: name.clone(), what: "standardizer", source }
                 })?;
-                let path = AveragePath::new(
-                    a.s_av.data.clone(),
-                    a.s.cols,
-                    training.nearest,
-                    st.mean,
-                    st.scale,
-                )
-                .map_err(|reason| Error::InvalidParameter {
-                    name: "average trajectory".into(),
-                    value: name.clone(),
-                    reason,
-                })?;
+                let path = AveragePath::new(a.s_av.data.clone(), a.s.cols, training.nearest, st)
+                    .map_err(|reason| Error::InvalidParameter {
+                        name: "average trajectory".into(),
+                        value: name.clone(),
+                        reason,
+                    })?;
                 AxisPolicy::new(name, model, path)
             })
             .collect::<Result<_>>()?;
