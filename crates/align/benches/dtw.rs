@@ -4,8 +4,8 @@
 
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 
-use align::{DtwOptions, dtw, dtw_distance};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use forcegen_align::{DtwOptions, dtw, dtw_distance};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 

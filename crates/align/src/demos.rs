@@ -158,9 +158,9 @@ impl Prep {
 ///
 /// ```
 /// let path = [(0, 0), (0, 1), (1, 2)];
-/// let out = align::warp_to_reference(&[1.0, 3.0, 7.0], 1, 2, &path)?;
+/// let out = forcegen_align::warp_to_reference(&[1.0, 3.0, 7.0], 1, 2, &path)?;
 /// assert_eq!(out, [2.0, 7.0]);
-/// # Ok::<(), align::Error>(())
+/// # Ok::<(), forcegen_align::Error>(())
 /// ```
 pub fn warp_to_reference(
     values: &[f64],
@@ -224,7 +224,7 @@ pub fn warp_to_reference(
 ///     Demonstration::new(tr, vec![x])
 /// };
 /// let demos = vec![demo(0)?, demo(3)?];
-/// let al = align::align_demonstrations(&demos, align::Reference::Index(0), &Default::default())?;
+/// let al = forcegen_align::align_demonstrations(&demos, forcegen_align::Reference::Index(0), &Default::default())?;
 /// assert_eq!(al.demonstrations[0], demos[0]);
 /// assert_eq!(al.demonstrations[1].len(), 40);
 /// # Ok::<(), Box<dyn std::error::Error>>(())

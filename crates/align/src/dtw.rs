@@ -98,10 +98,10 @@ fn check_pair(a: &[f64], b: &[f64], channels: usize, opts: &DtwOptions) -> Resul
 /// ```
 /// let a = [0.0, 1.0, 2.0, 3.0];
 /// let b = [0.0, 1.0, 1.0, 2.0, 3.0];
-/// let al = align::dtw(&a, &b, 1, &Default::default())?;
+/// let al = forcegen_align::dtw(&a, &b, 1, &Default::default())?;
 /// assert_eq!(al.distance, 0.0);
 /// assert_eq!(al.path, [(0, 0), (1, 1), (1, 2), (2, 3), (3, 4)]);
-/// # Ok::<(), align::Error>(())
+/// # Ok::<(), forcegen_align::Error>(())
 /// ```
 pub fn dtw(a: &[f64], b: &[f64], channels: usize, opts: &DtwOptions) -> Result<Alignment> {
     let [pa, pb] = check_pair(a, b, channels, opts)?;
@@ -115,9 +115,9 @@ pub fn dtw(a: &[f64], b: &[f64], channels: usize, opts: &DtwOptions) -> Result<A
 /// ```
 /// let a = [0.0, 0.0, 1.0, 3.0];
 /// let b = [0.0, 1.0, 1.0];
-/// let d = align::dtw_distance(&a, &b, 1, &Default::default())?;
+/// let d = forcegen_align::dtw_distance(&a, &b, 1, &Default::default())?;
 /// assert_eq!(d, Some(2.0));
-/// # Ok::<(), align::Error>(())
+/// # Ok::<(), forcegen_align::Error>(())
 /// ```
 pub fn dtw_distance(
     a: &[f64],

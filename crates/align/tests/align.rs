@@ -1,6 +1,6 @@
 //! Aligning demonstrations: shifted copies line up, the reference is kept, errors.
 
-use align::{AlignOptions, Normalization, Reference, align_demonstrations};
+use forcegen_align::{AlignOptions, Normalization, Reference, align_demonstrations};
 use motion::{Demonstration, SavitzkyGolay, Trajectory};
 
 const DT: f64 = 1e-3;
@@ -99,7 +99,7 @@ fn the_medoid_is_the_middle_demonstration_and_dba_averages() {
     };
     let demos = vec![scaled(1.0), scaled(3.0), scaled(2.0)];
     let mut opts = AlignOptions::default();
-    opts.dtw.normalization = align::Normalization::None;
+    opts.dtw.normalization = forcegen_align::Normalization::None;
     let al = align_demonstrations(&demos, Reference::Medoid, &opts).unwrap();
     assert_eq!(al.reference, 2);
     let dba = align_demonstrations(&demos, Reference::Dba { iterations: 3 }, &opts).unwrap();

@@ -1,6 +1,6 @@
 //! Every fast path against a brute-force O(nm) dynamic program, plus the invariants of DTW.
 
-use align::{DtwOptions, Error, Normalization, dtw, dtw_distance, lb_keogh};
+use forcegen_align::{DtwOptions, Error, Normalization, dtw, dtw_distance, lb_keogh};
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

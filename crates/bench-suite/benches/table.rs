@@ -3,9 +3,9 @@
 
 use std::path::PathBuf;
 
-use bench_suite::run::run_cases;
-use bench_suite::{SuiteConfig, case, load_fixtures, reproduce, run_set};
 use criterion::{Criterion, criterion_group, criterion_main};
+use forcegen_bench_suite::run::run_cases;
+use forcegen_bench_suite::{SuiteConfig, case, load_fixtures, reproduce, run_set};
 
 fn fixtures() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures")

@@ -5,11 +5,11 @@
 //! plant.
 //!
 //! ```no_run
-//! use bench_suite::{SuiteConfig, reproduce};
+//! use forcegen_bench_suite::{SuiteConfig, reproduce};
 //! let config = SuiteConfig::new("fixtures");
 //! let outcome = reproduce(&config, "unknown".into(), "unknown".into(), |_| {})?;
 //! println!("{}", outcome.report.table1_markdown());
-//! # Ok::<(), bench_suite::Error>(())
+//! # Ok::<(), forcegen_bench_suite::Error>(())
 //! ```
 
 pub mod cases;

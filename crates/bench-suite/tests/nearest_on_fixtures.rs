@@ -6,7 +6,7 @@
 
 use std::path::PathBuf;
 
-use bench_suite::{CASES, SuiteConfig, desired_trajectory, load_fixtures};
+use forcegen_bench_suite::{CASES, SuiteConfig, desired_trajectory, load_fixtures};
 use generalize::{Cursor, FitOptions, Method, NearestMetric, fit};
 
 #[test]

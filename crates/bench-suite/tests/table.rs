@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
-use bench_suite::{CASES, Outcome, ROWS, Row, SuiteConfig, reproduce};
+use forcegen_bench_suite::{CASES, Outcome, ROWS, Row, SuiteConfig, reproduce};
 
 fn config(noisy_runs: u32) -> SuiteConfig {
     let fixtures = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures");
@@ -92,7 +92,7 @@ fn desired_trajectories_have_the_documented_length_and_scale() {
             assert!((d.position(1)[k] - case.scale_p * tc0.position(1)[k]).abs() < 1e-12);
         }
     }
-    assert!(bench_suite::case("M1").is_some_and(|c| c.name == "TC1"));
+    assert!(forcegen_bench_suite::case("M1").is_some_and(|c| c.name == "TC1"));
 }
 
 #[test]

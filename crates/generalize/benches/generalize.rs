@@ -14,7 +14,7 @@ use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use generalize::{Cursor, FitOptions, Method, TrainingSet, fit_set};
+use forcegen_generalize::{Cursor, FitOptions, Method, TrainingSet, fit_set};
 use motion::{Demonstration, Trajectory};
 
 fn demonstrations() -> (Vec<Demonstration>, &'static str) {

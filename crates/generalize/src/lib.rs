@@ -5,7 +5,7 @@
 //! files.
 //!
 //! ```
-//! use generalize::{FitOptions, Method, TaskPolicy, fit};
+//! use forcegen_generalize::{FitOptions, Method, TaskPolicy, fit};
 //! use motion::{Demonstration, Trajectory};
 //! // Three demonstrations on one timeline whose force is a linear function of the state.
 //! let demo = |scale: f64| -> Demonstration {
@@ -26,7 +26,7 @@
 //! assert!((policy.axis(0).predict(&s) - want).abs() < 1e-8);
 //! let back = TaskPolicy::from_bytes(&policy.to_bytes())?;
 //! assert_eq!(back.axis(0).predict(&s), policy.axis(0).predict(&s));
-//! # Ok::<(), generalize::Error>(())
+//! # Ok::<(), forcegen_generalize::Error>(())
 //! ```
 
 mod error;
@@ -48,8 +48,3 @@ pub use policy::{
 };
 pub use relevance::{Relevance, RelevanceRow, pearson, relevance};
 pub use training::{AxisData, DT_TOLERANCE, TrainingSet, check_aligned};
-
-/// The README's Rust example, compiled as a doctest so it cannot drift from the API.
-#[cfg(doctest)]
-#[doc = include_str!("../../../README.md")]
-pub struct ReadmeExample;

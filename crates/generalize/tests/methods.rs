@@ -2,7 +2,7 @@
 
 mod common;
 
-use generalize::{AxisModel, Cursor, FitOptions, Method, NearestMetric, TrainingSet, fit};
+use forcegen_generalize::{AxisModel, Cursor, FitOptions, Method, NearestMetric, TrainingSet, fit};
 use motion::{Demonstration, Trajectory};
 use regress::Predict;
 
@@ -188,14 +188,20 @@ fn force_profile_clamps_flags_and_checks_the_desired_trajectory() {
     )
     .unwrap();
     let e = policy.force_profile(&only_n).unwrap_err();
-    assert!(matches!(e, generalize::Error::MissingAxis { ref axis, .. } if axis == "p"), "{e}");
+    assert!(
+        matches!(e, forcegen_generalize::Error::MissingAxis { ref axis, .. } if axis == "p"),
+        "{e}"
+    );
     let slow = Trajectory::new(axes, t.iter().map(|t| t * 2.0).collect(), x, v, a).unwrap();
-    assert!(matches!(policy.force_profile(&slow), Err(generalize::Error::DtMismatch { .. })));
+    assert!(matches!(
+        policy.force_profile(&slow),
+        Err(forcegen_generalize::Error::DtMismatch { .. })
+    ));
     // The control-loop step refuses a NaN and agrees with the profile.
     let mut cursors = [Cursor::default(); 2];
     let (mut f, mut dist) = ([0.0; 2], [0.0; 2]);
     let e = policy.step(&[f64::NAN, 0.0], &[0.0; 2], &[0.0; 2], &mut cursors, &mut f, &mut dist);
-    assert!(matches!(e, Err(generalize::Error::NonFiniteInput { .. })));
+    assert!(matches!(e, Err(forcegen_generalize::Error::NonFiniteInput { .. })));
     let prof = policy.force_profile(&d).unwrap();
     for k in [0, 50, 149] {
         let s = |ch: fn(&Trajectory, usize) -> &[f64]| [ch(&d, 0)[k], ch(&d, 1)[k]];

@@ -2,7 +2,7 @@
 
 mod common;
 
-use generalize::{
+use forcegen_generalize::{
     Error, FORMAT_VERSION, FitOptions, MAGIC, Method, ModelFileError, TaskPolicy, fit,
 };
 use motion::Trajectory;
@@ -146,8 +146,8 @@ fn an_axis_whose_parts_disagree_is_refused_not_evaluated() {
         postcard::to_allocvec(&(full.axis(0).model(), decoupled.axis(0).average_path())).unwrap();
     // postcard reports every custom error as one generic message; what matters is that
     // decoding fails instead of evaluating a 5-input model on 3-input points.
-    assert!(postcard::from_bytes::<generalize::AxisPolicy>(&bytes).is_err());
+    assert!(postcard::from_bytes::<forcegen_generalize::AxisPolicy>(&bytes).is_err());
     // The same parts, well matched, decode.
     let good = postcard::to_allocvec(full.axis(0)).unwrap();
-    assert!(postcard::from_bytes::<generalize::AxisPolicy>(&good).is_ok());
+    assert!(postcard::from_bytes::<forcegen_generalize::AxisPolicy>(&good).is_ok());
 }

@@ -4,7 +4,7 @@ mod common;
 
 use std::alloc::System;
 
-use generalize::{Cursor, FitOptions, Method, fit};
+use forcegen_generalize::{Cursor, FitOptions, Method, fit};
 use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
 
 #[global_allocator]

@@ -7,7 +7,7 @@ use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use motion::{ReadOptions, Table, demonstration_from_table};
+use forcegen_motion::{ReadOptions, Table, demonstration_from_table};
 
 fn demonstration_csv(rows: usize) -> String {
     let mut s = String::from("t,x_n,x_p,v_n,v_p,f_n,f_p\n");

@@ -330,9 +330,9 @@ pub fn demonstration_from_table(table: &Table, opts: &ReadOptions) -> Result<Dem
 /// Reads a demonstration CSV file.
 ///
 /// ```no_run
-/// let demo = motion::read_demonstration("fixtures/demo1.csv".as_ref(), &Default::default())?;
+/// let demo = forcegen_motion::read_demonstration("fixtures/demo1.csv".as_ref(), &Default::default())?;
 /// assert_eq!(demo.axes(), ["n", "p"]);
-/// # Ok::<(), motion::Error>(())
+/// # Ok::<(), forcegen_motion::Error>(())
 /// ```
 pub fn read_demonstration(path: &Path, opts: &ReadOptions) -> Result<Demonstration> {
     demonstration_from_table(&Table::read(path, true)?, opts)

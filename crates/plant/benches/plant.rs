@@ -2,7 +2,7 @@
 #![allow(missing_docs)] // criterion_group! generates an undocumented public function
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use plant::{ExecOptions, Plant, PlantParams, demo_seed, standard_demonstrations};
+use forcegen_plant::{ExecOptions, Plant, PlantParams, demo_seed, standard_demonstrations};
 
 fn bench(c: &mut Criterion) {
     let plant = Plant::new(PlantParams::default()).unwrap();

@@ -1,10 +1,10 @@
 //! Integration tests of the plant against PLANT.md.
 
-use motion::{SavitzkyGolay, Trajectory};
-use plant::{
+use forcegen_plant::{
     AXIS_N, AXIS_P, DeviceParams, Error, ExecOptions, ForceProfile, Medium, Plant, PlantParams,
     Recording, acceptance, demo_seed, standard_demonstrations,
 };
+use motion::{SavitzkyGolay, Trajectory};
 
 fn plant() -> Plant {
     Plant::new(PlantParams::default()).unwrap()

@@ -9,7 +9,7 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use faer::Mat;
-use regress::{Centres, LinearRegression, Lwr, LwrParams, Predict};
+use forcegen_regress::{Centres, LinearRegression, Lwr, LwrParams, Predict};
 
 /// n smooth, correlated rows of p inputs (like positions, velocities, accelerations along
 /// a few trajectories) and a nonlinear target.

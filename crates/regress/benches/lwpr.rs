@@ -7,9 +7,9 @@
 
 use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
 use faer::Mat;
+use forcegen_regress::{FitOrder, Lwpr, LwprModel, LwprParams, Predict};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use regress::{FitOrder, Lwpr, LwprModel, LwprParams, Predict};
 use std::hint::black_box;
 
 const N: usize = 500;

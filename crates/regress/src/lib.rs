@@ -7,7 +7,7 @@
 //!
 //! ```
 //! use faer::Mat;
-//! use regress::{LinearRegression, Lwr, LwrParams, Predict};
+//! use forcegen_regress::{LinearRegression, Lwr, LwrParams, Predict};
 //!
 //! // 200 samples of f(a, b) = sin(a) + 0.5 b on a 20 × 10 grid.
 //! let x = Mat::from_fn(200, 2, |i, j| if j == 0 { (i % 20) as f64 * 0.3 } else { (i / 20) as f64 });
@@ -18,7 +18,7 @@
 //! let q = [1.5, 4.0];
 //! let truth = 1.5f64.sin() + 2.0;
 //! assert!((lwr.predict(&q) - truth).abs() < (lr.predict(&q) - truth).abs());
-//! # Ok::<(), regress::Error>(())
+//! # Ok::<(), forcegen_regress::Error>(())
 //! ```
 
 mod centres;

@@ -11,7 +11,7 @@
 //! of the trusted local predictions (2005 paper, Eq. 2.1).
 //!
 //! ```
-//! use regress::{FitOrder, Lwpr, LwprParams, Predict};
+//! use forcegen_regress::{FitOrder, Lwpr, LwprParams, Predict};
 //!
 //! // y = sin(2x) on [-2, 2], 200 samples, 10 shuffled epochs.
 //! let xs: Vec<f64> = (0..200).map(|i| -2.0 + 4.0 * i as f64 / 199.0).collect();
@@ -22,7 +22,7 @@
 //! assert!((model.predict(&[0.5]) - 1.0f64.sin()).abs() < 0.05);
 //! let (_, confidence) = model.predict_with_confidence(&[0.5]);
 //! assert!(confidence > 0.0 && confidence < 0.5);
-//! # Ok::<(), regress::Error>(())
+//! # Ok::<(), forcegen_regress::Error>(())
 //! ```
 
 use faer::MatRef;

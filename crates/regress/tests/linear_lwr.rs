@@ -1,13 +1,13 @@
 //! LR, WLS, LWR and the standardizer: analytic cases, properties and bad input.
 
 use faer::Mat;
-use proptest::prelude::*;
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
-use regress::{
+use forcegen_regress::{
     Centres, Error, LinearRegression, Lwr, LwrParams, Predict, Standardizer, WeightedLeastSquares,
     WlsParams,
 };
+use proptest::prelude::*;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 
 /// A deterministic, irregular design: n rows of p inputs in roughly [−2, 2].
 fn design(n: usize, p: usize) -> Mat<f64> {
@@ -190,12 +190,12 @@ fn lwr_model_round_trips_through_serde() {
     let y: Vec<f64> = (0..50).map(|i| x[(i, 0)].exp()).collect();
     let m = Lwr::new(LwrParams::default().fields(5)).fit(x.as_ref(), &y).unwrap();
     let bytes = postcard::to_allocvec(&m).unwrap();
-    let back: regress::LwrModel = postcard::from_bytes(&bytes).unwrap();
+    let back: forcegen_regress::LwrModel = postcard::from_bytes(&bytes).unwrap();
     assert_eq!(back, m);
     let text = serde_json::to_string(&m).unwrap();
     assert_eq!(back.predict(&[0.1, 0.2]), m.predict(&[0.1, 0.2]));
     assert!(
-        serde_json::from_str::<regress::LwrModel>(
+        serde_json::from_str::<forcegen_regress::LwrModel>(
             &text.replace("\"slopes\":[", "\"slopes\":[1.0,")
         )
         .is_err()
@@ -285,7 +285,7 @@ fn predict_batch_matches_predict_serial_and_parallel() {
     let x = design(200, 2);
     let y: Vec<f64> = (0..200).map(|i| (x[(i, 0)] - x[(i, 1)]).tanh()).collect();
     let m = Lwr::new(LwrParams::default().fields(8)).fit(x.as_ref(), &y).unwrap();
-    let q = design(regress::PARALLEL_BATCH_THRESHOLD + 10, 2);
+    let q = design(forcegen_regress::PARALLEL_BATCH_THRESHOLD + 10, 2);
     let batch = m.predict_batch(q.as_ref()).unwrap();
     for i in (0..q.nrows()).step_by(97) {
         assert_eq!(batch[i], m.predict(&row(&q, i)));

@@ -1,9 +1,9 @@
 //! LWPR on the test functions of the LWPR papers, determinism and input checks.
 
 use faer::Mat;
+use forcegen_regress::{Error, FitOrder, Lwpr, LwprModel, LwprParams, Predict, fit_lwpr_baseline};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use regress::{Error, FitOrder, Lwpr, LwprModel, LwprParams, Predict, fit_lwpr_baseline};
 
 mod common;
 use common::{cross, gauss};

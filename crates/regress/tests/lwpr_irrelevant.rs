@@ -4,10 +4,10 @@
 //! its numbers are in docs/methods.md, section LWPR.
 
 use faer::Mat;
+use forcegen_regress::{FitOrder, Lwpr, LwprModel, LwprParams, Predict};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
-use regress::{FitOrder, Lwpr, LwprModel, LwprParams, Predict};
 
 mod common;
 use common::{cross, gauss};

@@ -3,7 +3,7 @@
 use std::alloc::System;
 
 use faer::Mat;
-use regress::{Centres, LinearRegression, Lwr, LwrParams, Predict};
+use forcegen_regress::{Centres, LinearRegression, Lwr, LwrParams, Predict};
 use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
 
 #[global_allocator]
