@@ -1,4 +1,4 @@
-//! `cargo xtask conditioning`: how force errors become motion errors (PLANT.md §7).
+//! `cargo xtask conditioning`: how force errors become motion errors (docs/plant.md#measured-on-our-code, "How hard the task is").
 //!
 //! Test case 1's desired trajectory (demonstration 3's measured positions from
 //! `fixtures/demo3.csv`, x_n × 0.8, smoothed by Savitzky–Golay), the discrete oracle

@@ -29,7 +29,7 @@ enum Command {
         #[arg(long)]
         check: bool,
     },
-    /// Measure how oracle force errors become motion errors on test case 1 (PLANT.md §7).
+    /// Measure how oracle force errors become motion errors on test case 1 (the table in docs/plant.md).
     Conditioning,
     /// Plot the three fixture demonstrations to docs/figures/demonstrations.svg.
     PlotDemos,

@@ -1,4 +1,4 @@
-//! The acceptance checks of a set of three demonstrations (PLANT.md §4).
+//! The acceptance checks of a set of three demonstrations (docs/plant.md#measured-on-our-code, Acceptance).
 
 use serde::{Deserialize, Serialize};
 
@@ -94,7 +94,7 @@ fn summarize(rec: &Recording, spec: &DemoSpec) -> DemoSummary {
     }
 }
 
-/// The checks of PLANT.md §4 on three demonstrations: stroke depths ordered 1 < 2 < 3,
+/// The acceptance checks of docs/plant.md#measured-on-our-code on three demonstrations: stroke depths ordered 1 < 2 < 3,
 /// (max − min)/max ≥ 25 %, 0.8·max ≥ min, peak |f_a| within 2–40 N on each axis, peak
 /// speed ≤ 33 mm/s.
 pub fn acceptance(recordings: &[Recording; 3], specs: &[DemoSpec; 3]) -> AcceptanceReport {

@@ -1,9 +1,14 @@
-//! The human demonstrator (PLANT.md §4): a minimum-jerk plan, an imperfect internal
+//! The human demonstrator (docs/plant.md#the-model, Demonstrator): a minimum-jerk plan, an imperfect internal
 //! model, intrinsic impedance, a delayed correction and signal-dependent motor noise.
 
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::device::DeviceParams;
 use crate::error::{Result, non_negative, positive};
+use crate::medium::{Medium, Plasticine};
+use crate::streams::{STREAM_INTERNAL_MODEL, STREAM_MOTOR_NOISE, normal, stream};
 
 /// One demonstration's plan: hold at the origin for `t_start`; plunge in n to `depth`
 /// over `t_plunge`; dwell `t_dwell`; stroke in p to `length` over `t_stroke` holding the
@@ -28,7 +33,7 @@ pub struct DemoSpec {
     pub t_hold: f64,
 }
 
-/// The three demonstrations of PLANT.md §4 (A, B, C).
+/// The three demonstrations of docs/plant.md#the-model (Demonstrator; A, B, C).
 pub fn standard_demonstrations() -> [DemoSpec; 3] {
     let spec = |index, depth_mm: f64, length_mm: f64, t_plunge, t_dwell, t_stroke| DemoSpec {
         index,
@@ -111,7 +116,7 @@ impl DemoSpec {
     }
 }
 
-/// The demonstrator's own parameters. `Default` is PLANT.md §4.
+/// The demonstrator's own parameters. `Default` is docs/plant.md#the-model (Demonstrator).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct DemonstratorParams {
     /// Half-width of the uniform relative mass error ε_M, 0.2.
@@ -167,6 +172,97 @@ impl DemonstratorParams {
         non_negative("demonstrator.noise_floor", self.noise_floor)?;
         positive("demonstrator.noise_time", self.noise_time)?;
         Ok(())
+    }
+}
+
+/// The demonstrator's control law during one demonstration. Per axis i, with the
+/// reference (x_r, v_r, a_r) of the plan at step k:
+///
+/// `f_ff = M(1 + ε_M)·a_r + D·v_r + K·x_r + γ_i·f_env(x_r, v_r)` (the internal model),
+/// `u = f_ff + K_h·(x_r − x) + B_h·(v_r − v) + K_d·(x_r(k − d) − x(k − d))` (impedance and
+/// the correction delayed by d steps), `f_a = u + (c_rel·|u| + c_0)·ξ` with ξ an AR(1)
+/// process of unit variance, started stationary.
+///
+/// The random draws happen in a fixed order (ε_M, γ_n, γ_p from the internal-model
+/// stream at construction; ξ's start, then one innovation per step and axis from the
+/// motor-noise streams), which the fixtures pin.
+pub(crate) struct Demonstrator<'a> {
+    spec: &'a DemoSpec,
+    params: &'a DemonstratorParams,
+    device: &'a DeviceParams,
+    medium: &'a Plasticine,
+    /// The mass of the internal model, M(1 + ε_M).
+    mass: f64,
+    /// The gains γ_n, γ_p of the internal medium model.
+    gamma: [f64; 2],
+    motor: [ChaCha8Rng; 2],
+    /// The AR(1) motor-noise state ξ per axis.
+    xi: [f64; 2],
+    /// AR(1) coefficient φ = exp(−Δt/τ) and innovation scale √(1 − φ²).
+    phi: f64,
+    innovation: f64,
+    /// The correction's delay in steps.
+    delay: usize,
+}
+
+impl<'a> Demonstrator<'a> {
+    /// Draws the demonstrator's internal-model errors and starts its motor noise from
+    /// `seed`. The parameters must have been checked.
+    pub(crate) fn new(
+        spec: &'a DemoSpec,
+        params: &'a DemonstratorParams,
+        device: &'a DeviceParams,
+        medium: &'a Plasticine,
+        seed: u64,
+    ) -> Self {
+        let dt = device.dt;
+        let mut model_rng = stream(seed, STREAM_INTERNAL_MODEL);
+        let eps_m: f64 = model_rng.random_range(-params.mass_error..params.mass_error);
+        let gamma = [
+            1.0 + params.medium_gain_sd * normal(&mut model_rng),
+            1.0 + params.medium_gain_sd * normal(&mut model_rng),
+        ];
+        let mut motor = STREAM_MOTOR_NOISE.map(|s| stream(seed, s));
+        let xi = [normal(&mut motor[0]), normal(&mut motor[1])];
+        let phi = libm::exp(-dt / params.noise_time);
+        let innovation = libm::sqrt(1.0 - phi * phi);
+        let delay = (params.delay / dt).round() as usize;
+        let mass = device.mass * (1.0 + eps_m);
+        Self { spec, params, device, medium, mass, gamma, motor, xi, phi, innovation, delay }
+    }
+
+    /// The actor force f_a[k] from the true state (`x`, `v`) at step `k`; `history[i]`
+    /// holds x_i[0..=k]. Advances the motor noise by one step.
+    pub(crate) fn actor_force(
+        &mut self,
+        k: usize,
+        x: [f64; 2],
+        v: [f64; 2],
+        history: &[Vec<f64>; 2],
+    ) -> [f64; 2] {
+        let (dev, demo) = (self.device, self.params);
+        let dt = dev.dt;
+        let delay = self.delay;
+        let (xr, vr, ar) = self.spec.reference(k as f64 * dt);
+        let fe_r = self.medium.force(xr, vr);
+        let delayed_ref = self.spec.reference((k as f64 - delay as f64) * dt).0;
+        let mut fa = [0.0; 2];
+        for i in 0..2 {
+            let f_ff = self.mass * ar[i]
+                + dev.damping * vr[i]
+                + dev.stiffness * xr[i]
+                + self.gamma[i] * fe_r[i];
+            let k_h = demo.stiffness + demo.stiffness_per_newton * f_ff.abs();
+            let b_h = demo.damping_time * k_h;
+            let x_delayed = if k >= delay { history[i][k - delay] } else { 0.0 };
+            let u = f_ff
+                + k_h * (xr[i] - x[i])
+                + b_h * (vr[i] - v[i])
+                + demo.delayed_gain * (delayed_ref[i] - x_delayed);
+            fa[i] = u + (demo.noise_relative * u.abs() + demo.noise_floor) * self.xi[i];
+            self.xi[i] = self.phi * self.xi[i] + self.innovation * normal(&mut self.motor[i]);
+        }
+        fa
     }
 }
 

@@ -1,4 +1,4 @@
-//! The ThrustTube admittance (PLANT.md §1): parameters and the stability check of its
+//! The ThrustTube admittance (docs/plant.md#the-model, Device): parameters and the stability check of its
 //! linearized sampled loop.
 
 use serde::{Deserialize, Serialize};

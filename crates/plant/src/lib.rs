@@ -33,6 +33,7 @@ mod fixtures;
 mod medium;
 mod plant;
 mod sensors;
+mod streams;
 
 /// Index of the depth axis n.
 pub const AXIS_N: usize = 0;
@@ -46,8 +47,10 @@ pub use error::{Error, Result};
 pub use fixtures::fixture_files;
 pub use medium::{Medium, Plasticine, PlasticineParams};
 pub use plant::{
-    Channels, EXECUTION_SEED_BASE, ExecOptions, ForceProfile, Plant, PlantParams, Recording,
-    STREAM_INTERNAL_MODEL, STREAM_MOTOR_NOISE, STREAM_SENSOR_BIAS, STREAM_SENSOR_NOISE,
-    TruthChannels,
+    Channels, ExecOptions, ForceProfile, Plant, PlantParams, Recording, TruthChannels,
 };
 pub use sensors::{SensorParams, lowpass_gain};
+pub use streams::{
+    EXECUTION_SEED_BASE, STREAM_INTERNAL_MODEL, STREAM_MOTOR_NOISE, STREAM_SENSOR_BIAS,
+    STREAM_SENSOR_NOISE,
+};

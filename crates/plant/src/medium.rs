@@ -1,5 +1,5 @@
 //! The environment model: the [`Medium`] trait and its first implementation, the
-//! power-law viscoplastic [`Plasticine`] block (PLANT.md §2).
+//! power-law viscoplastic [`Plasticine`] block (docs/plant.md#the-model, Medium).
 
 use serde::{Deserialize, Serialize};
 
@@ -16,7 +16,7 @@ pub trait Medium: Send + Sync {
     fn force(&self, x: [f64; 2], v: [f64; 2]) -> [f64; 2];
 }
 
-/// Parameters of the plasticine model, SI units. `Default` is the table of PLANT.md §2.
+/// Parameters of the plasticine model, SI units. `Default` is the parameter table of the specification (docs/plant.md#the-model, Medium).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PlasticineParams {
     /// Stress exponent n_s (stress ∝ rate^(1/n_s)); the difficulty setting, 7.
@@ -87,7 +87,7 @@ impl PlasticineParams {
     }
 }
 
-/// The plasticine block of PLANT.md §2: bearing under the tip (loading and withdrawal
+/// The plasticine block of docs/plant.md#the-model (Medium): bearing under the tip (loading and withdrawal
 /// capacities), cutting on the leading face with a prow, adhesion on the flanks, and a
 /// cutting thrust; each resistance yields at its own rate (normal ↔ v_n, cutting ↔ v_p).
 #[derive(Clone, Debug, PartialEq)]

@@ -1,34 +1,23 @@
 //! The plant: device + medium + sensors, driven by the demonstrator or by a force
-//! profile (PLANT.md §1, §3–§6).
+//! profile (docs/plant.md#the-model: Device, Sensors, Demonstrator, Oracle).
 
 // Per-axis loops index several arrays in step; iterators would hide that.
 #![allow(clippy::needless_range_loop)]
 
-use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
-use crate::demonstrator::{DemoSpec, DemonstratorParams};
+use crate::demonstrator::{DemoSpec, Demonstrator, DemonstratorParams};
 use crate::device::{DeviceParams, Diagnostics, check_stability};
 use crate::error::{Error, Result};
 use crate::medium::{Medium, Plasticine, PlasticineParams};
 use crate::sensors::{Encoder, Jr3Axis, SensorParams};
+use crate::streams::{
+    EXECUTION_SEED_BASE, STREAM_SENSOR_BIAS, STREAM_SENSOR_NOISE, normal, stream,
+};
 use crate::{AXIS_N, AXIS_P};
 
-/// Base of the execution seeds: run r of a bench uses `EXECUTION_SEED_BASE + r`.
-pub const EXECUTION_SEED_BASE: u64 = 30000;
-
-/// Random stream of the demonstrator's internal-model errors (ε_M, γ_n, γ_p).
-pub const STREAM_INTERNAL_MODEL: u64 = 0;
-/// Random streams of the motor noise, axis n then p.
-pub const STREAM_MOTOR_NOISE: [u64; 2] = [1, 2];
-/// Random streams of the JR3 white noise, axis n then p (each step: JR3_net, then JR3_a).
-pub const STREAM_SENSOR_NOISE: [u64; 2] = [3, 4];
-/// Random stream of the JR3 biases (net_n, net_p, a_n, a_p).
-pub const STREAM_SENSOR_BIAS: u64 = 5;
-
-/// Everything that defines the plant. `Default` is PLANT.md.
+/// Everything that defines the plant. `Default` is the specification of docs/plant.md#the-model.
 #[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
 pub struct PlantParams {
     /// The admittance.
@@ -195,16 +184,6 @@ pub struct Plant {
     diagnostics: Diagnostics,
 }
 
-fn stream(seed: u64, s: u64) -> ChaCha8Rng {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    rng.set_stream(s);
-    rng
-}
-
-fn normal(rng: &mut ChaCha8Rng) -> f64 {
-    rng.sample(StandardNormal)
-}
-
 /// The sensors of one run.
 struct SensorSet {
     encoders: [Encoder; 2],
@@ -340,7 +319,7 @@ impl Plant {
         rec
     }
 
-    /// One demonstration by the default demonstrator (PLANT.md §4) with `seed`
+    /// One demonstration by the default demonstrator (docs/plant.md#the-model, Demonstrator) with `seed`
     /// (see [`crate::demo_seed`]); sensors in the loop.
     pub fn demonstrate(&self, spec: &DemoSpec, seed: u64) -> Result<Recording> {
         self.demonstrate_with(spec, &DemonstratorParams::default(), seed, false)
@@ -362,43 +341,15 @@ impl Plant {
         if samples < 2 {
             return Err(Error::Input(format!("a demonstration of {samples} samples is too short")));
         }
-        let mut model_rng = stream(seed, STREAM_INTERNAL_MODEL);
-        let eps_m: f64 = model_rng.random_range(-demo.mass_error..demo.mass_error);
-        let gamma = [
-            1.0 + demo.medium_gain_sd * normal(&mut model_rng),
-            1.0 + demo.medium_gain_sd * normal(&mut model_rng),
-        ];
-        let mut motor = STREAM_MOTOR_NOISE.map(|s| stream(seed, s));
-        let mut xi = [normal(&mut motor[0]), normal(&mut motor[1])];
-        let phi = libm::exp(-dt / demo.noise_time);
-        let innovation = libm::sqrt(1.0 - phi * phi);
-        let delay = (demo.delay / dt).round() as usize;
-        let mass = dev.mass * (1.0 + eps_m);
+        let mut demonstrator = Demonstrator::new(spec, demo, dev, &self.medium, seed);
         let actor = |k: usize, x: [f64; 2], v: [f64; 2], hist: &[Vec<f64>; 2]| {
-            let (xr, vr, ar) = spec.reference(k as f64 * dt);
-            let fe_r = self.medium.force(xr, vr);
-            let delayed_ref = spec.reference((k as f64 - delay as f64) * dt).0;
-            let mut fa = [0.0; 2];
-            for i in 0..2 {
-                let f_ff =
-                    mass * ar[i] + dev.damping * vr[i] + dev.stiffness * xr[i] + gamma[i] * fe_r[i];
-                let k_h = demo.stiffness + demo.stiffness_per_newton * f_ff.abs();
-                let b_h = demo.damping_time * k_h;
-                let x_delayed = if k >= delay { hist[i][k - delay] } else { 0.0 };
-                let u = f_ff
-                    + k_h * (xr[i] - x[i])
-                    + b_h * (vr[i] - v[i])
-                    + demo.delayed_gain * (delayed_ref[i] - x_delayed);
-                fa[i] = u + (demo.noise_relative * u.abs() + demo.noise_floor) * xi[i];
-                xi[i] = phi * xi[i] + innovation * normal(&mut motor[i]);
-            }
-            fa
+            demonstrator.actor_force(k, x, v, hist)
         };
         Ok(self.run(samples, ideal_sensors, 1, seed, actor))
     }
 
     /// Applies `forces` open loop from rest at the surface (x = 0, v = 0), one row per
-    /// force sample (PLANT.md §5).
+    /// force sample (docs/plant.md#the-model, Device).
     pub fn execute(&self, forces: &ForceProfile, opts: &ExecOptions) -> Result<Recording> {
         let profile = ForceProfile::new(forces.dt, forces.f.clone())?;
         self.check_dt(profile.dt, "force profile")?;
@@ -448,14 +399,14 @@ impl Plant {
     }
 
     /// The discrete-exact inverse of the device along the positions x_d of `desired`
-    /// (PLANT.md §6): with `v_d[k] = (x_d[k] − x_d[k−1])/Δt` (`x_d[−1] = x_d[0]`,
+    /// (docs/plant.md#the-model, Oracle): with `v_d[k] = (x_d[k] − x_d[k−1])/Δt` (`x_d[−1] = x_d[0]`,
     /// `v_d[L] = v_d[L−1]`), `f*[k] = M·(v_d[k+1] − v_d[k])/Δt + D·v_d[k] + K·x_d[k] +
     /// f_env(x_d[k], v_d[k])`, where sample 0 is the state execution starts from — rest at
     /// the surface, x = v = 0 — instead of `x_d[0]`. Executed with ideal sensors and one
     /// substep it then reproduces `x_d[k]` for every k ≥ 1 to rounding, even when
     /// `x_d[0] ≠ 0` (a desired trajectory made from measured positions starts a micrometre
-    /// or so off zero; PLANT.md's formula taken literally would carry that offset to the
-    /// end). When `x_d[0] = 0` this is PLANT.md §6's formula exactly.
+    /// or so off zero; the specification's formula taken literally would carry that offset to the
+    /// end). When `x_d[0] = 0` this is the specification's formula exactly.
     pub fn oracle_discrete(&self, desired: &motion::Trajectory) -> Result<ForceProfile> {
         let ax = self.desired_axes(desired)?;
         let dev = &self.params.device;

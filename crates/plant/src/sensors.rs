@@ -1,4 +1,4 @@
-//! Encoders and the JR3 force sensor (PLANT.md §3).
+//! Encoders and the JR3 force sensor (docs/plant.md#the-model, Sensors).
 
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, non_negative, positive};
 
-/// Sensor parameters, SI units. `Default` is PLANT.md §3.
+/// Sensor parameters, SI units. `Default` is docs/plant.md#the-model (Sensors).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SensorParams {
     /// Encoder quantum q_x (m), 1 µm.

@@ -1,4 +1,4 @@
-//! Integration tests of the plant against PLANT.md.
+//! Integration tests of the plant against its specification, docs/plant.md.
 
 use forcegen_plant::{
     AXIS_N, AXIS_P, DeviceParams, Error, ExecOptions, ForceProfile, Medium, Plant, PlantParams,

@@ -1,6 +1,6 @@
 //! LR and LWR at the sizes of the paper's data: 3 demonstrations × ~5000 samples.
 //!
-//! Run: `cargo bench -p regress --bench linear_lwr -- --warm-up-time 1 --measurement-time 3`.
+//! Run: `cargo bench -p forcegen-regress --bench linear_lwr -- --warm-up-time 1 --measurement-time 3`.
 
 // criterion_group! generates an undocumented public function.
 #![allow(missing_docs)]

@@ -1,6 +1,6 @@
 //! LWPR throughput: updates and predictions per second on the 2-D cross function with the
 //! library defaults, and on the same function seen through five redundant inputs.
-//! Run: `cargo bench -p regress --bench lwpr -- --warm-up-time 1 --measurement-time 3`.
+//! Run: `cargo bench -p forcegen-regress --bench lwpr -- --warm-up-time 1 --measurement-time 3`.
 
 // criterion_group! generates an undocumented public function.
 #![allow(missing_docs)]

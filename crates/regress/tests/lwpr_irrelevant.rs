@@ -1,6 +1,6 @@
 //! How LWPR copes with irrelevant inputs: the cross function of the LWPR papers with three
 //! extra uniform inputs that the target ignores. The sweep is a measurement, not a check
-//! (`cargo test --release -p regress --test lwpr_irrelevant -- --ignored --nocapture`);
+//! (`cargo test --release -p forcegen-regress --test lwpr_irrelevant -- --ignored --nocapture`);
 //! its numbers are in docs/methods.md, section LWPR.
 
 use faer::Mat;
