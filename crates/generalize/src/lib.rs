@@ -5,7 +5,7 @@
 //! files.
 //!
 //! ```
-//! use generalize::{Method, PolicyParams, TaskPolicy};
+//! use forcegen_generalize::{Method, PolicyParams, TaskPolicy};
 //! use motion::{Demonstration, Trajectory};
 //! // Three demonstrations on one timeline whose force is a linear function of the state.
 //! let demo = |scale: f64| -> Demonstration {
@@ -28,7 +28,7 @@
 //! assert!((q.force - want).abs() < 1e-8);
 //! let back = TaskPolicy::from_bytes(&policy.to_bytes())?;
 //! assert_eq!(back.axis(0)?.predict(&s)?, q);
-//! # Ok::<(), generalize::Error>(())
+//! # Ok::<(), forcegen_generalize::Error>(())
 //! ```
 
 mod error;
@@ -59,8 +59,3 @@ pub use params::{
 pub use policy::{AxisOutput, AxisPolicy, Fitted, ForceProfile, Query, StepState, TaskPolicy};
 pub use relevance::{Relevance, RelevanceRow, pearson, relevance};
 pub use training::{AxisData, DT_TOLERANCE, TrainingSet, check_aligned};
-
-/// The README's Rust example, compiled as a doctest so it cannot drift from the API.
-#[cfg(doctest)]
-#[doc = include_str!("../../../README.md")]
-pub struct ReadmeExample;

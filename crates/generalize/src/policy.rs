@@ -324,7 +324,7 @@ impl CheckedPolicyParams {
     /// options, then [`Self::fit_aligned`].
     ///
     /// ```no_run
-    /// use generalize::{Method, PolicyParams};
+    /// use forcegen_generalize::{Method, PolicyParams};
     /// use motion::{ReadOptions, read_demonstration};
     /// let demos = ["demo1.csv", "demo2.csv", "demo3.csv"]
     ///     .map(|p| read_demonstration(p.as_ref(), &ReadOptions::default()))

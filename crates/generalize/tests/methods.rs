@@ -2,7 +2,7 @@
 
 mod common;
 
-use generalize::{
+use forcegen_generalize::{
     AxisModel, Cursor, ForceLimit, Limits, Method, NearestMetric, PolicyParams, Status, TrainingSet,
 };
 use motion::{Demonstration, Trajectory};
@@ -204,13 +204,22 @@ fn force_profile_clamps_flags_and_checks_the_desired_trajectory() {
     )
     .unwrap();
     let e = policy.force_profile(&only_n).unwrap_err();
-    assert!(matches!(e, generalize::Error::MissingAxis { ref axis, .. } if axis == "p"), "{e}");
+    assert!(
+        matches!(e, forcegen_generalize::Error::MissingAxis { ref axis, .. } if axis == "p"),
+        "{e}"
+    );
     let slow = Trajectory::new(axes, t.iter().map(|t| t * 2.0).collect(), x, v, a).unwrap();
-    assert!(matches!(policy.force_profile(&slow), Err(generalize::Error::DtMismatch { .. })));
+    assert!(matches!(
+        policy.force_profile(&slow),
+        Err(forcegen_generalize::Error::DtMismatch { .. })
+    ));
     // The control-loop step refuses a NaN and agrees with the profile.
     let mut state = policy.step_state();
     let e = policy.step(&[f64::NAN, 0.0], &[0.0; 2], &[0.0; 2], &mut state);
-    assert!(matches!(e, Err(generalize::Error::NonFiniteState { channel: "x", .. })), "{e:?}");
+    assert!(
+        matches!(e, Err(forcegen_generalize::Error::NonFiniteState { channel: "x", .. })),
+        "{e:?}"
+    );
     let prof = policy.force_profile(&d).unwrap();
     for k in [0, 50, 149] {
         let s = |ch: fn(&Trajectory, usize) -> &[f64]| [ch(&d, 0)[k], ch(&d, 1)[k]];

@@ -4,7 +4,7 @@ mod common;
 
 use std::alloc::System;
 
-use generalize::{Cursor, Method, PolicyParams};
+use forcegen_generalize::{Cursor, Method, PolicyParams};
 use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
 
 #[global_allocator]

@@ -8,7 +8,7 @@
 //! groove. Units are SI throughout.
 //!
 //! ```
-//! use plant::{ExecOptions, Medium, Plant, PlantParams, standard_demonstrations, demo_seed};
+//! use forcegen_plant::{ExecOptions, Medium, Plant, PlantParams, standard_demonstrations, demo_seed};
 //! let plant = Plant::new(PlantParams::default())?;
 //! // The medium at 10 mm depth, plunging at 10 mm/s.
 //! let f = plant.medium().force([10e-3, 0.0], [10e-3, 0.0]);
@@ -22,7 +22,7 @@
 //! let run = plant.execute(&forces, &opts)?;
 //! let last = run.len() - 1;
 //! assert!((run.measured.x[1][last] - desired.position(1)[last]).abs() < 1e-6);
-//! # Ok::<(), plant::Error>(())
+//! # Ok::<(), forcegen_plant::Error>(())
 //! ```
 
 mod acceptance;
@@ -33,6 +33,7 @@ mod fixtures;
 mod medium;
 mod plant;
 mod sensors;
+mod streams;
 
 /// Index of the depth axis n.
 pub const AXIS_N: usize = 0;
@@ -46,8 +47,10 @@ pub use error::{Error, Result};
 pub use fixtures::fixture_files;
 pub use medium::{Medium, Plasticine, PlasticineParams};
 pub use plant::{
-    Channels, EXECUTION_SEED_BASE, ExecOptions, ForceProfile, Plant, PlantParams, Recording,
-    STREAM_INTERNAL_MODEL, STREAM_MOTOR_NOISE, STREAM_SENSOR_BIAS, STREAM_SENSOR_NOISE,
-    TruthChannels,
+    Channels, ExecOptions, ForceProfile, Plant, PlantParams, Recording, TruthChannels,
 };
 pub use sensors::{SensorParams, lowpass_gain};
+pub use streams::{
+    EXECUTION_SEED_BASE, STREAM_INTERNAL_MODEL, STREAM_MOTOR_NOISE, STREAM_SENSOR_BIAS,
+    STREAM_SENSOR_NOISE,
+};

@@ -1,6 +1,6 @@
 //! LR and LWR at the sizes of the paper's data: 3 demonstrations × ~5000 samples.
 //!
-//! Run: `cargo bench -p regress --bench linear_lwr -- --warm-up-time 1 --measurement-time 3`.
+//! Run: `cargo bench -p forcegen-regress --bench linear_lwr -- --warm-up-time 1 --measurement-time 3`.
 
 // criterion_group! generates an undocumented public function.
 #![allow(missing_docs)]
@@ -9,7 +9,7 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use faer::Mat;
-use regress::{Centres, Dataset, Fit, LrParams, LwrParams, ParamGuard, Predict};
+use forcegen_regress::{Centres, Dataset, Fit, LrParams, LwrParams, ParamGuard, Predict};
 
 /// n smooth, correlated rows of p inputs (like positions, velocities, accelerations along
 /// a few trajectories) and a nonlinear target.

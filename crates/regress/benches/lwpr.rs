@@ -1,17 +1,17 @@
 //! LWPR throughput: updates and predictions per second on the 2-D cross function with the
 //! library defaults, and on the same function seen through five redundant inputs.
-//! Run: `cargo bench -p regress --bench lwpr -- --warm-up-time 1 --measurement-time 3`.
+//! Run: `cargo bench -p forcegen-regress --bench lwpr -- --warm-up-time 1 --measurement-time 3`.
 
 // criterion_group! generates an undocumented public function.
 #![allow(missing_docs)]
 
 use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
 use faer::Mat;
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
-use regress::{
+use forcegen_regress::{
     Dataset, Fit, FitOrder, LwprModel, LwprParams, LwprValidParams, ParamGuard, Predict,
 };
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
 
 const N: usize = 500;

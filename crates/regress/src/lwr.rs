@@ -245,8 +245,8 @@ fn check_rows<'a>(mut rows: impl Iterator<Item = &'a Vec<f64>>) -> Result<()> {
 /// the unconstrained fit with the same centres.
 ///
 /// ```
-/// use regress::{Dataset, Fit, LwrParams, ParamGuard, Predict};
-/// use regress::faer::Mat;
+/// use forcegen_regress::{Dataset, Fit, LwrParams, ParamGuard, Predict};
+/// use forcegen_regress::faer::Mat;
 ///
 /// let x = Mat::from_fn(50, 1, |i, _| i as f64 * 0.1);
 /// let y: Vec<f64> = (0..50).map(|i| (i as f64 * 0.1).sin()).collect();
@@ -254,7 +254,7 @@ fn check_rows<'a>(mut rows: impl Iterator<Item = &'a Vec<f64>>) -> Result<()> {
 /// let model = params.fit(&Dataset::new(x.as_ref(), &y)?)?;
 /// assert!((model.predict(&[2.0]) - 2f64.sin()).abs() < 0.05);
 /// assert!(!model.evaluate(&[1e3]).supported);
-/// # Ok::<(), regress::Error>(())
+/// # Ok::<(), forcegen_regress::Error>(())
 /// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct LwrParams(LwrValidParams);

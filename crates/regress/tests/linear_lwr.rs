@@ -1,13 +1,13 @@
 //! LR, WLS, LWR and the standardizer: analytic cases, properties and bad input.
 
 use faer::Mat;
-use proptest::prelude::*;
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
-use regress::{
+use forcegen_regress::{
     Centres, Dataset, Error, Fit, LinearModel, LrParams, LwrModel, LwrParams, ParamGuard, Predict,
     Result, Standardizer, WlsParams,
 };
+use proptest::prelude::*;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 
 fn lr(x: &Mat<f64>, y: &[f64]) -> Result<LinearModel> {
     LrParams::default().fit(&Dataset::new(x.as_ref(), y)?)
@@ -201,12 +201,12 @@ fn lwr_model_round_trips_through_serde() {
     let y: Vec<f64> = (0..50).map(|i| x[(i, 0)].exp()).collect();
     let m = lwr(LwrParams::default().fields(5), &x, &y).unwrap();
     let bytes = postcard::to_allocvec(&m).unwrap();
-    let back: regress::LwrModel = postcard::from_bytes(&bytes).unwrap();
+    let back: forcegen_regress::LwrModel = postcard::from_bytes(&bytes).unwrap();
     assert_eq!(back, m);
     let text = serde_json::to_string(&m).unwrap();
     assert_eq!(back.predict(&[0.1, 0.2]), m.predict(&[0.1, 0.2]));
     assert!(
-        serde_json::from_str::<regress::LwrModel>(
+        serde_json::from_str::<forcegen_regress::LwrModel>(
             &text.replace("\"slopes\":[", "\"slopes\":[1.0,")
         )
         .is_err()
@@ -294,7 +294,7 @@ fn predict_batch_matches_predict_serial_and_parallel() {
     let x = design(200, 2);
     let y: Vec<f64> = (0..200).map(|i| (x[(i, 0)] - x[(i, 1)]).tanh()).collect();
     let m = lwr(LwrParams::default().fields(8), &x, &y).unwrap();
-    let q = design(regress::PARALLEL_BATCH_THRESHOLD + 10, 2);
+    let q = design(forcegen_regress::PARALLEL_BATCH_THRESHOLD + 10, 2);
     let batch = m.predict_batch(q.as_ref()).unwrap();
     for i in (0..q.nrows()).step_by(97) {
         assert_eq!(batch[i], m.predict(&row(&q, i)));
@@ -408,7 +408,10 @@ fn evaluate_is_predict_with_support() {
         }
         // Support is exactly "some receptive field weighs at least LWR_MIN_WEIGHT".
         for m in [&plain, &odd] {
-            assert_eq!(m.evaluate(&q).supported, m.max_weight(&q) >= regress::LWR_MIN_WEIGHT);
+            assert_eq!(
+                m.evaluate(&q).supported,
+                m.max_weight(&q) >= forcegen_regress::LWR_MIN_WEIGHT
+            );
         }
         assert!(linear.evaluate(&q).supported);
     }

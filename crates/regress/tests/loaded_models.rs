@@ -2,11 +2,11 @@
 //! panics (or indexes out of bounds) when it predicts or, for LWPR, keeps learning.
 
 use faer::Mat;
-use proptest::prelude::*;
-use regress::{
+use forcegen_regress::{
     Centres, Dataset, Fit, LinearModel, LrParams, LwprModel, LwprParams, LwrModel, LwrParams,
     Predict,
 };
+use proptest::prelude::*;
 
 fn data() -> (Mat<f64>, Vec<f64>) {
     let x = Mat::from_fn(120, 2, |i, j| ((i * (j + 3)) % 23) as f64 * 0.1 - 1.1 + 0.05 * j as f64);

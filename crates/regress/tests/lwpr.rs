@@ -1,11 +1,11 @@
 //! LWPR on the test functions of the LWPR papers, determinism and input checks.
 
 use faer::Mat;
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
-use regress::{
+use forcegen_regress::{
     Dataset, Error, Fit, FitOrder, LWPR_MAX_EPOCHS, LwprModel, LwprParams, ParamGuard, Predict,
 };
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 
 mod common;
 use common::{cross, gauss};
@@ -336,7 +336,7 @@ fn set_parses_every_key_and_defaults_match_the_library() {
     }
 }
 
-fn field(p: &regress::LwprValidParams, key: &str) -> f64 {
+fn field(p: &forcegen_regress::LwprValidParams, key: &str) -> f64 {
     match key {
         "init_d" => p.init_d(),
         "init_alpha" => p.init_alpha(),
@@ -370,7 +370,7 @@ fn no_active_field_means_no_support() {
     assert!(inside.supported);
     assert_eq!(inside.value.to_bits(), model.predict(&[0.0, 0.0]).to_bits());
     let far = model.evaluate(&[50.0, 50.0]);
-    assert_eq!(far, regress::Prediction { value: 0.0, supported: false });
+    assert_eq!(far, forcegen_regress::Prediction { value: 0.0, supported: false });
     assert_eq!(model.predict_with_confidence(&[50.0, 50.0]), (0.0, f64::INFINITY));
 }
 

@@ -1,13 +1,13 @@
 //! How LWPR copes with irrelevant inputs: the cross function of the LWPR papers with three
 //! extra uniform inputs that the target ignores. The sweep is a measurement, not a check
-//! (`cargo test --release -p regress --test lwpr_irrelevant -- --ignored --nocapture`);
+//! (`cargo test --release -p forcegen-regress --test lwpr_irrelevant -- --ignored --nocapture`);
 //! its numbers are in docs/methods.md, section LWPR.
 
 use faer::Mat;
+use forcegen_regress::{Dataset, FitOrder, LwprModel, LwprParams, ParamGuard, Predict};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
-use regress::{Dataset, FitOrder, LwprModel, LwprParams, ParamGuard, Predict};
 
 mod common;
 use common::{cross, gauss};

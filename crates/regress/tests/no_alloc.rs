@@ -4,7 +4,7 @@
 use std::alloc::System;
 
 use faer::Mat;
-use regress::{Centres, Dataset, Fit, LrParams, LwprParams, LwrParams, Predict};
+use forcegen_regress::{Centres, Dataset, Fit, LrParams, LwprParams, LwrParams, Predict};
 use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
 
 #[global_allocator]
