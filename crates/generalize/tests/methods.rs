@@ -144,7 +144,9 @@ fn gwdl_by_hand_on_a_toy_set() {
     );
     assert!(close(w.intercept(), 23.0 / 15.0));
     assert!(
-        close(dw.slopes()[0], 1.75) && close(dw.slopes()[1], 0.5) && close(dw.slopes()[2], 7.0 / 6.0),
+        close(dw.slopes()[0], 1.75)
+            && close(dw.slopes()[1], 0.5)
+            && close(dw.slopes()[2], 7.0 / 6.0),
         "{dw:?}"
     );
     assert_eq!(policy.axis(0).average_path().nearest(&[0.2, 0.9, 0.5]), 2);
