@@ -675,7 +675,7 @@ impl LwrModel {
     }
 
     /// Number of receptive fields the model uses (with `odd`, both halves).
-    pub fn n_fields(&self) -> usize {
+    pub fn n_receptive_fields(&self) -> usize {
         self.intercepts.len() * if self.params.odd { 2 } else { 1 }
     }
 
@@ -824,7 +824,7 @@ mod tests {
         let y: Vec<f64> = (0..36).map(|i| i as f64).collect();
         let far = vec![vec![100.0, 100.0], vec![2.5, 1.25]];
         let m = fit(LwrParams::default().centres(Centres::Explicit { raw: far }), &x, &y).unwrap();
-        assert_eq!(m.n_fields(), 1);
+        assert_eq!(m.n_receptive_fields(), 1);
         assert_eq!(m.skipped_fields().len(), 1);
         assert_eq!(m.skipped_fields()[0].index, 0);
         assert_eq!(m.skipped_fields()[0].reason, SkipReason::NarrowKernel);

@@ -116,7 +116,7 @@ fn one_wide_lwr_field_is_lr() {
     let y: Vec<f64> = (0..60).map(|i| (x[(i, 0)] * 2.0).sin() + x[(i, 1)].powi(2)).collect();
     let lr = lr(&x, &y).unwrap();
     let lwr = lwr(LwrParams::default().fields(1).bandwidth(1e6).ridge(0.0), &x, &y).unwrap();
-    assert_eq!(lwr.n_fields(), 1);
+    assert_eq!(lwr.n_receptive_fields(), 1);
     for i in 0..60 {
         let q = row(&x, i);
         let (a, b) = (lr.predict(&q), lwr.predict(&q));
@@ -174,7 +174,7 @@ fn odd_lwr_is_bit_exactly_odd_and_matches_the_free_fit_on_symmetric_data() {
         &y,
     )
     .unwrap();
-    assert_eq!(odd.n_fields(), 6);
+    assert_eq!(odd.n_receptive_fields(), 6);
     assert_eq!(odd.predict(&[0.0, 0.0, 0.0]), 0.0);
     for i in 0..60 {
         let q = row(&half, i);

@@ -193,7 +193,7 @@ fn run_lwr(
             "forcegen: note: {} receptive field(s) left out (too few effective points or a \
              singular local fit); {} used",
             model.skipped_fields().len(),
-            model.n_fields()
+            model.n_receptive_fields()
         );
     }
     Ok((vec!["y_pred"], vec![model.predict_batch(query.as_ref())?]))

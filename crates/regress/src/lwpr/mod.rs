@@ -806,7 +806,7 @@ impl LwprModel {
             .collect()
     }
 
-    /// Centres of the receptive fields in input units (n_fields vectors of n_inputs).
+    /// Centres of the receptive fields in input units (one vector of n_inputs per receptive field).
     pub fn centres(&self) -> Vec<Vec<f64>> {
         self.rfs
             .iter()
