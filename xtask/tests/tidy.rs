@@ -212,6 +212,13 @@ fn is_this_file(path: &Path) -> bool {
     path == Path::new("xtask/tests/tidy.rs")
 }
 
+/// The text of a file to scan, or `None` for binary files and links (`crates/*/LICENSE-*`,
+/// `crates/forcegen/README.md`), whose targets are scanned themselves.
+fn scanned_text(root: &Path, file: &Path) -> Option<String> {
+    let link = fs::symlink_metadata(root.join(file)).ok()?.file_type().is_symlink();
+    if link || is_this_file(file) { None } else { fs::read_to_string(root.join(file)).ok() }
+}
+
 /// The problems of every path quoted in docs and comments under `root`.
 fn path_problems(root: &Path) -> Vec<String> {
     let list = repo_files(root);
@@ -227,10 +234,7 @@ fn path_problems(root: &Path) -> Vec<String> {
         .collect();
     let mut problems = Vec::new();
     for file in &list {
-        let Ok(text) = fs::read_to_string(root.join(file)) else { continue };
-        if is_this_file(file) {
-            continue;
-        }
+        let Some(text) = scanned_text(root, file) else { continue };
         for (n, line) in prose_lines(file, &text) {
             for bad in foreign_references() {
                 if line.contains(&bad) {
@@ -315,14 +319,15 @@ fn packages_in_cargo_commands_exist() {
     let names: BTreeSet<String> = workspace_packages(&root).into_iter().map(|(n, _)| n).collect();
     let mut problems = Vec::new();
     for file in repo_files(&root) {
-        let Ok(text) = fs::read_to_string(root.join(&file)) else { continue };
-        if is_this_file(&file) {
-            continue;
-        }
+        let Some(text) = scanned_text(&root, &file) else { continue };
         for (n, line) in prose_lines(&file, &text) {
             let words: Vec<&str> = line.split(|c: char| c.is_whitespace() || c == '`').collect();
+            if !line.contains("cargo ") {
+                continue;
+            }
             for pair in words.windows(2) {
-                if matches!(pair[0], "-p" | "--package") && !names.contains(pair[1]) {
+                let named = pair[1].chars().next().is_some_and(|c| c.is_ascii_alphabetic());
+                if matches!(pair[0], "-p" | "--package") && named && !names.contains(pair[1]) {
                     problems.push(format!(
                         "{}:{n}: `{} {}`: no workspace package of that name",
                         file.display(),
