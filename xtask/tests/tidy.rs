@@ -392,7 +392,7 @@ fn every_declared_dependency_is_used() {
     for (name, dir) in workspace_packages(&root) {
         let manifest = fs::read_to_string(root.join(&dir).join("Cargo.toml")).unwrap();
         let lib_code = rust_sources(&root, &[dir.join("src"), dir.join("build.rs")]);
-        let all_code = rust_sources(&root, &[dir.clone()]);
+        let all_code = rust_sources(&root, std::slice::from_ref(&dir));
         for (section, code) in [("dependencies", &lib_code), ("dev-dependencies", &all_code)] {
             for dep in declared(&manifest, section) {
                 if !names_crate(code, &dep) {
