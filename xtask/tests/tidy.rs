@@ -416,7 +416,7 @@ const QUOTED_CONSTANTS: &[(&str, &str, &str, &str)] = &[
     ("docs/methods.md", "leaves of {})", "crates/generalize/src/nearest.rs", "LEAF"),
     (
         "docs/methods.md",
-        "below {} of its mean's magnitude",
+        "`s ≤ {} · |mean|`",
         "crates/regress/src/standardize.rs",
         "CONSTANT_REL",
     ),
