@@ -1,4 +1,5 @@
-//! The rows of the table: the paper's four methods and three reference rows.
+//! The rows of the table: the paper's four methods, three reference rows, and two
+//! sensitivity rows that vary one recorded choice of a paper method.
 
 use generalize::Method;
 use serde::Serialize;
@@ -8,9 +9,10 @@ use serde::Serialize;
 pub enum Row {
     /// LWR on the demonstrations (paper column).
     Lwr,
-    /// DLWR, Section 4.2 (paper column).
+    /// DLWR, Section 4.2 (paper column), Eq. 12 read as recorded in decision 0021.
     Dlwr,
-    /// LWPR on the demonstrations (paper column).
+    /// LWPR on the demonstrations (paper column), with the prediction cutoff of decision
+    /// 0020.
     Lwpr,
     /// GWDL, Section 4.1 (paper column).
     Gwdl,
@@ -20,11 +22,24 @@ pub enum Row {
     Oracle,
     /// Demonstration 3's logged actor force, sample for sample (reference row).
     Replay,
+    /// LWPR with the other prediction cutoff (sensitivity row of [`Row::Lwpr`]).
+    LwprOtherCutoff,
+    /// DLWR with the other reading of Eq. 12 (sensitivity row of [`Row::Dlwr`]).
+    DlwrOtherEq12,
 }
 
 /// Every row, in table order.
-pub const ROWS: [Row; 7] =
-    [Row::Lwr, Row::Dlwr, Row::Lwpr, Row::Gwdl, Row::Lr, Row::Oracle, Row::Replay];
+pub const ROWS: [Row; 9] = [
+    Row::Lwr,
+    Row::Dlwr,
+    Row::Lwpr,
+    Row::Gwdl,
+    Row::Lr,
+    Row::Oracle,
+    Row::Replay,
+    Row::LwprOtherCutoff,
+    Row::DlwrOtherEq12,
+];
 
 impl Row {
     /// The name in the tables.
@@ -37,6 +52,8 @@ impl Row {
             Row::Lr => "LR",
             Row::Oracle => "ORACLE",
             Row::Replay => "REPLAY",
+            Row::LwprOtherCutoff => "LWPR-cutoff-0.001",
+            Row::DlwrOtherEq12 => "DLWR-Eq12-at-query",
         }
     }
 
@@ -44,16 +61,30 @@ impl Row {
     pub fn method(self) -> Option<Method> {
         match self {
             Row::Lwr => Some(Method::Lwr),
-            Row::Dlwr => Some(Method::Dlwr),
-            Row::Lwpr => Some(Method::Lwpr),
+            Row::Dlwr | Row::DlwrOtherEq12 => Some(Method::Dlwr),
+            Row::Lwpr | Row::LwprOtherCutoff => Some(Method::Lwpr),
             Row::Gwdl => Some(Method::Gwdl),
             Row::Lr => Some(Method::Lr),
             Row::Oracle | Row::Replay => None,
         }
     }
 
-    /// Whether the row is one of the paper's four columns.
+    /// Whether the row is one of the paper's four columns (the rows claims are judged on).
     pub fn is_paper_method(self) -> bool {
         matches!(self, Row::Lwr | Row::Dlwr | Row::Lwpr | Row::Gwdl)
+    }
+
+    /// For a sensitivity row, the paper column whose recorded choice it varies.
+    pub fn sensitivity_of(self) -> Option<Row> {
+        match self {
+            Row::LwprOtherCutoff => Some(Row::Lwpr),
+            Row::DlwrOtherEq12 => Some(Row::Dlwr),
+            _ => None,
+        }
+    }
+
+    /// Whether the row has a fit of its own (the Eq. 12 row reuses DLWR's).
+    pub fn has_own_fit(self) -> bool {
+        self.method().is_some() && self != Row::DlwrOtherEq12
     }
 }

@@ -29,16 +29,20 @@
 //! # Ok::<(), generalize::Error>(())
 //! ```
 
+mod eq12;
 mod error;
 mod inputs;
+mod lwpr_cutoff;
 mod methods;
 mod nearest;
 mod policy;
 mod relevance;
 mod training;
 
+pub use eq12::{Eq12Weights, force_profile_eq12};
 pub use error::{Error, ModelFileError, Result};
 pub use inputs::{Channel, Coupling, InputLayout, InputMatrix, MAX_INPUTS, Slot, desired_inputs};
+pub use lwpr_cutoff::{LWPR_C_CUTOFF, LWPR_INTERFACE_CUTOFF, LwprCutoffFit, fit_lwpr_with_cutoff};
 pub use methods::{
     AxisModel, DlwrFit, FitAxis, FitOptions, GwdlFit, LrFit, LwprFit, LwrFit, Method,
 };

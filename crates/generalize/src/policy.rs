@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, ModelFileError, Result};
 use crate::inputs::{InputLayout, MAX_INPUTS};
-use crate::methods::{AxisModel, FitOptions, Method};
+use crate::methods::{AxisModel, FitAxis, FitOptions, Method};
 use crate::nearest::{AveragePath, Cursor};
 use crate::training::{DT_TOLERANCE, TrainingSet};
 
@@ -250,7 +250,17 @@ pub fn fit(aligned: &[Demonstration], opts: &FitOptions) -> Result<TaskPolicy> {
 /// Fits a task policy from a prepared [`TrainingSet`].
 pub fn fit_set(set: &TrainingSet, opts: &FitOptions) -> Result<TaskPolicy> {
     opts.validate()?;
-    let fitter = opts.method.fitter(opts);
+    fit_set_with(set, opts, opts.method.fitter(opts).as_ref())
+}
+
+/// [`fit_set`] with the per-axis fitter given (a variant of `opts.method`, whose tag
+/// the model file records).
+pub(crate) fn fit_set_with(
+    set: &TrainingSet,
+    opts: &FitOptions,
+    fitter: &dyn FitAxis,
+) -> Result<TaskPolicy> {
+    opts.validate()?;
     let axes: Vec<AxisPolicy> = (0..set.axes.len())
         .into_par_iter()
         .map(|i| {
