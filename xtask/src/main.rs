@@ -1,5 +1,5 @@
-//! Project tasks: `cargo xtask reproduce-table1`, `cargo xtask fixtures [--check]`, `cargo xtask conditioning`,
-//! `cargo xtask plot-demos`.
+//! Project tasks: `cargo xtask reproduce-table1`, `cargo xtask refresh-docs-figures`,
+//! `cargo xtask fixtures [--check]`, `cargo xtask conditioning`, `cargo xtask plot-demos`.
 
 mod conditioning;
 mod fixtures;
@@ -21,8 +21,10 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Reproduce the paper's Table 1 and M1–M4 on the simulated plant.
+    /// Reproduce the paper's Table 1 and M1–M4 on the simulated plant (writes only under --out).
     ReproduceTable1(reproduce::Args),
+    /// Rewrite docs/figures/table1-TC1.svg, the figure docs/results.md shows.
+    RefreshDocsFigures,
     /// Regenerate fixtures/ (the three demonstrations), or check them byte for byte.
     Fixtures {
         /// Regenerate in memory and fail if the committed files differ.
@@ -48,6 +50,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::ReproduceTable1(args) => reproduce::run(args),
+        Command::RefreshDocsFigures => reproduce::refresh_docs_figures(),
         Command::Fixtures { check } => fixtures::run(check),
         Command::Conditioning => conditioning::run(),
         Command::PlotDemos => plot::run(),

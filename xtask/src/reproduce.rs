@@ -1,15 +1,15 @@
 //! `cargo xtask reproduce-table1`: the paper's Table 1 and M1–M4 on the simulated plant.
 
 use std::io::IsTerminal;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
 
-use bench_suite::{CASES, SuiteConfig, figures, reproduce};
+use bench_suite::{CASES, SuiteConfig, figures, reproduce, write_outputs};
 
 /// Arguments of `reproduce-table1`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Output folder for table1.{md,csv,json} and the figures.
+    /// Output folder for table1.{md,csv,json} and the figures (nothing else is written).
     #[arg(long, default_value = "results")]
     pub out: PathBuf,
     /// Noisy execution runs per case and row (run r uses seed 30000 + r).
@@ -26,11 +26,6 @@ pub struct Args {
 fn command_output(cmd: &str, args: &[&str]) -> Option<String> {
     let out = Command::new(cmd).args(args).current_dir(crate::root()).output().ok()?;
     out.status.success().then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
-}
-
-fn write(path: &Path, text: &str) -> crate::TaskResult {
-    motion::write_atomic(path, text.as_bytes())?;
-    Ok(())
 }
 
 /// Runs the benchmark and writes its outputs.
@@ -67,27 +62,57 @@ pub fn run(args: Args) -> crate::TaskResult {
     }
     let report = &outcome.report;
 
-    println!("Table 1 (ideal sensors; E in m², Eq. 16), ours beside the paper's:\n");
+    println!("Choices behind the LWPR and DLWR columns:\n");
+    println!("{}", report.choices_markdown());
+    println!(
+        "Table 1 (ideal sensors; E in m², Eq. 16), ours beside the paper's and the sensitivity rows:\n"
+    );
     println!("{}", report.table1_markdown());
-    println!("The paper's claims on our plant:\n");
-    println!("{}", report.claims_markdown());
+    println!("The paper's claims, on the paper's own Table 1 and on ours (primary rows):\n");
+    println!("{}", report.claims_text());
+    println!("Eq. 15 on the fixtures:\n");
+    println!("{}", report.relevance_markdown());
 
-    std::fs::create_dir_all(args.out.join("figures"))?;
-    write(&args.out.join("table1.md"), &report.to_markdown())?;
-    write(&args.out.join("table1.csv"), &report.to_csv())?;
-    write(&args.out.join("table1.json"), &report.to_json())?;
-    for (c, case) in CASES.iter().enumerate() {
-        let svg = figures::case_figure(&outcome.main, c)?;
-        write(&args.out.join("figures").join(format!("{}.svg", case.name)), &svg)?;
-        if case.name == "TC1" {
-            std::fs::create_dir_all(root.join("docs/figures"))?;
-            write(&root.join("docs/figures/table1-TC1.svg"), &svg)?;
-        }
-    }
-    write(&args.out.join("figures/movements.svg"), &figures::movements_figure(&outcome.main)?)?;
+    write_outputs(&outcome, &args.out)?;
     println!(
         "Wrote {0}/table1.md, {0}/table1.csv, {0}/table1.json and {0}/figures/*.svg",
         args.out.display()
     );
     Ok(())
+}
+
+/// `cargo xtask refresh-docs-figures`: runs the benchmark on the fixtures (ideal sensors)
+/// and rewrites the figure `docs/results.md` shows, `docs/figures/table1-TC1.svg`.
+pub fn refresh_docs_figures() -> crate::TaskResult {
+    let root = crate::root();
+    let mut config = SuiteConfig::new(root.join("fixtures"));
+    config.noisy_runs = 0;
+    let outcome = reproduce(&config, "docs".into(), "docs".into(), |_| {})?;
+    let c = CASES.iter().position(|c| c.name == "TC1").ok_or("TC1 is missing from CASES")?;
+    let path = root.join("docs/figures/table1-TC1.svg");
+    std::fs::create_dir_all(root.join("docs/figures"))?;
+    motion::write_atomic(&path, figures::case_figure(&outcome.main, c)?.as_bytes())?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn status() -> String {
+        command_output("git", &["status", "--porcelain", "--untracked-files=all", "--ignored=no"])
+            .expect("git status runs in the checkout")
+    }
+
+    #[test]
+    fn the_main_job_leaves_the_repository_alone() {
+        let out = tempfile::tempdir().unwrap();
+        let before = status();
+        run(Args { out: out.path().to_path_buf(), seeds: 0, demo_seeds: 0, fixtures: None })
+            .unwrap();
+        assert_eq!(status(), before, "reproduce-table1 changed the checkout");
+        assert!(out.path().join("table1.json").is_file());
+        assert!(out.path().join("figures/TC1.svg").is_file());
+    }
 }

@@ -20,6 +20,8 @@ fn colour(row: Row) -> RGBColor {
         Row::Lr => RGBColor(120, 120, 120),
         Row::Oracle => RGBColor(0, 140, 0),
         Row::Replay => RGBColor(40, 80, 220),
+        Row::LwprOtherCutoff => RGBColor(250, 150, 150),
+        Row::DlwrOtherEq12 => RGBColor(250, 200, 120),
     }
 }
 

@@ -14,18 +14,23 @@
 
 pub mod cases;
 pub mod claims;
+pub mod diagnostics;
 mod error;
 pub mod figures;
+pub mod output;
 pub mod paper;
+pub mod render;
 pub mod report;
 pub mod rows;
 pub mod run;
 pub mod score;
 
 pub use cases::{CASES, TestCase, case, desired_trajectory};
-pub use claims::{CLAIMS, ClaimResult, evaluate_claims};
+pub use claims::{CLAIMS, Claim, ClaimResult, ClaimTable, ErrorTable, evaluate_claims};
+pub use diagnostics::{Diagnostics, PHASES, Phases};
 pub use error::{Error, Result};
-pub use report::{Provenance, Report, Seeds, build_report};
+pub use output::write_outputs;
+pub use report::{Provenance, Report, Seeds, build_report, relevance_entries};
 pub use rows::{ROWS, Row};
 pub use run::{SetResult, SuiteConfig, load_fixtures, run_set};
 pub use score::{Scores, score};
@@ -62,6 +67,7 @@ pub fn reproduce(
     let raw: Vec<motion::Demonstration> =
         fixtures.iter().map(|f| f.demonstration.clone()).collect();
     let total = 1 + config.demo_sets;
+    let relevance = relevance_entries(&generalize::relevance(&raw)?);
     let main = run_set(&plant, config, 0, &raw, true, config.noisy_runs)?;
     progress(Progress { done: 1, total });
     let mut sweep = Vec::with_capacity(config.demo_sets as usize);
@@ -88,5 +94,5 @@ pub fn reproduce(
         },
         config: config.clone(),
     };
-    Ok(Outcome { report: build_report(&main, &sweep, provenance), main })
+    Ok(Outcome { report: build_report(&main, &sweep, relevance, provenance), main })
 }

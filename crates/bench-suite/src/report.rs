@@ -1,15 +1,19 @@
-//! The benchmark's report: records per case × row, the claims, a demonstration-set
-//! sweep, provenance; written as Markdown, CSV and JSON with a fixed order and no
-//! timestamps, so two runs give the same bytes.
+//! The benchmark's report as data: records per case × row with their diagnostics, the
+//! recorded choices, the claims on the paper's table and on ours, the Eq. 15 table, a
+//! demonstration-set sweep and provenance. `crate::render` writes it as Markdown, CSV and
+//! JSON.
 
 use serde::Serialize;
 
 use crate::cases::CASES;
-use crate::claims::{ClaimResult, evaluate_claims};
+use crate::claims::{
+    CLAIMS, ClaimResult, ClaimTable, ErrorTable, Evidence, Quantity, evaluate_claims,
+};
+use crate::diagnostics::Diagnostics;
 use crate::paper::{PAPER_TABLE1, PaperEntry, paper_value};
-use crate::rows::ROWS;
+use crate::rows::{ROWS, Row};
 use crate::run::{SetResult, SuiteConfig};
-use crate::score::Scores;
+use crate::score::{Scores, tracking_error};
 
 /// Median, minimum and maximum of a sample.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -100,6 +104,10 @@ pub struct Record {
     pub clamped: [usize; 2],
     /// The paper's values.
     pub paper: Option<PaperCell>,
+    /// For a sensitivity row, the paper column it varies.
+    pub sensitivity_of: Option<&'static str>,
+    /// Diagnostics of the ideal execution.
+    pub diagnostics: Diagnostics,
 }
 
 /// The sweep over demonstration sets: distributions of the ideal-sensor figures.
@@ -111,7 +119,7 @@ pub struct Sweep {
     pub rejected: Vec<u32>,
     /// Per case × row, the distributions over the fixtures and every set.
     pub cells: Vec<SweepCell>,
-    /// Per claim, in how many sets (fixtures included) it held.
+    /// Per claim, in how many sets (fixtures included) it held on the primary rows.
     pub claims: Vec<SweepClaim>,
 }
 
@@ -169,17 +177,130 @@ pub struct Seeds {
     pub demo_sets: Vec<[u64; 3]>,
 }
 
+/// The choices the paper leaves open that move Table 1, as run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Choices {
+    /// LWPR's prediction cutoff in the LWPR column (decision 0020).
+    pub lwpr_cutoff: f64,
+    /// The cutoff of the LWPR sensitivity row.
+    pub lwpr_sensitivity_cutoff: f64,
+    /// Where DLWR's first term takes its weights in the DLWR column (decision 0021).
+    pub eq12_weights: &'static str,
+    /// The reading of the DLWR sensitivity row.
+    pub eq12_sensitivity_weights: &'static str,
+}
+
+/// The phases of one case's desired trajectory.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CasePhases {
+    /// Test case.
+    pub case: &'static str,
+    /// Start times of rest, plunge, dwell, stroke, hold (s).
+    pub start_s: [f64; 5],
+    /// First samples of the same.
+    pub start_sample: [usize; 5],
+}
+
+/// A claim's verdict on a sensitivity row in place of its paper column.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SensitivityVerdict {
+    /// The sensitivity row.
+    pub row: &'static str,
+    /// The paper column it replaces.
+    pub replaces: &'static str,
+    /// The verdict with the replacement.
+    pub holds: Option<bool>,
+    /// Whether that verdict differs from the one on the primary rows.
+    pub flips: bool,
+}
+
+/// One claim: its words, its verdict on the paper's table, on ours, with each
+/// sensitivity row in place of its column, and over the sweep.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ClaimReport {
+    /// Identifier.
+    pub id: &'static str,
+    /// Section of the paper.
+    pub section: &'static str,
+    /// The paper's words.
+    pub quote: &'static str,
+    /// The predicate.
+    pub predicate: &'static str,
+    /// Verdict on the paper's Table 1 (null: Table 1 lacks a value it needs).
+    pub on_paper: Option<bool>,
+    /// The paper's values it read.
+    pub paper_evidence: Vec<Evidence>,
+    /// Verdict on our fixtures (primary rows, ideal sensors).
+    pub ours: Option<bool>,
+    /// Our values it read.
+    pub evidence: Vec<Evidence>,
+    /// Verdicts with each sensitivity row in place of its column.
+    pub sensitivity: Vec<SensitivityVerdict>,
+}
+
+/// One Pearson coefficient of Eq. 15 in both orientations, beside the paper's.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RelevanceEntry {
+    /// The input (`x_p`, …).
+    pub input: String,
+    /// The force (`f_n`, …).
+    pub force: String,
+    /// Ours: n positive into the material.
+    pub ours: f64,
+    /// Ours with n positive out of the material (every n quantity negated).
+    pub n_out_of_material: f64,
+    /// The paper's value (Section 5.2.1).
+    pub paper: Option<f64>,
+}
+
+/// The paper's Eq. 15 coefficients (Section 5.2.1), as `(input, force, P)`.
+pub const PAPER_RELEVANCE: [(&str, &str, f64); 4] = [
+    ("x_p", "f_n", 0.4113),
+    ("v_p", "f_n", -0.1322),
+    ("x_n", "f_p", -0.3931),
+    ("v_n", "f_p", -0.6310),
+];
+
+/// The Eq. 15 table from a relevance analysis of the fixtures, both orientations.
+pub fn relevance_entries(rel: &generalize::Relevance) -> Vec<RelevanceEntry> {
+    let on_n = |name: &str| name.ends_with("_n");
+    rel.rows
+        .iter()
+        .map(|r| {
+            // Reversing n negates x_n, v_n and f_n: a coefficient between an n quantity
+            // and a p quantity changes sign, one between two n quantities does not.
+            let sign = if on_n(&r.input) != on_n(&r.force) { -1.0 } else { 1.0 };
+            RelevanceEntry {
+                input: r.input.clone(),
+                force: r.force.clone(),
+                ours: r.pearson,
+                n_out_of_material: sign * r.pearson,
+                paper: PAPER_RELEVANCE
+                    .iter()
+                    .find(|(i, f, _)| *i == r.input && *f == r.force)
+                    .map(|e| e.2),
+            }
+        })
+        .collect()
+}
+
 /// The whole report.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Report {
     /// Schema identifier of the JSON form.
     pub schema: &'static str,
+    /// The recorded choices.
+    pub choices: Choices,
+    /// Phases of every case's desired trajectory.
+    pub phases: Vec<CasePhases>,
     /// One record per case × row, cases in table order, rows in table order.
     pub records: Vec<Record>,
     /// The paper's Table 1 as printed.
     pub paper_table1: Vec<PaperEntry>,
-    /// The claims, judged on the ideal-sensor figures of the fixtures.
-    pub claims: Vec<ClaimResult>,
+    /// Every claim, judged on the paper's table and on ours.
+    pub claims: Vec<ClaimReport>,
+    /// Eq. 15 on the fixtures beside the paper's coefficients.
+    pub relevance: Vec<RelevanceEntry>,
     /// The demonstration-set sweep, when requested.
     pub sweep: Option<Sweep>,
     /// Provenance.
@@ -187,27 +308,64 @@ pub struct Report {
 }
 
 /// The JSON schema identifier.
-pub const SCHEMA: &str = "forcegen-table1/1";
+pub const SCHEMA: &str = "forcegen-table1/2";
 
-fn lookup_ideal(set: &SetResult) -> impl Fn(&str, &str) -> Option<(f64, f64)> + '_ {
-    move |case: &str, method: &str| {
-        let c = CASES.iter().position(|c| c.name == case || c.aliases.contains(&case))?;
-        set.cells[c]
-            .iter()
-            .find(|cell| cell.row.name() == method)
-            .map(|cell| (cell.ideal.e_n, cell.ideal.e_p))
+/// A set's ideal-sensor figures as a claim table, optionally with a sensitivity row in
+/// place of the paper column it varies.
+pub struct SetTable<'a> {
+    set: &'a SetResult,
+    substitute: Option<Row>,
+}
+
+impl<'a> SetTable<'a> {
+    /// The primary rows of `set`.
+    pub fn primary(set: &'a SetResult) -> Self {
+        Self { set, substitute: None }
+    }
+
+    /// `set` with `row` (a sensitivity row) in place of its paper column.
+    pub fn with(set: &'a SetResult, row: Row) -> Self {
+        Self { set, substitute: Some(row) }
+    }
+
+    fn case_index(&self, case: &str) -> Option<usize> {
+        self.set.cases.iter().position(|c| c.name == case || c.aliases.contains(&case))
     }
 }
 
-/// The claims judged on a set's ideal-sensor figures.
-pub fn claims_of(set: &SetResult) -> Vec<ClaimResult> {
-    evaluate_claims(&lookup_ideal(set))
+impl ClaimTable for SetTable<'_> {
+    fn value(&self, case: &str, method: &str, quantity: Quantity) -> Option<f64> {
+        let mut row = *ROWS.iter().find(|r| r.is_paper_method() && r.name() == method)?;
+        if let Some(s) = self.substitute.filter(|s| s.sensitivity_of() == Some(row)) {
+            row = s;
+        }
+        let c = self.case_index(case)?;
+        let cell = self.set.cells[c].iter().find(|cell| cell.row == row)?;
+        match quantity {
+            Quantity::En => Some(cell.ideal.e_n),
+            Quantity::Ep => Some(cell.ideal.e_p),
+            Quantity::EnToDemo3 => {
+                let tc0 = self.case_index("TC0")?;
+                tracking_error(self.set.desired[tc0].position(0), &cell.ideal_positions[0]).ok()
+            }
+        }
+    }
 }
 
-/// Builds the report from the fixtures' set and the swept sets.
-pub fn build_report(main: &SetResult, sweep_sets: &[SetResult], provenance: Provenance) -> Report {
+/// The claims judged on a set's primary rows.
+pub fn claims_of(set: &SetResult) -> Vec<ClaimResult> {
+    evaluate_claims(&SetTable::primary(set))
+}
+
+/// Builds the report from the fixtures' set, the swept sets and the Eq. 15 table.
+pub fn build_report(
+    main: &SetResult,
+    sweep_sets: &[SetResult],
+    relevance: Vec<RelevanceEntry>,
+    provenance: Provenance,
+) -> Report {
     let mut records = Vec::new();
-    for (c, case) in CASES.iter().enumerate() {
+    for (c, case) in main.cases.iter().enumerate() {
         for cell in &main.cells[c] {
             records.push(Record {
                 case: case.name,
@@ -220,11 +378,13 @@ pub fn build_report(main: &SetResult, sweep_sets: &[SetResult], provenance: Prov
                 clamped: cell.profile.clamped,
                 paper: paper_value(case.name, cell.row.name())
                     .map(|(e_n, e_p)| PaperCell { e_n, e_p }),
+                sensitivity_of: cell.row.sensitivity_of().map(Row::name),
+                diagnostics: cell.diagnostics.clone(),
             });
         }
     }
+    let all: Vec<&SetResult> = std::iter::once(main).chain(sweep_sets).collect();
     let sweep = (!sweep_sets.is_empty()).then(|| {
-        let all: Vec<&SetResult> = std::iter::once(main).chain(sweep_sets).collect();
         let mut cells = Vec::new();
         for (c, case) in CASES.iter().enumerate() {
             for (r, row) in ROWS.iter().enumerate() {
@@ -236,7 +396,7 @@ pub fn build_report(main: &SetResult, sweep_sets: &[SetResult], provenance: Prov
             }
         }
         let verdicts: Vec<Vec<ClaimResult>> = all.iter().map(|s| claims_of(s)).collect();
-        let claims = verdicts[0]
+        let claims = CLAIMS
             .iter()
             .enumerate()
             .map(|(k, c)| SweepClaim {
@@ -252,217 +412,62 @@ pub fn build_report(main: &SetResult, sweep_sets: &[SetResult], provenance: Prov
             claims,
         }
     });
+    let on_paper = evaluate_claims(&ErrorTable(paper_value));
+    let ours = claims_of(main);
+    let sensitivity_rows: Vec<Row> =
+        ROWS.iter().copied().filter(|r| r.sensitivity_of().is_some()).collect();
+    let with: Vec<Vec<ClaimResult>> =
+        sensitivity_rows.iter().map(|r| evaluate_claims(&SetTable::with(main, *r))).collect();
+    let claims = CLAIMS
+        .iter()
+        .enumerate()
+        .map(|(k, c)| ClaimReport {
+            id: c.id,
+            section: c.section,
+            quote: c.quote,
+            predicate: c.predicate,
+            on_paper: on_paper[k].holds,
+            paper_evidence: on_paper[k].evidence.clone(),
+            ours: ours[k].holds,
+            evidence: ours[k].evidence.clone(),
+            sensitivity: sensitivity_rows
+                .iter()
+                .zip(&with)
+                .map(|(row, results)| SensitivityVerdict {
+                    row: row.name(),
+                    replaces: row.sensitivity_of().map_or("", Row::name),
+                    holds: results[k].holds,
+                    flips: results[k].holds != ours[k].holds,
+                })
+                .collect(),
+        })
+        .collect();
+    let config = &provenance.config;
     Report {
         schema: SCHEMA,
+        choices: Choices {
+            lwpr_cutoff: config.lwpr_cutoff,
+            lwpr_sensitivity_cutoff: config.lwpr_sensitivity_cutoff,
+            eq12_weights: config.eq12.name(),
+            eq12_sensitivity_weights: config.eq12_sensitivity.name(),
+        },
+        phases: main
+            .cases
+            .iter()
+            .zip(&main.phases)
+            .zip(&main.desired)
+            .map(|((c, p), d)| CasePhases {
+                case: c.name,
+                start_s: p.start_times(d.t()),
+                start_sample: p.start,
+            })
+            .collect(),
         records,
         paper_table1: PAPER_TABLE1.to_vec(),
-        claims: claims_of(main),
+        claims,
+        relevance,
         sweep,
         provenance,
-    }
-}
-
-fn sci(v: f64) -> String {
-    if v.is_nan() { "–".into() } else { format!("{v:.3e}") }
-}
-
-/// A Markdown row `| case | row | E_n median [min, max] | E_p median [min, max] |`.
-fn summary_row(case: &str, row: &str, e_n: &Summary, e_p: &Summary) -> String {
-    let cell = |s: &Summary| format!("{} [{}, {}]", sci(s.median), sci(s.min), sci(s.max));
-    format!("| {case} | {row} | {} | {} |\n", cell(e_n), cell(e_p))
-}
-
-fn fixed(v: f64, digits: usize) -> String {
-    if v.is_nan() { "–".into() } else { format!("{v:.digits$}") }
-}
-
-impl Report {
-    /// The JSON form (pretty-printed, fixed field order).
-    pub fn to_json(&self) -> String {
-        let mut s = serde_json::to_string_pretty(self)
-            .unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
-        s.push('\n');
-        s
-    }
-
-    /// The CSV form: one line per case × row with every figure.
-    pub fn to_csv(&self) -> String {
-        let mut out = String::from(
-            "case,row,paper_method,e_n,e_p,force_rmse_n,force_rmse_p,final_depth_error_mm,\
-             final_stroke_error_mm,noisy_runs,noisy_e_n_median,noisy_e_n_min,noisy_e_n_max,\
-             noisy_e_p_median,noisy_e_p_min,noisy_e_p_max,flagged_n,flagged_p,clamped_n,\
-             clamped_p,paper_e_n,paper_e_p\n",
-        );
-        let num = |v: f64| if v.is_nan() { String::new() } else { format!("{v}") };
-        for r in &self.records {
-            let (runs, ns) = match &r.noisy {
-                Some(n) => (
-                    n.runs,
-                    [n.e_n.median, n.e_n.min, n.e_n.max, n.e_p.median, n.e_p.min, n.e_p.max],
-                ),
-                None => (0, [f64::NAN; 6]),
-            };
-            let (pn, pp) = r.paper.map_or((f64::NAN, f64::NAN), |p| (p.e_n, p.e_p));
-            let fields: Vec<String> = [
-                r.case.to_string(),
-                r.row.to_string(),
-                r.paper_method.to_string(),
-                num(r.ideal.e_n),
-                num(r.ideal.e_p),
-                num(r.ideal.force_rmse_n),
-                num(r.ideal.force_rmse_p),
-                num(r.ideal.final_depth_error_mm),
-                num(r.ideal.final_stroke_error_mm),
-                runs.to_string(),
-            ]
-            .into_iter()
-            .chain(ns.iter().map(|v| num(*v)))
-            .chain(
-                [r.flagged[0], r.flagged[1], r.clamped[0], r.clamped[1]]
-                    .iter()
-                    .map(|v| v.to_string()),
-            )
-            .chain([num(pn), num(pp)])
-            .collect();
-            out.push_str(&fields.join(","));
-            out.push('\n');
-        }
-        out
-    }
-
-    fn record(&self, case: &str, row: &str) -> Option<&Record> {
-        self.records.iter().find(|r| r.case == case && r.row == row)
-    }
-
-    /// Table 1 beside the paper's: cases TC1–TC3, the paper's four methods.
-    pub fn table1_markdown(&self) -> String {
-        let mut s = String::from(
-            "| Case | Error | LWR ours | LWR paper | DLWR ours | DLWR paper | LWPR ours | LWPR paper | GWDL ours | GWDL paper |\n\
-             |---|---|---|---|---|---|---|---|---|---|\n",
-        );
-        for case in ["TC1", "TC2", "TC3"] {
-            for (q, name) in [(0, "E_n"), (1, "E_p")] {
-                s.push_str(&format!("| {case} | {name} |"));
-                for m in crate::paper::PAPER_METHODS {
-                    let ours = self
-                        .record(case, m)
-                        .map(|r| if q == 0 { r.ideal.e_n } else { r.ideal.e_p });
-                    let paper = paper_value(case, m).map(|(n, p)| if q == 0 { n } else { p });
-                    s.push_str(&format!(
-                        " {} | {} |",
-                        ours.map_or("–".into(), sci),
-                        paper.map_or("–".into(), |v| format!("{v}"))
-                    ));
-                }
-                s.push('\n');
-            }
-        }
-        s
-    }
-
-    /// The claims, one line each.
-    pub fn claims_markdown(&self) -> String {
-        let mut s = String::new();
-        for c in &self.claims {
-            let verdict = match c.holds {
-                Some(true) => "holds",
-                Some(false) => "does not hold",
-                None => "not evaluable",
-            };
-            let numbers: Vec<String> = c
-                .evidence
-                .iter()
-                .map(|e| format!("{} {} {} = {}", e.case, e.method, e.quantity, sci(e.value)))
-                .collect();
-            s.push_str(&format!("- **{verdict}**: {} — {}\n", c.statement, numbers.join("; ")));
-        }
-        s
-    }
-
-    /// The full Markdown report.
-    pub fn to_markdown(&self) -> String {
-        let mut s = String::from("# Table 1, reproduced on the simulated plant\n\n");
-        s.push_str(
-            "Ideal sensors (the primary, deterministic figures). E in m² (Eq. 16 is a sum of \
-             squares; the paper prints \"[m]\"). The paper's values are quoted as published.\n\n",
-        );
-        s.push_str(&self.table1_markdown());
-        s.push_str("\n## The paper's claims on our figures\n\n");
-        s.push_str(&self.claims_markdown());
-        s.push_str("\n## Every case and row (ideal sensors)\n\n");
-        s.push_str(
-            "| Case | Row | E_n (m²) | E_p (m²) | RMSE f_n (N) | RMSE f_p (N) | final depth err (mm) | final stroke err (mm) | flagged n/p |\n\
-             |---|---|---|---|---|---|---|---|---|\n",
-        );
-        for r in &self.records {
-            let name = if r.aliases.is_empty() {
-                r.case.to_string()
-            } else {
-                format!("{} (= {})", r.case, r.aliases.join(", "))
-            };
-            s.push_str(&format!(
-                "| {name} | {} | {} | {} | {} | {} | {} | {} | {}/{} |\n",
-                r.row,
-                sci(r.ideal.e_n),
-                sci(r.ideal.e_p),
-                fixed(r.ideal.force_rmse_n, 3),
-                fixed(r.ideal.force_rmse_p, 3),
-                fixed(r.ideal.final_depth_error_mm, 2),
-                fixed(r.ideal.final_stroke_error_mm, 2),
-                r.flagged[0],
-                r.flagged[1],
-            ));
-        }
-        if self.records.iter().any(|r| r.noisy.is_some()) {
-            let runs =
-                self.records.iter().find_map(|r| r.noisy.as_ref().map(|n| n.runs)).unwrap_or(0);
-            s.push_str(&format!(
-                "\n## Sensors in the loop ({runs} runs, seeds {}–{}): median [min, max]\n\n",
-                plant::EXECUTION_SEED_BASE,
-                plant::EXECUTION_SEED_BASE + runs.saturating_sub(1) as u64
-            ));
-            s.push_str("| Case | Row | E_n (m²) | E_p (m²) |\n|---|---|---|---|\n");
-            for r in &self.records {
-                if let Some(n) = &r.noisy {
-                    s.push_str(&summary_row(r.case, r.row, &n.e_n, &n.e_p));
-                }
-            }
-            s.push_str("\nThe ORACLE rows are the noise floor: what exact inverse dynamics achieves with these sensors in the loop.\n");
-        }
-        if let Some(sw) = &self.sweep {
-            s.push_str(&format!(
-                "\n## Demonstration-set sweep ({} generated sets plus the fixtures; ideal sensors): median [min, max]\n\n",
-                sw.sets
-            ));
-            if !sw.rejected.is_empty() {
-                s.push_str(&format!(
-                    "Sets failing the plant's acceptance checks (scored anyway): {:?}\n\n",
-                    sw.rejected
-                ));
-            }
-            s.push_str("| Claim | held in |\n|---|---|\n");
-            for c in &sw.claims {
-                s.push_str(&format!("| {} | {}/{} |\n", c.id, c.held, c.of));
-            }
-            s.push_str("\n| Case | Row | E_n (m²) | E_p (m²) |\n|---|---|---|---|\n");
-            for c in &sw.cells {
-                s.push_str(&summary_row(c.case, c.row, &c.e_n, &c.e_p));
-            }
-        }
-        s.push_str("\n## Provenance\n\n");
-        let p = &self.provenance;
-        s.push_str(&format!(
-            "- bench-suite {}; commit {}; {}; target {}\n",
-            p.crate_version, p.git_commit, p.rustc, p.target
-        ));
-        for (name, sha) in &p.fixtures {
-            s.push_str(&format!("- fixture {name}: sha256 {sha}\n"));
-        }
-        s.push_str(&format!(
-            "- seeds: demonstrations {:?}; executions {:?}\n- every hyperparameter and plant parameter: see `table1.json` (`provenance.config`)\n",
-            p.seeds.demonstrations, p.seeds.executions
-        ));
-        s
     }
 }
 

@@ -3,12 +3,16 @@
 
 use std::path::{Path, PathBuf};
 
+use generalize::{AxisModel, Eq12Weights};
 use motion::{Demonstration, DerivativeMode, ReadOptions, SavitzkyGolay, Table, Trajectory};
 use plant::{ExecOptions, Plant, PlantParams, Recording};
 use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::cases::{CASES, TestCase, desired_trajectory};
+use crate::diagnostics::{
+    AxisDiagnostics, Diagnostics, FirstOutOfRange, Phases, phase_errors, spans,
+};
 use crate::error::{Error, Result};
 use crate::rows::{ROWS, Row};
 use crate::score::{Forces, Scores, score};
@@ -30,8 +34,16 @@ pub struct SuiteConfig {
     pub demo_sets: u32,
     /// The plant.
     pub plant: PlantParams,
-    /// The fit options of every learned row, in [`ROWS`] order (learned rows only).
+    /// The fit options of every row with a fit of its own, in [`ROWS`] order.
     pub fits: Vec<(Row, generalize::FitOptions)>,
+    /// LWPR's prediction cutoff in the LWPR column (decision 0020).
+    pub lwpr_cutoff: f64,
+    /// LWPR's prediction cutoff in its sensitivity row.
+    pub lwpr_sensitivity_cutoff: f64,
+    /// Where DLWR's first term takes its weights in the DLWR column (decision 0021).
+    pub eq12: Eq12Weights,
+    /// The other reading, in DLWR's sensitivity row.
+    pub eq12_sensitivity: Eq12Weights,
     /// The Savitzky–Golay fit of the desired trajectories.
     pub savgol: SavitzkyGolay,
 }
@@ -42,6 +54,7 @@ impl SuiteConfig {
     pub fn new(fixtures_dir: impl Into<PathBuf>) -> Self {
         let fits = ROWS
             .iter()
+            .filter(|r| r.has_own_fit())
             .filter_map(|r| r.method().map(|m| (*r, generalize::FitOptions::new(m))))
             .collect();
         Self {
@@ -50,6 +63,10 @@ impl SuiteConfig {
             demo_sets: 0,
             plant: PlantParams::default(),
             fits,
+            lwpr_cutoff: generalize::LWPR_INTERFACE_CUTOFF,
+            lwpr_sensitivity_cutoff: generalize::LWPR_C_CUTOFF,
+            eq12: Eq12Weights::AtNearest,
+            eq12_sensitivity: Eq12Weights::AtQuery,
             savgol: SavitzkyGolay::default(),
         }
     }
@@ -142,6 +159,26 @@ pub struct Profile {
     pub flagged: [usize; 2],
     /// Samples clamped to the force limit, per axis (learned rows).
     pub clamped: [usize; 2],
+    /// Per axis and sample: the force was clamped (learned rows).
+    pub clamped_mask: [Vec<bool>; 2],
+    /// Per axis and sample: no receptive field supported the query (LWR, LWPR rows).
+    pub no_support_mask: [Vec<bool>; 2],
+    /// Per axis: the first query with an input outside the demonstrated range.
+    pub first_out_of_range: [Option<FirstOutOfRange>; 2],
+}
+
+impl Profile {
+    fn given(force: [Vec<f64>; 2]) -> Self {
+        let n = force[0].len();
+        Self {
+            force,
+            flagged: [0; 2],
+            clamped: [0; 2],
+            clamped_mask: [vec![false; n], vec![false; n]],
+            no_support_mask: [vec![false; n], vec![false; n]],
+            first_out_of_range: [None, None],
+        }
+    }
 }
 
 /// Everything measured for one demonstration set.
@@ -151,8 +188,12 @@ pub struct SetResult {
     pub set: u32,
     /// Whether the set passed the plant's acceptance checks (always true for fixtures).
     pub accepted: bool,
-    /// Per case (in [`CASES`] order) the desired trajectory.
+    /// The cases, in the order of the per-case vectors.
+    pub cases: Vec<TestCase>,
+    /// Per case the desired trajectory.
     pub desired: Vec<Trajectory>,
+    /// Per case the phases of the desired trajectory.
+    pub phases: Vec<Phases>,
     /// The continuous-oracle force per case (the force-RMSE reference).
     pub reference_force: Vec<[Vec<f64>; 2]>,
     /// `cells[case][row]`.
@@ -172,6 +213,8 @@ pub struct Cell {
     pub ideal_positions: [Vec<f64>; 2],
     /// Scores of the noisy runs, in run order.
     pub noisy: Vec<Scores>,
+    /// Diagnostics of the ideal execution.
+    pub diagnostics: Diagnostics,
 }
 
 /// Runs one demonstration set: fit, profile, execute (ideal and `noisy_runs` noisy), score,
@@ -185,6 +228,13 @@ pub fn run_set(
     noisy_runs: u32,
 ) -> Result<SetResult> {
     run_cases(plant, config, set, raw, accepted, noisy_runs, CASES)
+}
+
+/// One execution to make: a job's profile (or its counterfactual) with some sensors.
+#[derive(Debug, Clone, Copy)]
+enum Exec {
+    Run(Run),
+    OracleUntilStroke,
 }
 
 /// [`run_set`] on the given cases only; the result's per-case vectors follow `cases`.
@@ -208,6 +258,10 @@ pub fn run_cases(
         .iter()
         .map(|c| desired_trajectory(c, &axes, reference.t(), &reference_x, &config.savgol))
         .collect::<Result<_>>()?;
+    let phases: Vec<Phases> = desired
+        .iter()
+        .map(|d| Phases::detect(d.position(0), d.position(1)))
+        .collect::<Result<_>>()?;
 
     let aligned = align::align_demonstrations(
         raw,
@@ -218,7 +272,22 @@ pub fn run_cases(
     let policies: Vec<(Row, generalize::TaskPolicy)> = config
         .fits
         .par_iter()
-        .map(|(row, opts)| Ok((*row, generalize::fit(&aligned.demonstrations, opts)?)))
+        .map(|(row, opts)| {
+            let policy = match row {
+                Row::Lwpr => generalize::fit_lwpr_with_cutoff(
+                    &aligned.demonstrations,
+                    opts,
+                    config.lwpr_cutoff,
+                )?,
+                Row::LwprOtherCutoff => generalize::fit_lwpr_with_cutoff(
+                    &aligned.demonstrations,
+                    opts,
+                    config.lwpr_sensitivity_cutoff,
+                )?,
+                _ => generalize::fit(&aligned.demonstrations, opts)?,
+            };
+            Ok((*row, policy))
+        })
         .collect::<Result<_>>()?;
 
     let reference_force: Vec<[Vec<f64>; 2]> =
@@ -228,37 +297,55 @@ pub fn run_cases(
         (0..cases.len()).flat_map(|c| ROWS.iter().map(move |r| (c, *r))).collect();
     let profiles: Vec<Profile> = jobs
         .par_iter()
-        .map(|&(c, row)| profile_for(plant, row, &policies, &desired[c], reference))
+        .map(|&(c, row)| profile_for(plant, config, row, &policies, &desired[c], reference))
         .collect::<Result<_>>()?;
+    let oracle_job = |c: usize| {
+        jobs.iter()
+            .position(|&(cc, r)| cc == c && r == Row::Oracle)
+            .ok_or_else(|| Error::Setup("the ORACLE row is missing from ROWS".into()))
+    };
 
-    let runs: Vec<Run> =
-        std::iter::once(Run::Ideal).chain((0..noisy_runs).map(Run::Noisy)).collect();
+    let runs: Vec<Exec> = std::iter::once(Exec::Run(Run::Ideal))
+        .chain((0..noisy_runs).map(|r| Exec::Run(Run::Noisy(r))))
+        .chain(std::iter::once(Exec::OracleUntilStroke))
+        .collect();
+    let dt = plant.params().device.dt;
     // One plant-side profile per job, shared by its ideal and noisy runs.
     let applied: Vec<plant::ForceProfile> = profiles
         .iter()
-        .map(|pr| plant::ForceProfile::new(plant.params().device.dt, pr.force.clone()))
+        .map(|pr| plant::ForceProfile::new(dt, pr.force.clone()))
         .collect::<std::result::Result<_, _>>()?;
-    let exec_jobs: Vec<(usize, Run)> =
+    let exec_jobs: Vec<(usize, Exec)> =
         (0..jobs.len()).flat_map(|j| runs.iter().map(move |r| (j, *r))).collect();
     let executed: Vec<(Scores, Option<[Vec<f64>; 2]>)> = exec_jobs
         .par_iter()
-        .map(|&(j, run)| {
+        .map(|&(j, exec)| {
             let (c, _) = jobs[j];
-            let opts = match run {
-                Run::Ideal => ExecOptions {
-                    seed: plant::EXECUTION_SEED_BASE,
-                    ideal_sensors: true,
-                    substeps: 1,
-                },
-                Run::Noisy(r) => ExecOptions {
-                    seed: plant::EXECUTION_SEED_BASE + u64::from(r),
-                    ideal_sensors: false,
-                    substeps: 1,
-                },
-            };
-            let force = &profiles[j].force;
-            let rec = plant.execute(&applied[j], &opts)?;
+            let ideal =
+                ExecOptions { seed: plant::EXECUTION_SEED_BASE, ideal_sensors: true, substeps: 1 };
             let d = &desired[c];
+            let (rec, force) = match exec {
+                Exec::Run(Run::Ideal) => (plant.execute(&applied[j], &ideal)?, None),
+                Exec::Run(Run::Noisy(r)) => {
+                    let opts = ExecOptions {
+                        seed: plant::EXECUTION_SEED_BASE + u64::from(r),
+                        ideal_sensors: false,
+                        substeps: 1,
+                    };
+                    (plant.execute(&applied[j], &opts)?, None)
+                }
+                Exec::OracleUntilStroke => {
+                    let until = phases[c].stroke_start();
+                    let oracle = &profiles[oracle_job(c)?].force;
+                    let spliced: [Vec<f64>; 2] = std::array::from_fn(|axis| {
+                        let own = &profiles[j].force[axis];
+                        oracle[axis][..until].iter().chain(&own[until..]).copied().collect()
+                    });
+                    let p = plant::ForceProfile::new(dt, spliced.clone())?;
+                    (plant.execute(&p, &ideal)?, Some(spliced))
+                }
+            };
+            let force = force.as_ref().unwrap_or(&profiles[j].force);
             let s = score(
                 [d.position(0), d.position(1)],
                 [&rec.measured.x[0], &rec.measured.x[1]],
@@ -267,7 +354,7 @@ pub fn run_cases(
                     reference: [&reference_force[c][0], &reference_force[c][1]],
                 }),
             )?;
-            let keep = matches!(run, Run::Ideal).then(|| rec.measured.x.clone());
+            let keep = matches!(exec, Exec::Run(Run::Ideal)).then(|| rec.measured.x.clone());
             Ok((s, keep))
         })
         .collect::<Result<_>>()?;
@@ -279,31 +366,48 @@ pub fn run_cases(
     for (j, profile) in profiles.into_iter().enumerate() {
         let (c, row) = jobs[j];
         let mut results: Vec<_> = executed.by_ref().take(per_job).collect();
+        let (counterfactual, _) =
+            results.pop().ok_or_else(|| Error::Setup("missing counterfactual run".into()))?;
         let (ideal, positions) = results.remove(0);
+        let positions = positions
+            .ok_or_else(|| Error::Setup("the first run of every job is the ideal one".into()))?;
+        let d = &desired[c];
+        let axis = |a: usize| -> Result<AxisDiagnostics> {
+            let k = phases[c].stroke_start().min(d.len() - 1);
+            Ok(AxisDiagnostics {
+                phase_errors: phase_errors(d.position(a), &positions[a], &phases[c])?,
+                error_at_stroke_start_mm: 1e3 * (positions[a][k] - d.position(a)[k]),
+                no_support: spans(&profile.no_support_mask[a], d.t(), d.position(0)),
+                clamped: spans(&profile.clamped_mask[a], d.t(), d.position(0)),
+                first_out_of_range: profile.first_out_of_range[a].clone(),
+            })
+        };
+        let diagnostics = Diagnostics {
+            axes: [axis(0)?, axis(1)?],
+            oracle_until_stroke: [counterfactual.e_n, counterfactual.e_p],
+        };
         cells[c].push(Cell {
             row,
             profile,
             ideal,
-            ideal_positions: positions.expect("the first run of every job is the ideal one"),
+            ideal_positions: positions,
             noisy: results.into_iter().map(|(s, _)| s).collect(),
+            diagnostics,
         });
     }
-    Ok(SetResult { set, accepted, desired, reference_force, cells })
+    Ok(SetResult { set, accepted, cases: cases.to_vec(), desired, phases, reference_force, cells })
 }
 
 fn profile_for(
     plant: &Plant,
+    config: &SuiteConfig,
     row: Row,
     policies: &[(Row, generalize::TaskPolicy)],
     desired: &Trajectory,
     reference_demo: &Demonstration,
 ) -> Result<Profile> {
     match row {
-        Row::Oracle => Ok(Profile {
-            force: plant.oracle_discrete(desired)?.f,
-            flagged: [0; 2],
-            clamped: [0; 2],
-        }),
+        Row::Oracle => Ok(Profile::given(plant.oracle_discrete(desired)?.f)),
         Row::Replay => {
             if reference_demo.len() != desired.len() {
                 return Err(Error::Setup(format!(
@@ -313,25 +417,71 @@ fn profile_for(
                     desired.len()
                 )));
             }
-            Ok(Profile {
-                force: [reference_demo.force(0).to_vec(), reference_demo.force(1).to_vec()],
-                flagged: [0; 2],
-                clamped: [0; 2],
-            })
+            Ok(Profile::given([reference_demo.force(0).to_vec(), reference_demo.force(1).to_vec()]))
         }
         learned => {
+            let fitted = if learned.has_own_fit() {
+                learned
+            } else {
+                learned.sensitivity_of().unwrap_or(learned)
+            };
             let policy =
-                policies.iter().find(|(r, _)| *r == learned).map(|(_, p)| p).ok_or_else(|| {
-                    Error::Setup(format!("no fit options for row {}", learned.name()))
+                policies.iter().find(|(r, _)| *r == fitted).map(|(_, p)| p).ok_or_else(|| {
+                    Error::Setup(format!("no fit options for row {}", fitted.name()))
                 })?;
-            let fp = policy.force_profile(desired)?;
+            let weights = match learned {
+                Row::Dlwr => config.eq12,
+                Row::DlwrOtherEq12 => config.eq12_sensitivity,
+                _ => Eq12Weights::AtNearest,
+            };
+            let fp = generalize::force_profile_eq12(policy, desired, weights)?;
             let two =
                 |v: &[usize]| [v.first().copied().unwrap_or(0), v.get(1).copied().unwrap_or(0)];
             let mut force = fp.force.into_iter();
+            let force = [force.next().unwrap_or_default(), force.next().unwrap_or_default()];
+            let clamp = policy.options().clamp;
+            let clamped_mask = force.clone().map(|f| f.iter().map(|v| v.abs() >= clamp).collect());
+            let inputs = generalize::desired_inputs(policy.layout(), desired)?;
+            let support = |axis: usize| -> Vec<bool> {
+                let Some(rows) = inputs.get(axis) else { return Vec::new() };
+                let model = policy.axis(axis).model();
+                (0..rows.rows)
+                    .map(|k| match model {
+                        AxisModel::Lwr(m) => m.max_weight(rows.row(k)) < regress::LWR_MIN_WEIGHT,
+                        // Without an active field LWPR answers exactly 0 N, so only those
+                        // samples need the (costlier) check.
+                        AxisModel::Lwpr(m) => {
+                            force[axis][k] == 0.0
+                                && m.predict_with_confidence(rows.row(k)).1.is_infinite()
+                        }
+                        _ => false,
+                    })
+                    .collect()
+            };
+            let out_of_range = |axis: usize| -> Option<FirstOutOfRange> {
+                let rows = inputs.get(axis)?;
+                let ranges = policy.training_ranges().get(axis)?;
+                let names = policy.layout().input_names(axis);
+                (0..rows.rows).find_map(|k| {
+                    let s = rows.row(k);
+                    let j = s.iter().zip(ranges).position(|(v, (lo, hi))| v < lo || v > hi)?;
+                    Some(FirstOutOfRange {
+                        t_s: desired.t()[k],
+                        depth_mm: 1e3 * desired.position(0)[k],
+                        input: names.get(j).cloned().unwrap_or_default(),
+                        value: s[j],
+                        range: ranges[j],
+                    })
+                })
+            };
+            let no_support_mask = [support(0), support(1)];
             Ok(Profile {
-                force: [force.next().unwrap_or_default(), force.next().unwrap_or_default()],
+                force,
                 flagged: two(&fp.flagged),
                 clamped: two(&fp.clamped),
+                clamped_mask,
+                no_support_mask,
+                first_out_of_range: [out_of_range(0), out_of_range(1)],
             })
         }
     }

@@ -153,8 +153,7 @@ mod tests {
             t.iter().map(|t| (t * 5.0 * scale).cos()).collect::<Vec<_>>(),
             t.iter().map(|t| scale * t * t).collect(),
         ];
-        let a =
-            vec![t.iter().map(|t| (t * 7.0 * scale).sin()).collect::<Vec<_>>(), vec![scale; n]];
+        let a = vec![t.iter().map(|t| (t * 7.0 * scale).sin()).collect::<Vec<_>>(), vec![scale; n]];
         let f = (0..2)
             .map(|i: usize| {
                 (0..n).map(|k| (3.0 * x[i][k]).sin() * 4.0 - v[i][k] + x[1 - i][k]).collect()
@@ -182,8 +181,7 @@ mod tests {
         assert!(diff > 1e-6, "the readings coincide off the path: {diff}");
         // On a demonstration's own inputs s′ is close to s_min and the readings nearly agree.
         let a = policy.force_profile(on_path.trajectory()).unwrap();
-        let b =
-            force_profile_eq12(&policy, on_path.trajectory(), Eq12Weights::AtQuery).unwrap();
+        let b = force_profile_eq12(&policy, on_path.trajectory(), Eq12Weights::AtQuery).unwrap();
         let on = (0..2)
             .flat_map(|i| a.force[i].iter().zip(&b.force[i]).map(|(p, q)| (p - q).abs()))
             .fold(0.0, f64::max);

@@ -86,15 +86,12 @@ mod tests {
                 t.iter().map(|t| (t * 5.0 * scale).cos()).collect::<Vec<_>>(),
                 t.iter().map(|t| scale * t * t).collect(),
             ];
-            let a = vec![
-                t.iter().map(|t| (t * 7.0 * scale).sin()).collect::<Vec<_>>(),
-                vec![scale; n],
-            ];
+            let a =
+                vec![t.iter().map(|t| (t * 7.0 * scale).sin()).collect::<Vec<_>>(), vec![scale; n]];
             let f = (0..2)
                 .map(|i: usize| (0..n).map(|k| 3.0 * x[i][k] - v[i][k] + x[1 - i][k]).collect())
                 .collect();
-            let traj =
-                motion::Trajectory::new(vec!["n".into(), "p".into()], t, x, v, a).unwrap();
+            let traj = motion::Trajectory::new(vec!["n".into(), "p".into()], t, x, v, a).unwrap();
             Demonstration::new(traj, f).unwrap()
         };
         vec![demo(1.0), demo(1.1), demo(0.9)]
