@@ -35,6 +35,9 @@ pub enum Quantity {
     /// Eq. 16 on axis n against demonstration 3's depth `x_n^(3)` instead of the desired
     /// one (m²): how closely the executed depth follows the reference demonstration.
     EnToDemo3,
+    /// Eq. 16 between the case's desired depth and `x_n^(3)` (m²; the same for every
+    /// method): the gap a "close approximation" of `x_n^(3)` is measured against.
+    DesiredToDemo3,
 }
 
 impl Quantity {
@@ -43,6 +46,7 @@ impl Quantity {
             Quantity::En => "E_n",
             Quantity::Ep => "E_p",
             Quantity::EnToDemo3 => "E_n to x_n^(3)",
+            Quantity::DesiredToDemo3 => "E of x_n desired to x_n^(3)",
         }
     }
 }
@@ -62,7 +66,7 @@ impl<F: Fn(&str, &str) -> Option<(f64, f64)>> ClaimTable for ErrorTable<F> {
         match quantity {
             Quantity::En => Some(e_n),
             Quantity::Ep => Some(e_p),
-            Quantity::EnToDemo3 => None,
+            Quantity::EnToDemo3 | Quantity::DesiredToDemo3 => None,
         }
     }
 }
@@ -155,7 +159,7 @@ pub const CLAIMS: [Claim; 17] = [
         "tc2-lwpr-follows-demo3",
         "5.3.2",
         "the generalized position by LWPR closely approximates the demonstrated trajectory x_(n)^(3)",
-        "TC2: LWPR's executed depth is closer to x_n^(3) than to the desired x_n (Eq. 16 against each)",
+        "TC2: LWPR's executed depth is within half the desired depth's RMS distance of x_n^(3): 4·E(x_n,LWPR to x_n^(3)) < E(x_n desired to x_n^(3))",
     ),
     claim(
         "interpolation-easier-n",
@@ -278,7 +282,7 @@ fn highest(values: &[(&str, f64)], who: &str) -> bool {
 }
 
 fn verdict<T: ClaimTable + ?Sized>(id: &str, r: &mut Reader<'_, T>) -> bool {
-    use Quantity::{En, EnToDemo3, Ep};
+    use Quantity::{DesiredToDemo3, En, EnToDemo3, Ep};
     let each = |r: &mut Reader<'_, T>, f: &dyn Fn(&mut Reader<'_, T>, &str) -> bool| {
         // Every method is read before the verdict, so the evidence is complete.
         let v: Vec<bool> = PAPER_METHODS.iter().map(|m| f(r, m)).collect();
@@ -306,7 +310,9 @@ fn verdict<T: ClaimTable + ?Sized>(id: &str, r: &mut Reader<'_, T>) -> bool {
             })
             .iter()
             .all(|b| *b),
-        "tc2-lwpr-follows-demo3" => r.get("TC2", "LWPR", EnToDemo3) < r.get("TC2", "LWPR", En),
+        "tc2-lwpr-follows-demo3" => {
+            4.0 * r.get("TC2", "LWPR", EnToDemo3) < r.get("TC2", "LWPR", DesiredToDemo3)
+        }
         "interpolation-easier-n" => each(r, &|r, m| r.get("TC1", m, En) < r.get("TC2", m, En)),
         "interpolation-easier-p" => each(r, &|r, m| r.get("TC1", m, Ep) < r.get("TC3", m, Ep)),
         "tc3-gwdl-best-n" => lowest(&r.all("TC3", En), "GWDL"),

@@ -348,6 +348,11 @@ impl ClaimTable for SetTable<'_> {
                 let tc0 = self.case_index("TC0")?;
                 tracking_error(self.set.desired[tc0].position(0), &cell.ideal_positions[0]).ok()
             }
+            Quantity::DesiredToDemo3 => {
+                let tc0 = self.case_index("TC0")?;
+                tracking_error(self.set.desired[tc0].position(0), self.set.desired[c].position(0))
+                    .ok()
+            }
         }
     }
 }

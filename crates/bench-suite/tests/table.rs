@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
-use bench_suite::{CASES, Outcome, ROWS, Row, SuiteConfig, reproduce};
+use bench_suite::{CASES, Outcome, PHASES, ROWS, Row, SuiteConfig, reproduce};
 
 fn config(noisy_runs: u32) -> SuiteConfig {
     let fixtures = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures");
@@ -34,7 +34,7 @@ fn every_case_and_row_has_a_record() {
         assert!(r.ideal.e_n.is_finite() && r.ideal.e_p.is_finite(), "{} {}", r.case, r.row);
         assert_eq!(r.noisy.as_ref().map(|n| n.runs), Some(1));
     }
-    assert_eq!(report.claims.len(), 5);
+    assert_eq!(report.claims.len(), bench_suite::CLAIMS.len());
 }
 
 #[test]
@@ -103,4 +103,99 @@ fn replay_of_demonstration_3_tracks_it() {
     // drifts; it must still end near demonstration 3's depth and stroke.
     assert!(replay.ideal.final_depth_error_mm.abs() < 2.0, "{:?}", replay.ideal);
     assert!(replay.ideal.final_stroke_error_mm.abs() < 20.0, "{:?}", replay.ideal);
+}
+
+#[test]
+fn phase_parts_sum_to_each_total() {
+    let main = &outcome().main;
+    for (c, case) in CASES.iter().enumerate() {
+        for cell in &main.cells[c] {
+            for (axis, total) in [(0, cell.ideal.e_n), (1, cell.ideal.e_p)] {
+                let parts = cell.diagnostics.axes[axis].phase_errors;
+                let sum: f64 = parts.iter().sum();
+                assert!(
+                    (sum - total).abs() <= 1e-12 * total.abs(),
+                    "{} {} axis {axis}: parts sum to {sum:e}, E = {total:e}",
+                    case.name,
+                    cell.row.name()
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn the_oracle_phase_parts_are_rounding() {
+    let main = &outcome().main;
+    for (c, case) in CASES.iter().enumerate() {
+        let oracle = main.cells[c].iter().find(|cell| cell.row == Row::Oracle).unwrap();
+        let d = &main.desired[c];
+        for axis in 0..2 {
+            let parts = oracle.diagnostics.axes[axis].phase_errors;
+            // Rest carries the initial offset of the desired trajectory (execution starts
+            // from rest at 0); every later phase is exact to rounding.
+            assert!(parts[0] <= d.position(axis)[0].powi(2) + 1e-16, "{}: {parts:?}", case.name);
+            for (name, e) in PHASES.iter().zip(parts).skip(1) {
+                assert!(e < 1e-20, "{} axis {axis}: ORACLE {name} part {e:e}", case.name);
+            }
+            assert_eq!(oracle.diagnostics.axes[axis].error_at_stroke_start_mm.abs() < 1e-6, true);
+        }
+        // Its counterfactual is itself.
+        assert_eq!(oracle.diagnostics.oracle_until_stroke, [oracle.ideal.e_n, oracle.ideal.e_p]);
+    }
+}
+
+#[test]
+fn the_phases_follow_the_plan_of_demonstration_3() {
+    // Demonstration 3: hold 0.5 s, plunge 1.8 s, dwell 0.5 s, stroke 4.8 s, hold 0.8 s.
+    // A motion phase starts once 0.5 % of the axis's range is covered (after the plan's
+    // start) and ends within 0.5 % of its target (before the plan's end); the measured
+    // positions also lag the plan.
+    let main = &outcome().main;
+    let tc1 = CASES.iter().position(|c| c.name == "TC1").unwrap();
+    let start = main.phases[tc1].start_times(main.desired[tc1].t());
+    let plan = [0.0, 0.5, 2.3, 2.8, 7.6];
+    for (k, (s, p)) in start.iter().zip(plan).enumerate() {
+        let ok =
+            if k == 2 || k == 4 { *s > p - 0.6 && *s < p + 0.2 } else { *s >= p && *s < p + 0.6 };
+        assert!(ok, "{}: starts at {s} s, plan {p} s", PHASES[k]);
+    }
+}
+
+#[test]
+fn the_cutoff_decides_where_lwpr_has_no_support() {
+    let main = &outcome().main;
+    let unsupported = |case: &str, row: Row| -> usize {
+        let c = CASES.iter().position(|c| c.name == case).unwrap();
+        let cell = main.cells[c].iter().find(|cell| cell.row == row).unwrap();
+        cell.diagnostics.axes.iter().flat_map(|a| &a.no_support).map(|s| s.samples).sum()
+    };
+    // With cutoff 0 a receptive field is active wherever its activation is not 0; with
+    // the C interface's 0.001 the TC2 plunge leaves every field behind.
+    assert!(unsupported("TC2", Row::LwprOtherCutoff) > 100);
+    for case in CASES {
+        assert!(
+            unsupported(case.name, Row::Lwpr) <= unsupported(case.name, Row::LwprOtherCutoff),
+            "{}",
+            case.name
+        );
+    }
+    let report = &outcome().report;
+    assert_eq!(report.choices.lwpr_cutoff, 0.0);
+    assert_eq!(report.provenance.config.lwpr_cutoff, 0.0);
+    assert!(report.to_markdown().contains("LWPR prediction cutoff 0 "));
+}
+
+#[test]
+fn every_claim_is_judged_on_the_papers_table_and_ours_with_its_quotation() {
+    let report = &outcome().report;
+    let text = report.to_markdown();
+    for c in &report.claims {
+        assert!(!c.quote.is_empty() && !c.section.is_empty(), "{}", c.id);
+        assert!(text.contains(c.id), "{} missing from the Markdown", c.id);
+        assert_eq!(c.sensitivity.len(), 2, "{}", c.id);
+        for v in &c.sensitivity {
+            assert_eq!(v.flips, v.holds != c.ours, "{} {}", c.id, v.row);
+        }
+    }
 }
