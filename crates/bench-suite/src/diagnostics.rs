@@ -127,19 +127,21 @@ pub fn spans(mask: &[bool], t: &[f64], x_n: &[f64]) -> Vec<Span> {
     out
 }
 
-/// Where a learned policy's inputs first left the range of the demonstrations.
+/// How one input of a learned policy left the range of the demonstrations.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct FirstOutOfRange {
-    /// Time of the sample (s).
-    pub t_s: f64,
-    /// Desired depth there (mm).
-    pub depth_mm: f64,
+pub struct Excursion {
     /// The input (`a_n`, `x_p`, …).
     pub input: String,
-    /// Its value (SI units).
-    pub value: f64,
+    /// Time of the first sample outside the range (s).
+    pub first_s: f64,
+    /// Desired depth there (mm).
+    pub depth_mm: f64,
+    /// The value farthest outside the range (SI units).
+    pub extreme: f64,
     /// The demonstrated range `[min, max]` of that input.
     pub range: (f64, f64),
+    /// Samples outside the range.
+    pub samples: usize,
 }
 
 /// The diagnostics of one axis of one (case, row).
@@ -155,8 +157,8 @@ pub struct AxisDiagnostics {
     pub no_support: Vec<Span>,
     /// Spans where the force was clamped to the policy's limit.
     pub clamped: Vec<Span>,
-    /// The first query with an input outside the demonstrated range.
-    pub first_out_of_range: Option<FirstOutOfRange>,
+    /// Every input that left the demonstrated range, in input order.
+    pub out_of_range: Vec<Excursion>,
 }
 
 /// The diagnostics of one (case, row).

@@ -46,15 +46,23 @@ fn spans_text(spans: &[Span]) -> String {
 fn axis_line(name: &str, a: &AxisDiagnostics) -> String {
     let parts: Vec<String> =
         PHASES.iter().zip(a.phase_errors).map(|(p, e)| format!("{p} {}", sci(e))).collect();
-    let oor = a.first_out_of_range.as_ref().map_or("never".to_string(), |o| {
-        format!(
-            "{} = {:.4e} at {:.3} s ({:.2} mm deep; demonstrated [{:.4e}, {:.4e}])",
-            o.input, o.value, o.t_s, o.depth_mm, o.range.0, o.range.1
-        )
-    });
+    let oor = if a.out_of_range.is_empty() {
+        "none".to_string()
+    } else {
+        a.out_of_range
+            .iter()
+            .map(|o| {
+                format!(
+                    "{} from {:.3} s ({:.2} mm deep), {} samples, extreme {:.4e} against [{:.4e}, {:.4e}]",
+                    o.input, o.first_s, o.depth_mm, o.samples, o.extreme, o.range.0, o.range.1
+                )
+            })
+            .collect::<Vec<_>>()
+            .join("; ")
+    };
     format!(
         "  - {name}: E by phase {}; error at stroke start {} mm; no support: {}; clamped: {}; \
-         inputs first out of the demonstrated range: {oor}\n",
+         inputs outside the demonstrated range: {oor}\n",
         parts.join(", "),
         fixed(a.error_at_stroke_start_mm, 3),
         spans_text(&a.no_support),

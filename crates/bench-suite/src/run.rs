@@ -10,9 +10,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::cases::{CASES, TestCase, desired_trajectory};
-use crate::diagnostics::{
-    AxisDiagnostics, Diagnostics, FirstOutOfRange, Phases, phase_errors, spans,
-};
+use crate::diagnostics::{AxisDiagnostics, Diagnostics, Excursion, Phases, phase_errors, spans};
 use crate::error::{Error, Result};
 use crate::rows::{ROWS, Row};
 use crate::score::{Forces, Scores, score};
@@ -163,8 +161,8 @@ pub struct Profile {
     pub clamped_mask: [Vec<bool>; 2],
     /// Per axis and sample: no receptive field supported the query (LWR, LWPR rows).
     pub no_support_mask: [Vec<bool>; 2],
-    /// Per axis: the first query with an input outside the demonstrated range.
-    pub first_out_of_range: [Option<FirstOutOfRange>; 2],
+    /// Per axis: the inputs that left the demonstrated range.
+    pub out_of_range: [Vec<Excursion>; 2],
 }
 
 impl Profile {
@@ -176,7 +174,7 @@ impl Profile {
             clamped: [0; 2],
             clamped_mask: [vec![false; n], vec![false; n]],
             no_support_mask: [vec![false; n], vec![false; n]],
-            first_out_of_range: [None, None],
+            out_of_range: [Vec::new(), Vec::new()],
         }
     }
 }
@@ -379,7 +377,7 @@ pub fn run_cases(
                 error_at_stroke_start_mm: 1e3 * (positions[a][k] - d.position(a)[k]),
                 no_support: spans(&profile.no_support_mask[a], d.t(), d.position(0)),
                 clamped: spans(&profile.clamped_mask[a], d.t(), d.position(0)),
-                first_out_of_range: profile.first_out_of_range[a].clone(),
+                out_of_range: profile.out_of_range[a].clone(),
             })
         };
         let diagnostics = Diagnostics {
@@ -458,21 +456,44 @@ fn profile_for(
                     })
                     .collect()
             };
-            let out_of_range = |axis: usize| -> Option<FirstOutOfRange> {
-                let rows = inputs.get(axis)?;
-                let ranges = policy.training_ranges().get(axis)?;
+            let out_of_range = |axis: usize| -> Vec<Excursion> {
+                let (Some(rows), Some(ranges)) =
+                    (inputs.get(axis), policy.training_ranges().get(axis))
+                else {
+                    return Vec::new();
+                };
                 let names = policy.layout().input_names(axis);
-                (0..rows.rows).find_map(|k| {
-                    let s = rows.row(k);
-                    let j = s.iter().zip(ranges).position(|(v, (lo, hi))| v < lo || v > hi)?;
-                    Some(FirstOutOfRange {
-                        t_s: desired.t()[k],
-                        depth_mm: 1e3 * desired.position(0)[k],
-                        input: names.get(j).cloned().unwrap_or_default(),
-                        value: s[j],
-                        range: ranges[j],
-                    })
-                })
+                let mut out = Vec::new();
+                for (j, &(lo, hi)) in ranges.iter().enumerate().take(rows.cols) {
+                    let mut found: Option<Excursion> = None;
+                    for k in 0..rows.rows {
+                        let v = rows.row(k)[j];
+                        if v >= lo && v <= hi {
+                            continue;
+                        }
+                        let beyond = |x: f64| if x > hi { x - hi } else { lo - x };
+                        match found.as_mut() {
+                            None => {
+                                found = Some(Excursion {
+                                    input: names.get(j).cloned().unwrap_or_default(),
+                                    first_s: desired.t()[k],
+                                    depth_mm: 1e3 * desired.position(0)[k],
+                                    extreme: v,
+                                    range: (lo, hi),
+                                    samples: 1,
+                                })
+                            }
+                            Some(e) => {
+                                e.samples += 1;
+                                if beyond(v) > beyond(e.extreme) {
+                                    e.extreme = v;
+                                }
+                            }
+                        }
+                    }
+                    out.extend(found);
+                }
+                out
             };
             let no_support_mask = [support(0), support(1)];
             Ok(Profile {
@@ -481,7 +502,7 @@ fn profile_for(
                 clamped: two(&fp.clamped),
                 clamped_mask,
                 no_support_mask,
-                first_out_of_range: [out_of_range(0), out_of_range(1)],
+                out_of_range: [out_of_range(0), out_of_range(1)],
             })
         }
     }
