@@ -1,10 +1,10 @@
 //! `cargo xtask reproduce-table1`: the paper's Table 1 and M1–M4 on the simulated plant.
 
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use bench_suite::{CASES, SuiteConfig, figures, reproduce, write_outputs};
+use bench_suite::{CASES, Outcome, SuiteConfig, figures, reproduce};
 
 /// Arguments of `reproduce-table1`.
 #[derive(clap::Args)]
@@ -28,7 +28,29 @@ fn command_output(cmd: &str, args: &[&str]) -> Option<String> {
     out.status.success().then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
 }
 
-/// Runs the benchmark and writes its outputs.
+/// Writes `table1.md`, `table1.csv`, `table1.json`, `figures/<case>.svg` and
+/// `figures/movements.svg` under `out` (created if missing), and nothing else.
+fn write_outputs(outcome: &Outcome, out: &Path) -> crate::TaskResult {
+    let figures_dir = out.join("figures");
+    std::fs::create_dir_all(&figures_dir)?;
+    let report = &outcome.report;
+    for (name, text) in [
+        ("table1.md", report.to_markdown()),
+        ("table1.csv", report.to_csv()),
+        ("table1.json", report.to_json()),
+    ] {
+        motion::write_atomic(&out.join(name), text.as_bytes())?;
+    }
+    for (c, case) in CASES.iter().enumerate() {
+        let svg = figures::case_figure(&outcome.main, c)?;
+        motion::write_atomic(&figures_dir.join(format!("{}.svg", case.name)), svg.as_bytes())?;
+    }
+    let svg = figures::movements_figure(&outcome.main)?;
+    motion::write_atomic(&figures_dir.join("movements.svg"), svg.as_bytes())?;
+    Ok(())
+}
+
+/// Runs the benchmark and writes its outputs under `args.out` only.
 pub fn run(args: Args) -> crate::TaskResult {
     let root = crate::root();
     let mut config =
