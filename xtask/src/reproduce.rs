@@ -29,7 +29,7 @@ fn command_output(cmd: &str, args: &[&str]) -> Option<String> {
 }
 
 /// Writes `table1.md`, `table1.csv`, `table1.json`, `figures/<case>.svg` and
-/// `figures/movements.svg` under `out` (created if missing), and nothing else.
+/// `figures/movements.svg`, `figures/phases.svg` under `out` (created if missing), and nothing else.
 fn write_outputs(outcome: &Outcome, out: &Path) -> crate::TaskResult {
     let figures_dir = out.join("figures");
     std::fs::create_dir_all(&figures_dir)?;
@@ -47,6 +47,8 @@ fn write_outputs(outcome: &Outcome, out: &Path) -> crate::TaskResult {
     }
     let svg = figures::movements_figure(&outcome.main)?;
     motion::write_atomic(&figures_dir.join("movements.svg"), svg.as_bytes())?;
+    let svg = figures::phases_figure(&outcome.main)?;
+    motion::write_atomic(&figures_dir.join("phases.svg"), svg.as_bytes())?;
     Ok(())
 }
 

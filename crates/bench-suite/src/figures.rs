@@ -243,3 +243,96 @@ pub fn movements_figure(set: &SetResult) -> Result<String> {
     }
     Ok(svg)
 }
+
+/// Eq. 16 by phase (rest, plunge, dwell, stroke, hold) of the paper's methods and the
+/// sensitivity rows in TC1–TC3, E_n left and E_p right, on a log scale.
+pub fn phases_figure(set: &SetResult) -> Result<String> {
+    let name = "phases.svg";
+    let err = plot_err(name);
+    let phase_colours = [
+        RGBColor(150, 150, 150),
+        RGBColor(31, 119, 180),
+        RGBColor(44, 160, 44),
+        RGBColor(255, 127, 14),
+        RGBColor(148, 103, 189),
+    ];
+    let rows: Vec<Row> = crate::rows::ROWS
+        .iter()
+        .copied()
+        .filter(|r| r.is_paper_method() || r.sensitivity_of().is_some())
+        .collect();
+    let floor = 1e-10;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (1300, 1000)).into_drawing_area();
+        root.fill(&WHITE).map_err(&err)?;
+        let root = root
+            .titled(
+                "Eq. 16 by phase of the desired motion, ideal sensors (m², log scale)",
+                ("sans-serif", 20),
+            )
+            .map_err(&err)?;
+        let panels = root.split_evenly((3, 2));
+        for (k, panel) in panels.iter().enumerate() {
+            let case_name = ["TC1", "TC2", "TC3"][k / 2];
+            let axis = k % 2;
+            let c = set
+                .cases
+                .iter()
+                .position(|c| c.name == case_name)
+                .ok_or_else(|| Error::Setup(format!("case {case_name} was not run")))?;
+            let width = (rows.len() * 6) as f64;
+            let mut chart = ChartBuilder::on(panel)
+                .margin(8)
+                .x_label_area_size(30)
+                .y_label_area_size(60)
+                .caption(
+                    format!("{case_name}: E_{}", if axis == 0 { "n" } else { "p" }),
+                    ("sans-serif", 15),
+                )
+                .build_cartesian_2d(0.0..width, (floor..1e3).log_scale())
+                .map_err(&err)?;
+            chart
+                .configure_mesh()
+                .disable_x_mesh()
+                .x_labels(0)
+                .y_label_formatter(&|v| format!("{v:.0e}"))
+                .label_style(("sans-serif", 10))
+                .draw()
+                .map_err(&err)?;
+            chart
+                .draw_series(rows.iter().enumerate().map(|(i, row)| {
+                    Text::new(row.name(), ((i * 6) as f64 + 0.5, 1e2), ("sans-serif", 10))
+                }))
+                .map_err(&err)?;
+            for (p, colour) in phase_colours.iter().enumerate() {
+                let bars: Vec<Rectangle<(f64, f64)>> = rows
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(i, row)| {
+                        let cell = set.cells[c].iter().find(|cell| cell.row == *row)?;
+                        let e = cell.diagnostics.axes[axis].phase_errors[p].max(floor);
+                        let x0 = (i * 6 + p) as f64 + 0.5;
+                        Some(Rectangle::new([(x0, floor), (x0 + 0.9, e)], colour.filled()))
+                    })
+                    .collect();
+                let colour = *colour;
+                chart.draw_series(bars).map_err(&err)?.label(crate::diagnostics::PHASES[p]).legend(
+                    move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], colour.filled()),
+                );
+            }
+            if k == 0 {
+                chart
+                    .configure_series_labels()
+                    .background_style(WHITE.mix(0.85))
+                    .border_style(BLACK)
+                    .label_font(("sans-serif", 11))
+                    .position(SeriesLabelPosition::UpperLeft)
+                    .draw()
+                    .map_err(&err)?;
+            }
+        }
+        root.present().map_err(&err)?;
+    }
+    Ok(svg)
+}
