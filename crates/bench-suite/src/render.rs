@@ -151,10 +151,10 @@ impl Report {
     fn sensitivity_rows(&self) -> Vec<(&'static str, &'static str)> {
         let mut rows: Vec<(&'static str, &'static str)> = Vec::new();
         for r in &self.records {
-            if let Some(of) = r.sensitivity_of {
-                if !rows.iter().any(|(row, _)| *row == r.row) {
-                    rows.push((r.row, of));
-                }
+            if let Some(of) = r.sensitivity_of
+                && !rows.iter().any(|(row, _)| *row == r.row)
+            {
+                rows.push((r.row, of));
             }
         }
         rows

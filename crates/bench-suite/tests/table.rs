@@ -138,7 +138,7 @@ fn the_oracle_phase_parts_are_rounding() {
             for (name, e) in PHASES.iter().zip(parts).skip(1) {
                 assert!(e < 1e-20, "{} axis {axis}: ORACLE {name} part {e:e}", case.name);
             }
-            assert_eq!(oracle.diagnostics.axes[axis].error_at_stroke_start_mm.abs() < 1e-6, true);
+            assert!(oracle.diagnostics.axes[axis].error_at_stroke_start_mm.abs() < 1e-6);
         }
         // Its counterfactual is itself.
         assert_eq!(oracle.diagnostics.oracle_until_stroke, [oracle.ideal.e_n, oracle.ideal.e_p]);
