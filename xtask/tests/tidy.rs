@@ -414,12 +414,7 @@ const QUOTED_CONSTANTS: &[(&str, &str, &str, &str)] = &[
         "HINT",
     ),
     ("docs/methods.md", "leaves of {})", "crates/generalize/src/nearest.rs", "LEAF"),
-    (
-        "docs/methods.md",
-        "`s ≤ {} · |mean|`",
-        "crates/regress/src/standardize.rs",
-        "CONSTANT_REL",
-    ),
+    ("docs/methods.md", "`s ≤ {} · |mean|`", "crates/regress/src/standardize.rs", "CONSTANT_REL"),
     (
         "docs/methods.md",
         "runs in parallel above {} rows",

@@ -3,12 +3,14 @@
 
 use std::path::{Path, PathBuf};
 
+use generalize::{Eq12Weights, Status};
 use motion::{Demonstration, DerivativeMode, ReadOptions, SavitzkyGolay, Table, Trajectory};
 use plant::{ExecOptions, Plant, PlantParams, Recording};
 use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::cases::{CASES, TestCase, desired_trajectory};
+use crate::diagnostics::{AxisDiagnostics, Diagnostics, Excursion, Phases, phase_errors, spans};
 use crate::error::{Error, Result};
 use crate::rows::{ROWS, Row};
 use crate::score::{Forces, Scores, score};
@@ -30,26 +32,50 @@ pub struct SuiteConfig {
     pub demo_sets: u32,
     /// The plant.
     pub plant: PlantParams,
-    /// The training parameters of every learned row, in [`ROWS`] order (learned rows
-    /// only).
+    /// The training parameters of every row with a fit of its own, in [`ROWS`] order;
+    /// LWPR's rows carry their cutoffs (below).
     pub fits: Vec<(Row, generalize::TrainingParams)>,
     /// The run-time limits of every learned policy: the forces clamped at the plant's
     /// actuator limit (±100 N, docs/plant.md), which the paper's setup also has; the
     /// library's default, a margin over the demonstrated forces, would be a choice the
     /// paper does not make.
     pub limits: generalize::Limits,
+    /// Where DLWR's first term takes its weights in the DLWR column (decision 0021).
+    pub eq12: Eq12Weights,
+    /// The other reading, in DLWR's sensitivity row.
+    pub eq12_sensitivity: Eq12Weights,
     /// The Savitzky–Golay fit of the desired trajectories.
     pub savgol: SavitzkyGolay,
 }
 
 impl SuiteConfig {
+    /// The LWPR prediction cutoff of `row`'s fit (the LWPR column: decision 0020; its
+    /// sensitivity row: the C interface's), if the row is fitted with LWPR.
+    pub fn lwpr_cutoff(&self, row: Row) -> Option<f64> {
+        self.fits.iter().find(|(r, _)| *r == row).and_then(|(_, t)| match &t.method {
+            generalize::MethodParams::Lwpr(o) => Some(o.cutoff),
+            _ => None,
+        })
+    }
+
     /// The documented defaults: 5 noisy runs, no demonstration sweep, default plant and
     /// the documented defaults of every method.
     pub fn new(fixtures_dir: impl Into<PathBuf>) -> Self {
         let fits = ROWS
             .iter()
+            .filter(|r| r.has_own_fit())
             .filter_map(|r| {
-                r.method().map(|m| (*r, generalize::PolicyParams::new(m).training().clone()))
+                let cutoff = match r {
+                    Row::LwprOtherCutoff => generalize::LWPR_C_CUTOFF,
+                    _ => generalize::LWPR_INTERFACE_CUTOFF,
+                };
+                let method = match r.method()? {
+                    generalize::Method::Lwpr => generalize::MethodParams::Lwpr(
+                        generalize::LwprOptions::default().cutoff(cutoff),
+                    ),
+                    m => m.into(),
+                };
+                Some((*r, generalize::PolicyParams::new(method).training().clone()))
             })
             .collect();
         let plant = PlantParams::default();
@@ -62,6 +88,8 @@ impl SuiteConfig {
             plant,
             fits,
             limits,
+            eq12: Eq12Weights::AtNearest,
+            eq12_sensitivity: Eq12Weights::AtQuery,
             savgol: SavitzkyGolay::default(),
         }
     }
@@ -154,6 +182,26 @@ pub struct Profile {
     pub flagged: [usize; 2],
     /// Samples clamped to the force limit, per axis (learned rows).
     pub clamped: [usize; 2],
+    /// Per axis and sample: the force was clamped (learned rows).
+    pub clamped_mask: [Vec<bool>; 2],
+    /// Per axis and sample: no receptive field supported the query (LWR, LWPR rows).
+    pub no_support_mask: [Vec<bool>; 2],
+    /// Per axis: the inputs that left the demonstrated range.
+    pub out_of_range: [Vec<Excursion>; 2],
+}
+
+impl Profile {
+    fn given(force: [Vec<f64>; 2]) -> Self {
+        let n = force[0].len();
+        Self {
+            force,
+            flagged: [0; 2],
+            clamped: [0; 2],
+            clamped_mask: [vec![false; n], vec![false; n]],
+            no_support_mask: [vec![false; n], vec![false; n]],
+            out_of_range: [Vec::new(), Vec::new()],
+        }
+    }
 }
 
 /// Everything measured for one demonstration set.
@@ -163,8 +211,12 @@ pub struct SetResult {
     pub set: u32,
     /// Whether the set passed the plant's acceptance checks (always true for fixtures).
     pub accepted: bool,
-    /// Per case (in [`CASES`] order) the desired trajectory.
+    /// The cases, in the order of the per-case vectors.
+    pub cases: Vec<TestCase>,
+    /// Per case the desired trajectory.
     pub desired: Vec<Trajectory>,
+    /// Per case the phases of the desired trajectory.
+    pub phases: Vec<Phases>,
     /// The continuous-oracle force per case (the force-RMSE reference).
     pub reference_force: Vec<[Vec<f64>; 2]>,
     /// `cells[case][row]`.
@@ -184,6 +236,8 @@ pub struct Cell {
     pub ideal_positions: [Vec<f64>; 2],
     /// Scores of the noisy runs, in run order.
     pub noisy: Vec<Scores>,
+    /// Diagnostics of the ideal execution.
+    pub diagnostics: Diagnostics,
 }
 
 /// Runs one demonstration set: fit, profile, execute (ideal and `noisy_runs` noisy), score,
@@ -197,6 +251,13 @@ pub fn run_set(
     noisy_runs: u32,
 ) -> Result<SetResult> {
     run_cases(plant, config, set, raw, accepted, noisy_runs, CASES)
+}
+
+/// One execution to make: a job's profile (or its counterfactual) with some sensors.
+#[derive(Debug, Clone, Copy)]
+enum Exec {
+    Run(Run),
+    OracleUntilStroke,
 }
 
 /// [`run_set`] on the given cases only; the result's per-case vectors follow `cases`.
@@ -219,6 +280,10 @@ pub fn run_cases(
     let desired: Vec<Trajectory> = cases
         .iter()
         .map(|c| desired_trajectory(c, &axes, reference.t(), &reference_x, &config.savgol))
+        .collect::<Result<_>>()?;
+    let phases: Vec<Phases> = desired
+        .iter()
+        .map(|d| Phases::detect(d.position(0), d.position(1)))
         .collect::<Result<_>>()?;
 
     let aligned = align::align_demonstrations(
@@ -245,37 +310,55 @@ pub fn run_cases(
         (0..cases.len()).flat_map(|c| ROWS.iter().map(move |r| (c, *r))).collect();
     let profiles: Vec<Profile> = jobs
         .par_iter()
-        .map(|&(c, row)| profile_for(plant, row, &policies, &desired[c], reference))
+        .map(|&(c, row)| profile_for(plant, config, row, &policies, &desired[c], reference))
         .collect::<Result<_>>()?;
+    let oracle_job = |c: usize| {
+        jobs.iter()
+            .position(|&(cc, r)| cc == c && r == Row::Oracle)
+            .ok_or_else(|| Error::Setup("the ORACLE row is missing from ROWS".into()))
+    };
 
-    let runs: Vec<Run> =
-        std::iter::once(Run::Ideal).chain((0..noisy_runs).map(Run::Noisy)).collect();
+    let runs: Vec<Exec> = std::iter::once(Exec::Run(Run::Ideal))
+        .chain((0..noisy_runs).map(|r| Exec::Run(Run::Noisy(r))))
+        .chain(std::iter::once(Exec::OracleUntilStroke))
+        .collect();
+    let dt = plant.params().device.dt;
     // One plant-side profile per job, shared by its ideal and noisy runs.
     let applied: Vec<plant::ForceProfile> = profiles
         .iter()
-        .map(|pr| plant::ForceProfile::new(plant.params().device.dt, pr.force.clone()))
+        .map(|pr| plant::ForceProfile::new(dt, pr.force.clone()))
         .collect::<std::result::Result<_, _>>()?;
-    let exec_jobs: Vec<(usize, Run)> =
+    let exec_jobs: Vec<(usize, Exec)> =
         (0..jobs.len()).flat_map(|j| runs.iter().map(move |r| (j, *r))).collect();
     let executed: Vec<(Scores, Option<[Vec<f64>; 2]>)> = exec_jobs
         .par_iter()
-        .map(|&(j, run)| {
+        .map(|&(j, exec)| {
             let (c, _) = jobs[j];
-            let opts = match run {
-                Run::Ideal => ExecOptions {
-                    seed: plant::EXECUTION_SEED_BASE,
-                    ideal_sensors: true,
-                    substeps: 1,
-                },
-                Run::Noisy(r) => ExecOptions {
-                    seed: plant::EXECUTION_SEED_BASE + u64::from(r),
-                    ideal_sensors: false,
-                    substeps: 1,
-                },
-            };
-            let force = &profiles[j].force;
-            let rec = plant.execute(&applied[j], &opts)?;
+            let ideal =
+                ExecOptions { seed: plant::EXECUTION_SEED_BASE, ideal_sensors: true, substeps: 1 };
             let d = &desired[c];
+            let (rec, force) = match exec {
+                Exec::Run(Run::Ideal) => (plant.execute(&applied[j], &ideal)?, None),
+                Exec::Run(Run::Noisy(r)) => {
+                    let opts = ExecOptions {
+                        seed: plant::EXECUTION_SEED_BASE + u64::from(r),
+                        ideal_sensors: false,
+                        substeps: 1,
+                    };
+                    (plant.execute(&applied[j], &opts)?, None)
+                }
+                Exec::OracleUntilStroke => {
+                    let until = phases[c].stroke_start();
+                    let oracle = &profiles[oracle_job(c)?].force;
+                    let spliced: [Vec<f64>; 2] = std::array::from_fn(|axis| {
+                        let own = &profiles[j].force[axis];
+                        oracle[axis][..until].iter().chain(&own[until..]).copied().collect()
+                    });
+                    let p = plant::ForceProfile::new(dt, spliced.clone())?;
+                    (plant.execute(&p, &ideal)?, Some(spliced))
+                }
+            };
+            let force = force.as_ref().unwrap_or(&profiles[j].force);
             let s = score(
                 [d.position(0), d.position(1)],
                 [&rec.measured.x[0], &rec.measured.x[1]],
@@ -284,7 +367,7 @@ pub fn run_cases(
                     reference: [&reference_force[c][0], &reference_force[c][1]],
                 }),
             )?;
-            let keep = matches!(run, Run::Ideal).then(|| rec.measured.x.clone());
+            let keep = matches!(exec, Exec::Run(Run::Ideal)).then(|| rec.measured.x.clone());
             Ok((s, keep))
         })
         .collect::<Result<_>>()?;
@@ -296,31 +379,48 @@ pub fn run_cases(
     for (j, profile) in profiles.into_iter().enumerate() {
         let (c, row) = jobs[j];
         let mut results: Vec<_> = executed.by_ref().take(per_job).collect();
+        let (counterfactual, _) =
+            results.pop().ok_or_else(|| Error::Setup("missing counterfactual run".into()))?;
         let (ideal, positions) = results.remove(0);
+        let positions = positions
+            .ok_or_else(|| Error::Setup("the first run of every job is the ideal one".into()))?;
+        let d = &desired[c];
+        let axis = |a: usize| -> Result<AxisDiagnostics> {
+            let k = phases[c].stroke_start().min(d.len() - 1);
+            Ok(AxisDiagnostics {
+                phase_errors: phase_errors(d.position(a), &positions[a], &phases[c])?,
+                error_at_stroke_start_mm: 1e3 * (positions[a][k] - d.position(a)[k]),
+                no_support: spans(&profile.no_support_mask[a], d.t(), d.position(0)),
+                clamped: spans(&profile.clamped_mask[a], d.t(), d.position(0)),
+                out_of_range: profile.out_of_range[a].clone(),
+            })
+        };
+        let diagnostics = Diagnostics {
+            axes: [axis(0)?, axis(1)?],
+            oracle_until_stroke: [counterfactual.e_n, counterfactual.e_p],
+        };
         cells[c].push(Cell {
             row,
             profile,
             ideal,
-            ideal_positions: positions.expect("the first run of every job is the ideal one"),
+            ideal_positions: positions,
             noisy: results.into_iter().map(|(s, _)| s).collect(),
+            diagnostics,
         });
     }
-    Ok(SetResult { set, accepted, desired, reference_force, cells })
+    Ok(SetResult { set, accepted, cases: cases.to_vec(), desired, phases, reference_force, cells })
 }
 
 fn profile_for(
     plant: &Plant,
+    config: &SuiteConfig,
     row: Row,
     policies: &[(Row, generalize::TaskPolicy)],
     desired: &Trajectory,
     reference_demo: &Demonstration,
 ) -> Result<Profile> {
     match row {
-        Row::Oracle => Ok(Profile {
-            force: plant.oracle_discrete(desired)?.f,
-            flagged: [0; 2],
-            clamped: [0; 2],
-        }),
+        Row::Oracle => Ok(Profile::given(plant.oracle_discrete(desired)?.f)),
         Row::Replay => {
             if reference_demo.len() != desired.len() {
                 return Err(Error::Setup(format!(
@@ -330,29 +430,83 @@ fn profile_for(
                     desired.len()
                 )));
             }
-            Ok(Profile {
-                force: [reference_demo.force(0).to_vec(), reference_demo.force(1).to_vec()],
-                flagged: [0; 2],
-                clamped: [0; 2],
-            })
+            Ok(Profile::given([reference_demo.force(0).to_vec(), reference_demo.force(1).to_vec()]))
         }
         learned => {
+            let fitted = if learned.has_own_fit() {
+                learned
+            } else {
+                learned.sensitivity_of().unwrap_or(learned)
+            };
             let policy =
-                policies.iter().find(|(r, _)| *r == learned).map(|(_, p)| p).ok_or_else(|| {
-                    Error::Setup(format!("no fit options for row {}", learned.name()))
+                policies.iter().find(|(r, _)| *r == fitted).map(|(_, p)| p).ok_or_else(|| {
+                    Error::Setup(format!("no fit options for row {}", fitted.name()))
                 })?;
-            let fp = policy.force_profile(desired)?;
+            let weights = match learned {
+                Row::Dlwr => config.eq12,
+                Row::DlwrOtherEq12 => config.eq12_sensitivity,
+                _ => Eq12Weights::AtNearest,
+            };
+            let fp = generalize::force_profile_eq12(policy, desired, weights)?;
             let two =
                 |v: &[usize]| [v.first().copied().unwrap_or(0), v.get(1).copied().unwrap_or(0)];
-            let (flagged, clamped) = (
-                two(&fp.count(generalize::Status::FAR)),
-                two(&fp.count(generalize::Status::CLAMPED)),
-            );
+            let (flagged, clamped) = (two(&fp.count(Status::FAR)), two(&fp.count(Status::CLAMPED)));
+            let mask = |axis: usize, flag: Status| -> Vec<bool> {
+                fp.status
+                    .get(axis)
+                    .map_or(Vec::new(), |s| s.iter().map(|s| s.contains(flag)).collect())
+            };
+            let clamped_mask = [mask(0, Status::CLAMPED), mask(1, Status::CLAMPED)];
+            let no_support_mask = [mask(0, Status::NO_SUPPORT), mask(1, Status::NO_SUPPORT)];
             let mut force = fp.force.into_iter();
+            let force = [force.next().unwrap_or_default(), force.next().unwrap_or_default()];
+            let inputs = generalize::desired_inputs(policy.layout(), desired)?;
+            let out_of_range = |axis: usize| -> Vec<Excursion> {
+                let (Some(rows), Some(ranges)) =
+                    (inputs.get(axis), policy.training_ranges().get(axis))
+                else {
+                    return Vec::new();
+                };
+                let names = policy.layout().input_names(axis);
+                let mut out = Vec::new();
+                for (j, &(lo, hi)) in ranges.iter().enumerate().take(rows.cols) {
+                    let mut found: Option<Excursion> = None;
+                    for k in 0..rows.rows {
+                        let v = rows.row(k)[j];
+                        if v >= lo && v <= hi {
+                            continue;
+                        }
+                        let beyond = |x: f64| if x > hi { x - hi } else { lo - x };
+                        match found.as_mut() {
+                            None => {
+                                found = Some(Excursion {
+                                    input: names.get(j).cloned().unwrap_or_default(),
+                                    first_s: desired.t()[k],
+                                    depth_mm: 1e3 * desired.position(0)[k],
+                                    extreme: v,
+                                    range: (lo, hi),
+                                    samples: 1,
+                                })
+                            }
+                            Some(e) => {
+                                e.samples += 1;
+                                if beyond(v) > beyond(e.extreme) {
+                                    e.extreme = v;
+                                }
+                            }
+                        }
+                    }
+                    out.extend(found);
+                }
+                out
+            };
             Ok(Profile {
-                force: [force.next().unwrap_or_default(), force.next().unwrap_or_default()],
+                force,
                 flagged,
                 clamped,
+                clamped_mask,
+                no_support_mask,
+                out_of_range: [out_of_range(0), out_of_range(1)],
             })
         }
     }

@@ -146,6 +146,10 @@ impl Status {
     pub fn contains(self, other: Self) -> bool {
         self.0 & other.0 == other.0
     }
+    /// This status with the flags of `other` lowered.
+    pub fn without(self, other: Self) -> Self {
+        Self(self.0 & !other.0)
+    }
     /// Whether the force is an extrapolation: far, or without support.
     pub fn is_outside_data(self) -> bool {
         self.0 & (Self::FAR.0 | Self::NO_SUPPORT.0) != 0

@@ -8,19 +8,34 @@ use regress::{Dataset, Fit, FitOrder, LwprModel, LwprParams, Standardizer};
 /// Number of epochs of the paper's LWPR baseline ([`fit_lwpr_baseline`]).
 pub const BASELINE_EPOCHS: usize = 10;
 
+/// The prediction cutoff of the reference library's Matlab (`lwpr_predict.m`) and Python
+/// (`lwprmodule.c`) interfaces, the ones a 2015 robotics paper most likely ran: every
+/// trusted receptive field takes part in a prediction (docs/decisions/0020-lwpr-cutoff.md).
+/// The baseline's default.
+pub const LWPR_INTERFACE_CUTOFF: f64 = 0.0;
+
+/// The prediction cutoff of the reference library's C++ wrapper and of
+/// `forcegen_regress::LwprParams`' default: fields activated at or below 0.001 are left
+/// out, and with none left LWPR answers 0.
+pub const LWPR_C_CUTOFF: f64 = 0.001;
+
 /// The paper's LWPR baseline on `x` (n × p) and `y` (n): the library's defaults with
 /// `norm_in` = the population standard deviation of every column of `x` (the
 /// [`Standardizer`]'s scale, so 1 for a constant column), trained for `epochs` epochs
-/// (the paper's baseline: [`BASELINE_EPOCHS`]) in `Shuffled { seed: 0, stream }` order.
+/// (the paper's baseline: [`BASELINE_EPOCHS`]) in `Shuffled { seed: 0, stream }` order,
+/// predicting with the given cutoff (training is the same whatever the cutoff: updates
+/// use their own fixed activation threshold).
 pub(crate) fn fit_lwpr_baseline(
     x: MatRef<'_, f64>,
     y: &[f64],
     epochs: usize,
+    cutoff: f64,
     stream: u64,
 ) -> regress::Result<LwprModel> {
     let data = Dataset::new(x, y)?;
     LwprParams::default()
         .norm_in(Standardizer::fit(x)?.scale().to_vec())
+        .cutoff(cutoff)
         .epochs(epochs)
         .order(FitOrder::Shuffled { seed: 0, stream })
         .fit(&data)
@@ -39,8 +54,8 @@ mod tests {
         let x = Mat::from_fn(300, 1, |i, _| -1.0 + 2.0 * i as f64 / 299.0);
         let y: Vec<f64> = (0..300).map(|i| (3.0 * x[(i, 0)]).sin()).collect();
         let scaled = Mat::from_fn(300, 1, |i, _| 1000.0 * x[(i, 0)]);
-        let a = fit_lwpr_baseline(x.as_ref(), &y, BASELINE_EPOCHS, 1).unwrap();
-        let b = fit_lwpr_baseline(scaled.as_ref(), &y, BASELINE_EPOCHS, 1).unwrap();
+        let a = fit_lwpr_baseline(x.as_ref(), &y, BASELINE_EPOCHS, LWPR_C_CUTOFF, 1).unwrap();
+        let b = fit_lwpr_baseline(scaled.as_ref(), &y, BASELINE_EPOCHS, LWPR_C_CUTOFF, 1).unwrap();
         assert_eq!(a.n_receptive_fields(), b.n_receptive_fields());
         let (qa, qb) = ([0.3], [300.0]);
         assert!((a.predict(&qa) - b.predict(&qb)).abs() < 1e-9);

@@ -147,9 +147,14 @@ pub(crate) fn fit_axis(method: &MethodParams, set: &TrainingSet, axis: usize) ->
         MethodParams::Lr => Ok(AxisModel::Lr(fit_lr(a.s.as_mat(), &a.f, set, axis, "w")?)),
         MethodParams::Lwr(o) => Ok(AxisModel::Lwr(fit_pi(o, set, axis)?)),
         MethodParams::Lwpr(o) => {
-            let m =
-                crate::lwpr_baseline::fit_lwpr_baseline(a.s.as_mat(), &a.f, o.epochs, axis as u64)
-                    .map_err(regress_err(set, axis, "lwpr"))?;
+            let m = crate::lwpr_baseline::fit_lwpr_baseline(
+                a.s.as_mat(),
+                &a.f,
+                o.epochs,
+                o.cutoff,
+                axis as u64,
+            )
+            .map_err(regress_err(set, axis, "lwpr"))?;
             Ok(AxisModel::Lwpr(m))
         }
         MethodParams::Gwdl => fit_gwdl(set, axis),

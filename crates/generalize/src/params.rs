@@ -79,11 +79,19 @@ pub struct LwprOptions {
     /// Training epochs over the shuffled training set (default 10), 1 ≤ epochs ≤
     /// [`MAX_EPOCHS`].
     pub epochs: usize,
+    /// Prediction cutoff: receptive fields activated at or below it are left out of a
+    /// prediction, and a query with none left has no support (default
+    /// [`crate::LWPR_INTERFACE_CUTOFF`], 0; the C library's is
+    /// [`crate::LWPR_C_CUTOFF`], 0.001). In [0, 1).
+    pub cutoff: f64,
 }
 
 impl Default for LwprOptions {
     fn default() -> Self {
-        Self { epochs: crate::lwpr_baseline::BASELINE_EPOCHS }
+        Self {
+            epochs: crate::lwpr_baseline::BASELINE_EPOCHS,
+            cutoff: crate::lwpr_baseline::LWPR_INTERFACE_CUTOFF,
+        }
     }
 }
 
@@ -93,10 +101,18 @@ impl LwprOptions {
         self.epochs = epochs;
         self
     }
+    /// Sets the prediction cutoff.
+    pub fn cutoff(mut self, cutoff: f64) -> Self {
+        self.cutoff = cutoff;
+        self
+    }
 
     fn check(&self) -> Result<()> {
         if !(1..=MAX_EPOCHS).contains(&self.epochs) {
             return Err(invalid("epochs", self.epochs, format!("between 1 and {MAX_EPOCHS}")));
+        }
+        if !(0.0..1.0).contains(&self.cutoff) {
+            return Err(invalid("cutoff", self.cutoff, "an activation in [0, 1)"));
         }
         Ok(())
     }
@@ -145,7 +161,7 @@ impl MethodParams {
         match self {
             Self::Lr | Self::Gwdl => &[],
             Self::Lwr(_) | Self::Dlwr(_) => &["fields", "bandwidth", "ridge"],
-            Self::Lwpr(_) => &["epochs"],
+            Self::Lwpr(_) => &["epochs", "cutoff"],
         }
     }
 
@@ -275,7 +291,7 @@ impl PolicyParams {
     /// Sets one option from text, as the command line's `--set key=value`: `coupling`
     /// (`full`, `none`, or a list like `x,v`), `nearest` (`raw`, `standardized`), and the
     /// method's own keys ([`MethodParams::keys`]: `fields`, `bandwidth`, `ridge` for LWR
-    /// and DLWR, `epochs` for LWPR). A key the method does not use is an error that lists
+    /// and DLWR, `epochs`, `cutoff` for LWPR). A key the method does not use is an error that lists
     /// the keys it does use. The value is checked at once.
     pub fn set(&mut self, key: &str, value: &str) -> Result<()> {
         let bad = |reason: String| Error::InvalidParameter {
@@ -293,6 +309,7 @@ impl PolicyParams {
             ("bandwidth", MethodParams::Lwr(o) | MethodParams::Dlwr(o)) => o.bandwidth = num()?,
             ("ridge", MethodParams::Lwr(o) | MethodParams::Dlwr(o)) => o.ridge = num()?,
             ("epochs", MethodParams::Lwpr(o)) => o.epochs = whole()?,
+            ("cutoff", MethodParams::Lwpr(o)) => o.cutoff = num()?,
             (_, m) => {
                 let mut keys = vec!["coupling", "nearest"];
                 keys.extend_from_slice(m.keys());
