@@ -28,8 +28,9 @@ fn command_output(cmd: &str, args: &[&str]) -> Option<String> {
     out.status.success().then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
 }
 
-/// Writes `table1.md`, `table1.csv`, `table1.json`, `figures/<case>.svg` and
-/// `figures/movements.svg`, `figures/phases.svg` under `out` (created if missing), and nothing else.
+/// Writes Table 1 as Markdown, CSV and JSON, and the figures (one SVG per case, the
+/// movements, the phases) in a `figures` folder, under `out` (created if missing), and
+/// nothing else.
 fn write_outputs(outcome: &Outcome, out: &Path) -> crate::TaskResult {
     let figures_dir = out.join("figures");
     std::fs::create_dir_all(&figures_dir)?;
