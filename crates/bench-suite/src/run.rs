@@ -114,7 +114,7 @@ pub fn generate_demo_set(plant: &Plant, set: u32) -> Result<(Vec<Demonstration>,
         .iter()
         .enumerate()
         .map(|(k, r)| {
-            let text = r.to_csv_table().to_csv_string();
+            let text = r.to_csv_table().to_csv_string()?;
             demonstration_from_csv(
                 text.as_bytes(),
                 Path::new(&format!("set{set}/demo{}.csv", k + 1)),

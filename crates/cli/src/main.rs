@@ -49,8 +49,9 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.is::<commands::StdoutClosed>() => ExitCode::from(commands::STDOUT_CLOSED_EXIT),
         Err(e) => {
-            eprintln!("forcegen: error: {e}");
+            commands::print_stderr(&format!("forcegen: error: {e}"));
             ExitCode::FAILURE
         }
     }

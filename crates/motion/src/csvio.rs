@@ -195,9 +195,29 @@ impl Table {
     }
 
     /// The table as CSV text: a header row, then numbers in shortest round-trip form.
-    pub fn to_csv_string(&self) -> String {
+    ///
+    /// This is the one CSV writer of the workspace, so no output file holds a number that
+    /// no reader accepts: a NaN or infinite cell is an [`Error::NonFiniteOutput`] naming
+    /// its column and row. Header names that need it are quoted (a comma, a quote, a line
+    /// break or surrounding blanks), so the text reads back to the same table.
+    pub fn to_csv_string(&self) -> Result<String> {
+        for (j, c) in self.columns.iter().enumerate() {
+            if let Some(k) = c.iter().position(|v| !v.is_finite()) {
+                return Err(Error::NonFiniteOutput {
+                    file: self.source.clone(),
+                    column: self.headers[j].clone(),
+                    row: k + 1,
+                    value: c[k],
+                });
+            }
+        }
         let mut s = String::with_capacity(16 * (self.rows() + 1) * self.headers.len().max(1));
-        s.push_str(&self.headers.join(","));
+        for (j, h) in self.headers.iter().enumerate() {
+            if j > 0 {
+                s.push(',');
+            }
+            push_field(&mut s, h);
+        }
         s.push('\n');
         for k in 0..self.rows() {
             for (j, c) in self.columns.iter().enumerate() {
@@ -208,12 +228,32 @@ impl Table {
             }
             s.push('\n');
         }
-        s
+        Ok(s)
     }
 
-    /// Writes the table to `path` atomically (see [`write_atomic`]).
+    /// Writes the table to `path` atomically (see [`write_atomic`]); nothing is written
+    /// when a cell is not finite.
     pub fn write(&self, path: &Path) -> Result<()> {
-        write_atomic(path, self.to_csv_string().as_bytes())
+        let text = self.to_csv_string().map_err(|e| match e {
+            Error::NonFiniteOutput { column, row, value, .. } => {
+                Error::NonFiniteOutput { file: path.to_path_buf(), column, row, value }
+            }
+            other => other,
+        })?;
+        write_atomic(path, text.as_bytes())
+    }
+}
+
+/// Appends a header field, quoted when the reader would otherwise split or trim it.
+fn push_field(s: &mut String, field: &str) {
+    let needs_quotes =
+        field.contains([',', '"', '\n', '\r']) || field.trim() != field || field.is_empty();
+    if needs_quotes {
+        s.push('"');
+        s.push_str(&field.replace('"', "\"\""));
+        s.push('"');
+    } else {
+        s.push_str(field);
     }
 }
 

@@ -86,6 +86,23 @@ pub enum Error {
         /// What is wrong.
         message: String,
     },
+    /// A table cell to be written is NaN or infinite; `row` counts data rows from 1 (the
+    /// header is line 1 of the file, so the row is on line `row + 1`).
+    #[error(
+        "{}: cannot write the non-finite value {value} in column `{column}`, data row {row} \
+         (no CSV output holds a number that cannot be read back)",
+        file.display()
+    )]
+    NonFiniteOutput {
+        /// The file being written (`<memory>` or `<stdout>` when there is none).
+        file: PathBuf,
+        /// Column name.
+        column: String,
+        /// 1-based data row.
+        row: usize,
+        /// The value.
+        value: f64,
+    },
     /// Reading or writing a file failed.
     #[error("{}: {source}", path.display())]
     Io {

@@ -45,7 +45,7 @@ pub fn fixture_files() -> Result<Vec<(String, String)>> {
             spec.t_hold,
             rec.len(),
         ));
-        files.push((name, rec.to_csv_table().to_csv_string()));
+        files.push((name, rec.to_csv_table().to_csv_string()?));
     }
     readme.push_str(
         "\nSeeds: `ChaCha8Rng::seed_from_u64(seed)` with `set_stream(s)`; streams 0 internal \

@@ -154,7 +154,10 @@ fn same_seed_same_recording_other_seed_other_noise() {
     let spec = &standard_demonstrations()[0];
     let a = p.demonstrate(spec, demo_seed(1, 0)).unwrap();
     let b = p.demonstrate(spec, demo_seed(1, 0)).unwrap();
-    assert_eq!(a.to_csv_table().to_csv_string(), b.to_csv_table().to_csv_string());
+    assert_eq!(
+        a.to_csv_table().to_csv_string().unwrap(),
+        b.to_csv_table().to_csv_string().unwrap()
+    );
     let c = p.demonstrate(spec, demo_seed(1, 1)).unwrap();
     assert_ne!(a.measured.f_a[AXIS_P], c.measured.f_a[AXIS_P]);
     assert_ne!(a.truth.x[AXIS_N], c.truth.x[AXIS_N]);

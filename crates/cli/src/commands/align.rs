@@ -22,14 +22,14 @@ pub struct Args {
     #[arg(long, value_name = "K|medoid|dba", default_value = "medoid")]
     reference: String,
     /// DBA refinement steps (with `--reference dba`).
-    #[arg(long, value_name = "N", default_value_t = 10)]
+    #[arg(long, value_name = "N", default_value_t = 10, allow_negative_numbers = true)]
     dba_iterations: usize,
     /// Where velocities and accelerations come from: recompute (Savitzky–Golay
     /// derivatives of the positions) or logged (the file's `v_`/`a_` columns).
     #[arg(long, value_name = "recompute|logged", default_value = "recompute")]
     derivatives: DerivativeMode,
     /// Sakoe–Chiba band half-width (default: no band).
-    #[arg(long, value_name = "W")]
+    #[arg(long, value_name = "W", allow_negative_numbers = true)]
     band: Option<usize>,
     /// Channel normalization before the cost: none, series or pooled.
     #[arg(long, value_name = "none|series|pooled", default_value = "series")]
@@ -73,6 +73,13 @@ pub fn run(args: Args) -> CmdResult {
         }
         outputs.push(out);
     }
+    for out in &outputs {
+        super::refuse_overwriting_inputs(
+            "--out-dir",
+            out,
+            args.demos.iter().map(PathBuf::as_path),
+        )?;
+    }
     let demos = super::read_demonstrations(&args.demos, args.derivatives)?;
     let mut opts = AlignOptions::default();
     opts.dtw.band = args.band;
@@ -102,5 +109,5 @@ pub fn run(args: Args) -> CmdResult {
             out.display()
         ));
     }
-    super::emit(None, &report)
+    super::print_stdout(&report)
 }

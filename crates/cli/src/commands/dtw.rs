@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use align::{DtwOptions, Normalization};
 use motion::{Table, push_number};
 
-use super::{CmdResult, emit};
+use super::CmdResult;
 
 /// Arguments of `forcegen dtw`.
 ///
@@ -24,7 +24,7 @@ pub struct Args {
     #[arg(value_name = "B.csv")]
     b: PathBuf,
     /// Sakoe–Chiba band half-width W (widened by |n − m| on the longer side).
-    #[arg(long, value_name = "W")]
+    #[arg(long, value_name = "W", allow_negative_numbers = true)]
     band: Option<usize>,
     /// Channel normalization before the cost: none (raw DTW), series (z-score each
     /// series), pooled (z-score with statistics of both series together).
@@ -94,5 +94,5 @@ pub fn run(args: Args) -> CmdResult {
             }
         }
     }
-    emit(None, &out)
+    super::print_stdout(&out)
 }

@@ -57,6 +57,7 @@ fn reference(spec: &str, count: usize) -> Result<Reference, String> {
 
 /// Runs `forcegen fit`.
 pub fn run(args: Args) -> CmdResult {
+    super::refuse_overwriting_inputs("--out", &args.out, args.demos.iter().map(PathBuf::as_path))?;
     let mut opts = FitOptions::new(args.method);
     opts.derivatives = args.derivatives;
     for kv in &args.set {
@@ -85,13 +86,12 @@ pub fn run(args: Args) -> CmdResult {
     })?;
     policy.save(&args.out)?;
     let (k, n) = policy.training_size();
-    println!(
-        "{}: {} on axes [{}], {k} demonstrations × {n} aligned points, Δt = {} s, derivatives {}",
+    super::print_stdout(&format!(
+        "{}: {} on axes [{}], {k} demonstrations × {n} aligned points, Δt = {} s, derivatives {}\n",
         args.out.display(),
         policy.method(),
         policy.axes().join(", "),
         policy.dt(),
         policy.derivatives()
-    );
-    Ok(())
+    ))
 }

@@ -13,13 +13,110 @@ pub mod score;
 /// What a subcommand returns; the message is printed on one line to stderr.
 pub type CmdResult = Result<(), Box<dyn std::error::Error + Send + Sync>>;
 
+/// The error of a command whose standard output was closed before everything was
+/// written (`forcegen … | head`). `main` ends quietly with [`STDOUT_CLOSED_EXIT`].
+#[derive(Debug)]
+pub struct StdoutClosed;
+
+impl std::fmt::Display for StdoutClosed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("standard output was closed")
+    }
+}
+
+impl std::error::Error for StdoutClosed {}
+
+/// The exit code when standard output was closed early: 141 = 128 + SIGPIPE, the code a
+/// shell reports for a program ended by a closed pipe, so `set -o pipefail` scripts see
+/// the same status as with other Unix tools.
+pub const STDOUT_CLOSED_EXIT: u8 = 141;
+
+/// Writes `text` to standard output; a closed pipe is [`StdoutClosed`], never a panic.
+pub fn print_stdout(text: &str) -> CmdResult {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Err(Box::new(StdoutClosed)),
+        Err(e) => Err(format!("<stdout>: {e}").into()),
+    }
+}
+
+/// Writes one line to standard error. A closed standard error loses the line but never
+/// stops the command (there is nowhere left to report anything).
+pub fn print_stderr(line: &str) {
+    use std::io::Write;
+    let _ = writeln!(std::io::stderr().lock(), "{line}");
+}
+
 /// Writes `text` to `out` atomically, or to stdout when `out` is `None`.
 pub fn emit(out: Option<&std::path::Path>, text: &str) -> CmdResult {
     match out {
         Some(path) => motion::write_atomic(path, text.as_bytes())?,
+        None => print_stdout(text)?,
+    }
+    Ok(())
+}
+
+/// Writes `table` as CSV to `out` atomically, or to stdout when `out` is `None`. A
+/// non-finite cell is an error naming the output, the column and the row, and nothing
+/// is written.
+pub fn emit_table(out: Option<&std::path::Path>, table: &motion::Table) -> CmdResult {
+    match out {
+        Some(path) => table.write(path)?,
         None => {
-            use std::io::Write;
-            std::io::stdout().write_all(text.as_bytes())?;
+            let text = table.to_csv_string().map_err(|e| match e {
+                motion::Error::NonFiniteOutput { column, row, value, .. } => {
+                    motion::Error::NonFiniteOutput { file: "<stdout>".into(), column, row, value }
+                }
+                other => other,
+            })?;
+            print_stdout(&text)?;
+        }
+    }
+    Ok(())
+}
+
+/// The file `path` names, as far as it can be known: its canonical path, and on unix its
+/// (device, inode), which also identifies hard links. `None` when it does not exist.
+fn identity(path: &std::path::Path) -> Option<(std::path::PathBuf, Option<(u64, u64)>)> {
+    let canonical = std::fs::canonicalize(path).ok()?;
+    #[cfg(unix)]
+    let inode = {
+        use std::os::unix::fs::MetadataExt;
+        std::fs::metadata(&canonical).ok().map(|m| (m.dev(), m.ino()))
+    };
+    #[cfg(not(unix))]
+    let inode = None;
+    Some((canonical, inode))
+}
+
+/// Refuses an output that is one of the inputs, before any work is done: the same
+/// path, the same file through a symbolic link, or (on unix) a hard link to it. An
+/// output that does not exist yet is compared through its canonical directory, so
+/// `dir/../demo.csv` is recognized too.
+pub fn refuse_overwriting_inputs<'a>(
+    flag: &str,
+    out: &std::path::Path,
+    inputs: impl IntoIterator<Item = &'a std::path::Path>,
+) -> CmdResult {
+    let out_id = identity(out).or_else(|| {
+        let name = out.file_name()?;
+        let dir = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(".".as_ref());
+        Some((std::fs::canonicalize(dir).ok()?.join(name), None))
+    });
+    let Some((out_path, out_inode)) = out_id else { return Ok(()) };
+    for input in inputs {
+        let Some((in_path, in_inode)) = identity(input) else { continue };
+        let same_inode = out_inode.is_some() && out_inode == in_inode;
+        if in_path == out_path || same_inode {
+            return Err(format!(
+                "{flag} {} is the input {}: writing it would destroy that input; choose \
+                 another output file",
+                out.display(),
+                input.display()
+            )
+            .into());
         }
     }
     Ok(())

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use clap::{Subcommand, ValueEnum};
 use plant::{AXIS_N, AXIS_P, ExecOptions, ForceProfile, Medium, Plant, PlantParams};
 
-use super::{CmdResult, emit};
+use super::{CmdResult, emit_table, refuse_overwriting_inputs};
 
 /// Arguments of `forcegen plant`.
 #[derive(clap::Args)]
@@ -35,7 +35,7 @@ enum PlantCommand {
         #[arg(long)]
         forces: PathBuf,
         /// Seed of the sensor noise.
-        #[arg(long, default_value_t = plant::EXECUTION_SEED_BASE)]
+        #[arg(long, default_value_t = plant::EXECUTION_SEED_BASE, allow_negative_numbers = true)]
         seed: u64,
         /// Ideal sensors.
         #[arg(long)]
@@ -83,12 +83,18 @@ pub fn run(args: Args) -> CmdResult {
             demonstrate(&plant, &demo, ideal_sensors, &out_dir)
         }
         PlantCommand::Execute { forces, seed, ideal_sensors, out } => {
+            if let Some(o) = &out {
+                refuse_overwriting_inputs("--out", o, [forces.as_path()])?;
+            }
             let profile = read_forces(&forces, plant.params().device.dt)?;
             let opts = ExecOptions { seed, ideal_sensors, substeps: 1 };
             let rec = plant.execute(&profile, &opts)?;
-            emit(out.as_deref(), &rec.to_csv_table().to_csv_string())
+            emit_table(out.as_deref(), &rec.to_csv_table())
         }
         PlantCommand::Force { states, out } => {
+            if let Some(o) = &out {
+                refuse_overwriting_inputs("--out", o, [states.as_path()])?;
+            }
             let table = motion::Table::read(&states, true)?;
             let col = |name| table.column(name);
             let (xn, vn, xp, vp) = (col("x_n")?, col("v_n")?, col("x_p")?, col("v_p")?);
@@ -100,9 +106,12 @@ pub fn run(args: Args) -> CmdResult {
             }
             let [f_n, f_p] = f;
             let t = motion::Table::new(vec!["f_n".into(), "f_p".into()], vec![f_n, f_p])?;
-            emit(out.as_deref(), &t.to_csv_string())
+            emit_table(out.as_deref(), &t)
         }
         PlantCommand::Oracle { desired, kind, out } => {
+            if let Some(o) = &out {
+                refuse_overwriting_inputs("--out", o, [desired.as_path()])?;
+            }
             let traj = motion::read_trajectory(&desired, &Default::default())?;
             let profile = match kind {
                 OracleKind::Discrete => plant.oracle_discrete(&traj)?,
@@ -113,7 +122,7 @@ pub fn run(args: Args) -> CmdResult {
                 vec!["t".into(), "f_n".into(), "f_p".into()],
                 vec![traj.t().to_vec(), f_n, f_p],
             )?;
-            emit(out.as_deref(), &t.to_csv_string())
+            emit_table(out.as_deref(), &t)
         }
     }
 }

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use generalize::TaskPolicy;
 use motion::{DerivativeMode, ReadOptions};
 
-use super::{CmdResult, emit};
+use super::{CmdResult, emit_table};
 
 /// Arguments of `forcegen predict`.
 ///
@@ -28,10 +28,10 @@ pub struct Args {
     #[arg(long, value_name = "recompute|logged")]
     derivatives: Option<DerivativeMode>,
     /// Output force limit in N (default: the policy's, 100 N unless fitted otherwise).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
     clamp: Option<f64>,
     /// Distance in z-units beyond which a query is flagged (default: the policy's, 3).
-    #[arg(long, value_name = "Z")]
+    #[arg(long, value_name = "Z", allow_negative_numbers = true)]
     distance_threshold: Option<f64>,
     /// Output CSV (default: stdout).
     #[arg(long, value_name = "forces.csv")]
@@ -40,6 +40,9 @@ pub struct Args {
 
 /// Runs `forcegen predict`.
 pub fn run(args: Args) -> CmdResult {
+    if let Some(out) = &args.out {
+        super::refuse_overwriting_inputs("--out", out, [args.policy.as_path(), &args.desired])?;
+    }
     let mut policy = TaskPolicy::load(&args.policy)?;
     if let Some(c) = args.clamp {
         policy.set_clamp(c)?;
@@ -53,18 +56,18 @@ pub fn run(args: Args) -> CmdResult {
         &ReadOptions { derivatives: mode, ..Default::default() },
     )?;
     let profile = policy.force_profile(&desired)?;
-    emit(args.out.as_deref(), &profile.table().to_csv_string())?;
+    emit_table(args.out.as_deref(), &profile.table())?;
     let n = profile.t.len();
     for (i, axis) in profile.axes.iter().enumerate() {
         if profile.flagged[i] > 0 || profile.clamped[i] > 0 {
-            eprintln!(
+            super::print_stderr(&format!(
                 "forcegen: axis {axis}: {} of {n} queries farther than {} z-units from the \
                  demonstrations (extrapolation), {} forces clamped to ±{} N",
                 profile.flagged[i],
                 policy.options().distance_threshold,
                 profile.clamped[i],
                 policy.options().clamp
-            );
+            ));
         }
     }
     Ok(())

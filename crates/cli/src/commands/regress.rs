@@ -11,7 +11,7 @@ use regress::{
     Centres, LinearRegression, Lwr, LwrParams, Predict, WeightedLeastSquares, WlsParams,
 };
 
-use super::{CmdResult, emit};
+use super::{CmdResult, emit_table};
 
 /// The regression methods.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -53,13 +53,13 @@ pub struct Args {
     #[arg(long, value_name = "P.csv")]
     out: Option<PathBuf>,
     /// Training epochs (lwpr only).
-    #[arg(long, value_name = "E")]
+    #[arg(long, value_name = "E", allow_negative_numbers = true)]
     epochs: Option<usize>,
     /// Presentation order of the training rows, `file` or `shuffle` (lwpr only).
     #[arg(long, value_name = "file|shuffle")]
     order: Option<String>,
     /// Seed of the shuffled order (lwpr only; lwr takes `--set seed=S`).
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
     seed: Option<u64>,
 }
 
@@ -122,6 +122,9 @@ impl Settings {
 
 /// Runs `forcegen regress`.
 pub fn run(args: Args) -> CmdResult {
+    if let Some(out) = &args.out {
+        super::refuse_overwriting_inputs("--out", out, [args.train.as_path(), &args.query])?;
+    }
     reject_unused(&args)?;
     let train = read_train(&args)?;
     let query_table = Table::read(&args.query, true)?;
@@ -133,7 +136,7 @@ pub fn run(args: Args) -> CmdResult {
         Method::Lwpr => run_lwpr(&args, &train, &query)?,
     };
     let table = Table::new(headers.into_iter().map(String::from).collect(), columns)?;
-    emit(args.out.as_deref(), &table.to_csv_string())
+    emit_table(args.out.as_deref(), &table)
 }
 
 type Output = (Vec<&'static str>, Vec<Vec<f64>>);
@@ -191,12 +194,12 @@ fn run_lwr(
     }
     let model = Lwr::new(params).fit(train.x.as_ref(), &train.y)?;
     if !model.skipped_fields().is_empty() {
-        eprintln!(
+        super::print_stderr(&format!(
             "forcegen: note: {} receptive field(s) left out (too few effective points or a \
              singular local fit); {} used",
             model.skipped_fields().len(),
             model.n_fields()
-        );
+        ));
     }
     Ok((vec!["y_pred"], vec![model.predict_batch(query.as_ref())?]))
 }

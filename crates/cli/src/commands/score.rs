@@ -27,12 +27,30 @@ pub struct Args {
 /// position unit), the final position error (×1000, i.e. mm for positions in m) and,
 /// with `--oracle`, the RMS of the measured applied force minus the reference force.
 pub fn run(args: Args) -> CmdResult {
+    if let Some(out) = &args.out {
+        let inputs = [Some(args.desired.as_path()), Some(&args.measured), args.oracle.as_deref()];
+        super::refuse_overwriting_inputs("--out", out, inputs.into_iter().flatten())?;
+    }
     let desired = Table::read(&args.desired, true)?;
     let measured = Table::read(&args.measured, true)?;
     let oracle = args.oracle.as_deref().map(|p| Table::read(p, true)).transpose()?;
     let axes = motion::axes_of(&desired)?;
     let mut out = String::from("axis,E,final_error_mm,force_rmse\n");
-    for axis in &axes {
+    // Every number goes through one check, as the CSV writer of `motion` does for tables.
+    let finite = |column: &str, row: usize, v: f64| -> Result<f64, String> {
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(motion::Error::NonFiniteOutput {
+                file: args.out.clone().unwrap_or_else(|| "<stdout>".into()),
+                column: column.into(),
+                row,
+                value: v,
+            }
+            .to_string())
+        }
+    };
+    for (row, axis) in axes.iter().enumerate().map(|(k, a)| (k + 1, a)) {
         let col = format!("x_{axis}");
         let d = desired.column(&col)?;
         let m = measured.column(&col)?;
@@ -46,8 +64,8 @@ pub fn run(args: Args) -> CmdResult {
             )
             .into());
         }
-        let e = bench_suite::score::tracking_error(d, m)?;
-        let final_error = 1e3 * (m[m.len() - 1] - d[d.len() - 1]);
+        let e = finite("E", row, bench_suite::score::tracking_error(d, m)?)?;
+        let final_error = finite("final_error_mm", row, 1e3 * (m[m.len() - 1] - d[d.len() - 1]))?;
         let rmse = match &oracle {
             Some(o) => {
                 let f = format!("f_{axis}");
@@ -63,7 +81,8 @@ pub fn run(args: Args) -> CmdResult {
                     )
                     .into());
                 }
-                bench_suite::score::rmse(applied, reference)?.to_string()
+                finite("force_rmse", row, bench_suite::score::rmse(applied, reference)?)?
+                    .to_string()
             }
             None => String::new(),
         };

@@ -1,0 +1,123 @@
+//! Replays the committed fuzz corpus (`fuzz/corpus/<target>/`) and the inputs of past
+//! crashes (`fuzz/regressions/<target>/`) through the same entry points the cargo-fuzz
+//! targets call, on stable, so CI needs no fuzzer: an input that once crashed stays a
+//! test.
+
+#[path = "../../../fuzz/src/lib.rs"]
+#[allow(dead_code)]
+mod entry;
+
+use std::path::{Path, PathBuf};
+
+fn fuzz_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz")
+}
+
+/// Runs every file of `corpus/<target>` and `regressions/<target>` through `f`; returns
+/// how many files there were.
+fn replay(target: &str, f: fn(&[u8])) -> usize {
+    let mut count = 0;
+    for kind in ["corpus", "regressions"] {
+        let dir = fuzz_dir().join(kind).join(target);
+        let Ok(entries) = std::fs::read_dir(&dir) else { continue };
+        let mut files: Vec<PathBuf> = entries.map(|e| e.unwrap().path()).collect();
+        files.sort();
+        for file in files {
+            let data = std::fs::read(&file).unwrap();
+            let outcome = std::panic::catch_unwind(|| f(&data));
+            assert!(outcome.is_ok(), "{} panicked", file.display());
+            count += 1;
+        }
+    }
+    count
+}
+
+macro_rules! replay_test {
+    ($name:ident) => {
+        #[test]
+        fn $name() {
+            let n = replay(stringify!($name), entry::$name);
+            assert!(n > 0, "no corpus committed for fuzz target `{}`", stringify!($name));
+        }
+    };
+}
+
+replay_test!(csv_readers);
+replay_test!(policy_load);
+replay_test!(regress_load);
+replay_test!(dtw);
+replay_test!(lwpr_update);
+replay_test!(nearest);
+replay_test!(fit_set);
+
+/// Writes the seed corpus: small valid inputs of every target, among them a policy file
+/// of every method fitted by the command line on `fixtures/` and a postcard file of
+/// every regress model. Run with `cargo test -p forcegen-cli --test fuzz_corpus --
+/// --ignored make_seed_corpus`; the fuzzers grow the corpus from there.
+#[test]
+#[ignore = "writes fuzz/corpus; run by hand when the formats change"]
+fn make_seed_corpus() {
+    use regress::faer::Mat;
+    let corpus = fuzz_dir().join("corpus");
+    let write = |target: &str, name: &str, bytes: &[u8]| {
+        let dir = corpus.join(target);
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join(name), bytes).unwrap();
+    };
+    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures");
+    // CSV: the first 120 rows of a fixture, as a demonstration and as a trajectory.
+    let demo = std::fs::read_to_string(fixtures.join("demo1.csv")).unwrap();
+    let head: String = demo.lines().take(121).map(|l| format!("{l}\n")).collect();
+    write("csv_readers", "seed-demo", head.as_bytes());
+    let traj: String =
+        head.lines().map(|l| l.split(',').take(5).collect::<Vec<_>>().join(",") + "\n").collect();
+    write("csv_readers", "seed-trajectory", traj.as_bytes());
+    // Policies: one file per method, fitted by the command line on 400 rows from the
+    // middle of each fixture (small files keep the fuzzer fast).
+    let tmp = tempfile::tempdir().unwrap();
+    let slices: Vec<PathBuf> = ["demo1.csv", "demo2.csv", "demo3.csv"]
+        .iter()
+        .map(|f| {
+            let text = std::fs::read_to_string(fixtures.join(f)).unwrap();
+            let mut lines = text.lines();
+            let header = lines.next().unwrap();
+            let rows: Vec<&str> = lines.skip(1500).take(400).collect();
+            let path = tmp.path().join(f);
+            std::fs::write(&path, format!("{header}\n{}\n", rows.join("\n"))).unwrap();
+            path
+        })
+        .collect();
+    for method in ["gwdl", "dlwr", "lwr", "lwpr", "lr"] {
+        let out = tmp.path().join(format!("{method}.fgp"));
+        let status = std::process::Command::new(env!("CARGO_BIN_EXE_forcegen"))
+            .args(["fit", "--method", method, "--out"])
+            .arg(&out)
+            .args(&slices)
+            .output()
+            .unwrap();
+        assert!(status.status.success(), "{}", String::from_utf8_lossy(&status.stderr));
+        write("policy_load", &format!("seed-{method}"), &std::fs::read(&out).unwrap());
+    }
+    // Regress models on a small smooth problem.
+    let x = Mat::from_fn(60, 2, |i, j| if j == 0 { i as f64 * 0.1 } else { (i % 7) as f64 });
+    let y: Vec<f64> = (0..60).map(|i| (i as f64 * 0.1).sin() + 0.1 * (i % 7) as f64).collect();
+    let lr = regress::LinearRegression.fit(x.as_ref(), &y).unwrap();
+    let lwr = regress::Lwr::new(regress::LwrParams::default().fields(5)).fit(x.as_ref(), &y);
+    let mut lwpr = regress::Lwpr::new(regress::LwprParams::default(), 2).unwrap();
+    lwpr.fit(x.as_ref(), &y, 2, regress::FitOrder::File).unwrap();
+    let tagged = |tag: u8, body: Vec<u8>| [vec![tag], body].concat();
+    write("regress_load", "seed-lr", &tagged(0, postcard::to_allocvec(&lr).unwrap()));
+    write("regress_load", "seed-lwr", &tagged(1, postcard::to_allocvec(&lwr.unwrap()).unwrap()));
+    write("regress_load", "seed-lwpr", &tagged(2, postcard::to_allocvec(&lwpr).unwrap()));
+    // Byte-driven targets: a few structured starts.
+    let ramp: Vec<u8> = (0..=255u8).collect();
+    write("dtw", "seed-ramp", &ramp);
+    write("lwpr_update", "seed-ramp", &ramp);
+    write("nearest", "seed-ramp", &ramp);
+    write(
+        "fit_set",
+        "seed-keys",
+        b"\x00fields=30\nbandwidth=1.0\nridge=1e-6\nnearest=standardized\ncoupling=x,v\n\
+          clamp=100\ndistance_threshold=3\nmethod=lwr\nderivatives=logged\n",
+    );
+}
