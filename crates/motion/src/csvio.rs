@@ -468,7 +468,7 @@ mod tests {
     fn round_trips_exactly() {
         let t = parse(&demo_csv(120)).unwrap();
         let d = demonstration_from_table(&t, &ReadOptions::default()).unwrap();
-        let text = demonstration_table(&d, &WriteOptions::default()).to_csv_string();
+        let text = demonstration_table(&d, &WriteOptions::default()).to_csv_string().unwrap();
         let back = demonstration_from_table(
             &parse(&text).unwrap(),
             &ReadOptions { derivatives: DerivativeMode::Logged, ..Default::default() },
@@ -503,9 +503,52 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("motion-atomic-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let p = dir.join("a.csv");
-        write_atomic(&p, b"old").unwrap();
-        assert!(write_atomic(&dir.join("missing/dir/a.csv"), b"new").is_err());
-        assert_eq!(std::fs::read(&p).unwrap(), b"old");
+        write_atomic(&p, b"old contents").unwrap();
+        // Block the temporary file: a directory where it would be created, so creating
+        // it fails after the old file exists (as a full disk or a lost permission would).
+        let tmp = dir.join(format!(".a.csv.tmp-{}", std::process::id()));
+        std::fs::create_dir(&tmp).unwrap();
+        let e = write_atomic(&p, b"new").unwrap_err();
+        assert!(matches!(&e, Error::Io { path, .. } if path == &p), "{e}");
+        assert!(e.to_string().contains(&p.display().to_string()), "{e}");
+        assert_eq!(std::fs::read(&p).unwrap(), b"old contents");
+        // The same through the table writer, and a write succeeds once unblocked.
+        let table = Table::new(vec!["t".into()], vec![vec![1.0]]).unwrap();
+        assert!(table.write(&p).is_err());
+        assert_eq!(std::fs::read(&p).unwrap(), b"old contents");
+        std::fs::remove_dir(&tmp).unwrap();
+        table.write(&p).unwrap();
+        assert_eq!(std::fs::read(&p).unwrap(), b"t\n1\n");
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn writer_refuses_non_finite_cells_by_row_and_column() {
+        let table = Table::new(
+            vec!["t".into(), "dist_n".into()],
+            vec![vec![0.0, 1.0], vec![2.0, f64::INFINITY]],
+        )
+        .unwrap();
+        let e = table.to_csv_string().unwrap_err();
+        assert!(
+            matches!(&e, Error::NonFiniteOutput { column, row: 2, .. } if column == "dist_n"),
+            "{e}"
+        );
+        let dir = std::env::temp_dir().join(format!("motion-nonfinite-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("out.csv");
+        std::fs::write(&p, b"keep").unwrap();
+        let e = table.write(&p).unwrap_err().to_string();
+        assert!(e.contains("out.csv") && e.contains("dist_n") && e.contains("row 2"), "{e}");
+        assert_eq!(std::fs::read(&p).unwrap(), b"keep");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn headers_that_need_quotes_round_trip() {
+        let table =
+            Table::new(vec!["a,b".into(), "say \"x\"".into()], vec![vec![1.0], vec![2.0]]).unwrap();
+        let back = parse(&table.to_csv_string().unwrap()).unwrap();
+        assert_eq!(back.headers(), table.headers());
     }
 }
