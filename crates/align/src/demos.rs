@@ -1,11 +1,14 @@
 //! Aligning K demonstrations onto the timeline of one reference (the paper's
 //! Section 5.2.1): every demonstration is warped onto the reference's N indices.
 
+use std::sync::atomic::{AtomicU64, Ordering};
+
 use motion::{Demonstration, Trajectory};
 use rayon::prelude::*;
 
-use crate::dtw::{DtwOptions, distance_prepared, dtw_prepared};
+use crate::dtw::{Cost, DtwOptions, band_cells, distance_prepared, dtw_prepared};
 use crate::error::{Error, Result};
+use crate::lb::lb_band_prepared;
 use crate::series::{Normalization, check_series, moments, scale_into, weight_scales};
 
 /// Which reference the demonstrations are aligned onto.
@@ -58,11 +61,71 @@ impl AlignChannels {
     }
 }
 
+/// How far an alignment has got, as reported to the callback of
+/// [`align_demonstrations_with_progress`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Progress {
+    /// DTW cells computed so far.
+    pub cells_done: u64,
+    /// The estimate of all the cells ([`Cost::cells`]): an upper bound, since the medoid
+    /// search skips what it can prove unnecessary; the last report has `cells_done ==
+    /// cells_total`.
+    pub cells_total: u64,
+}
+
+/// The work of [`align_demonstrations`] on demonstrations of `lengths` samples, before
+/// any of it is done: the cells of every DTW (the K(K − 1)/2 pairs of the medoid search,
+/// an upper bound since it prunes; the DBA iterations; the K − 1 final paths) and the
+/// warping-path memory of the paths computed together (one byte per band cell).
+pub fn estimate_alignment(lengths: &[usize], reference: &Reference, band: Option<usize>) -> Cost {
+    let k = lengths.len();
+    let pairs = |r: usize| -> (u64, u64) {
+        let cells: Vec<u64> =
+            (0..k).filter(|&q| q != r).map(|q| band_cells(lengths[r], lengths[q], band)).collect();
+        (cells.iter().sum(), cells.iter().sum())
+    };
+    let medoid_cells: u64 = (0..k)
+        .flat_map(|p| (p + 1..k).map(move |q| (p, q)))
+        .map(|(p, q)| band_cells(lengths[p], lengths[q], band))
+        .fold(0u64, u64::saturating_add);
+    match *reference {
+        Reference::Index(r) if r < k => {
+            let (cells, bytes) = pairs(r);
+            Cost { cells, path_bytes: bytes }
+        }
+        Reference::Index(_) => Cost::default(),
+        Reference::Medoid => {
+            // The final paths are against the medoid, unknown yet: the longest case.
+            let (cells, bytes) = (0..k).map(pairs).max().unwrap_or_default();
+            let medoid = if k > 2 { medoid_cells } else { 0 };
+            Cost { cells: medoid.saturating_add(cells), path_bytes: bytes }
+        }
+        Reference::Dba { iterations } => {
+            let (cells, bytes) = (0..k).map(pairs).max().unwrap_or_default();
+            let medoid = if k > 2 { medoid_cells } else { 0 };
+            // Every iteration aligns all K onto the average (the medoid's length).
+            let per_iteration = (0..k)
+                .map(|r| (0..k).map(|q| band_cells(lengths[r], lengths[q], band)).sum::<u64>())
+                .max()
+                .unwrap_or(0);
+            let dba = per_iteration.saturating_mul(iterations as u64);
+            Cost {
+                cells: medoid
+                    .saturating_add(dba)
+                    .saturating_add(cells)
+                    .saturating_add(per_iteration),
+                path_bytes: bytes.max(per_iteration),
+            }
+        }
+    }
+}
+
 /// Options of [`align_demonstrations`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct AlignOptions {
     /// The DTW of each demonstration against the reference; `upper_bound` is not used.
-    /// Default: z-scored per series, no band, weights 1.
+    /// Default: z-scored per series, no band, weights 1, the default [`crate::Limits`]
+    /// (checked against [`estimate_alignment`] before any work).
     pub dtw: DtwOptions,
     /// The channels of the cost (default: x, v, f of every axis).
     pub channels: AlignChannels,
@@ -234,6 +297,18 @@ pub fn align_demonstrations(
     reference: Reference,
     opts: &AlignOptions,
 ) -> Result<Aligned> {
+    align_demonstrations_with_progress(demos, reference, opts, &|_| {})
+}
+
+/// [`align_demonstrations`], reporting its progress to `progress` (from any thread, at
+/// least every 1024 rows of a DTW). The library never writes to a terminal; a program
+/// shows the reports as it likes.
+pub fn align_demonstrations_with_progress(
+    demos: &[Demonstration],
+    reference: Reference,
+    opts: &AlignOptions,
+    progress: &(dyn Fn(Progress) + Sync),
+) -> Result<Aligned> {
     let first =
         demos.first().ok_or_else(|| Error::Demonstrations("no demonstrations to align".into()))?;
     let axes = first.axes();
@@ -255,6 +330,14 @@ pub fn align_demonstrations(
             reason: "at least one of x, v, a, f must enter the cost".into(),
         });
     }
+    let lengths: Vec<usize> = demos.iter().map(Demonstration::len).collect();
+    let cost = estimate_alignment(&lengths, &reference, opts.dtw.band);
+    opts.dtw.limits.check(&cost)?;
+    let done = AtomicU64::new(0);
+    let tick = |cells: u64| {
+        let cells_done = done.fetch_add(cells, Ordering::Relaxed) + cells;
+        progress(Progress { cells_done: cells_done.min(cost.cells), cells_total: cost.cells });
+    };
     let a = axes.len();
     let c = kinds.len() * a;
     let full: Vec<Vec<f64>> = demos.iter().map(full_matrix).collect();
@@ -276,25 +359,7 @@ pub fn align_demonstrations(
     let band = opts.dtw.band;
     let width = 4 * a;
 
-    let medoid = || -> Result<usize> {
-        let k = feats.len();
-        let pairs: Vec<(usize, usize)> =
-            (0..k).flat_map(|p| (p + 1..k).map(move |q| (p, q))).collect();
-        let d: Vec<f64> = pairs
-            .par_iter()
-            .map(|&(p, q)| {
-                distance_prepared(&feats[p], &feats[q], c, band, None)
-                    .map(|d| d.unwrap_or(f64::INFINITY))
-            })
-            .collect::<Result<_>>()?;
-        let mut total = vec![0.0; k];
-        for (&(p, q), d) in pairs.iter().zip(&d) {
-            total[p] += d;
-            total[q] += d;
-        }
-        Ok((0..k).fold(0, |best, i| if total[i] < total[best] { i } else { best }))
-    };
-
+    let medoid = || medoid_of(&feats, c, band, &tick);
     let (ref_index, ref_full, ref_t) = match reference {
         Reference::Index(k) => {
             if k >= demos.len() {
@@ -323,7 +388,7 @@ pub fn align_demonstrations(
                     .par_iter()
                     .zip(&feats)
                     .map(|(fk, feat)| {
-                        let al = dtw_prepared(&avg_feat, feat, c, band)?;
+                        let al = dtw_prepared(&avg_feat, feat, c, band, &tick)?;
                         let mut sum = vec![0.0; n * width];
                         let mut count = vec![0usize; n];
                         for &(i, j) in &al.path {
@@ -377,7 +442,7 @@ pub fn align_demonstrations(
             let (path, distance) = if k == ref_index {
                 ((0..n).map(|i| (i, i)).collect(), 0.0)
             } else {
-                let al = dtw_prepared(&ref_feat, feat, c, band)?;
+                let al = dtw_prepared(&ref_feat, feat, c, band, &tick)?;
                 (al.path, al.distance)
             };
             let warped =
@@ -389,6 +454,7 @@ pub fn align_demonstrations(
             Ok((Demonstration::new(traj, kind(3))?, path, distance))
         })
         .collect::<Result<_>>()?;
+    progress(Progress { cells_done: cost.cells, cells_total: cost.cells });
     let mut aligned = Aligned {
         demonstrations: Vec::with_capacity(demos.len()),
         paths: Vec::with_capacity(demos.len()),
@@ -403,4 +469,101 @@ pub fn align_demonstrations(
         aligned.distances.push(dist);
     }
     Ok(aligned)
+}
+
+/// The medoid of prepared series: the least total DTW distance to the others, the lowest
+/// index on ties, as the exhaustive computation of all K(K − 1)/2 distances gives it.
+///
+/// Distances only (no path), and pruned: candidates are tried in the order of their total
+/// lower bound ([`lb_band_prepared`], LB_Keogh over the band); once one total is known, a
+/// candidate whose known distances plus the bounds of the others exceed it is dropped,
+/// and each remaining distance is computed with early abandoning at the bound that
+/// would drop it. Every total that is kept is the sum of its exact distances in index
+/// order, so the answer does not depend on the pruning.
+fn medoid_of(
+    feats: &[Vec<f64>],
+    c: usize,
+    band: Option<usize>,
+    tick: &(dyn Fn(u64) + Sync),
+) -> Result<usize> {
+    let k = feats.len();
+    if k <= 2 {
+        // One distance at most, the same in both totals: the lowest index wins.
+        return Ok(0);
+    }
+    // Above this factor of the best total a candidate is dropped: the bounds are sums in
+    // another order than the DTW's, so they may exceed it by rounding.
+    const SLACK: f64 = 1.0 + 1e-9;
+    let pairs: Vec<(usize, usize)> = (0..k).flat_map(|p| (p + 1..k).map(move |q| (p, q))).collect();
+    let lbs: Vec<f64> = pairs
+        .par_iter()
+        .map(|&(p, q)| lb_band_prepared(&feats[p], &feats[q], c, band).sqrt())
+        .collect();
+    let mut lb = vec![vec![0.0; k]; k];
+    for (&(p, q), &l) in pairs.iter().zip(&lbs) {
+        lb[p][q] = l;
+        lb[q][p] = l;
+    }
+    let mut known: Vec<Vec<Option<f64>>> = vec![vec![None; k]; k];
+    let mut order: Vec<usize> = (0..k).collect();
+    let lb_total = |p: usize| -> f64 { (0..k).filter(|&q| q != p).map(|q| lb[p][q]).sum() };
+    order.sort_by(|&x, &y| lb_total(x).total_cmp(&lb_total(y)).then(x.cmp(&y)));
+    let distance = |p: usize, q: usize, ub: Option<f64>| {
+        distance_prepared(&feats[p], &feats[q], c, band, ub, tick)
+    };
+    let mut best: Option<(f64, usize)> = None;
+    for &p in &order {
+        let others: Vec<usize> = (0..k).filter(|&q| q != p).collect();
+        match best {
+            None => {
+                // Nothing to prune against yet: this candidate's distances, in parallel.
+                let d: Vec<f64> = others
+                    .par_iter()
+                    .map(|&q| distance(p, q, None).map(|d| d.unwrap_or(f64::INFINITY)))
+                    .collect::<Result<_>>()?;
+                for (&q, &d) in others.iter().zip(&d) {
+                    known[p][q] = Some(d);
+                    known[q][p] = Some(d);
+                }
+            }
+            Some((best_total, _)) => {
+                let limit = best_total * SLACK;
+                let mut dropped = false;
+                let mut unknown: Vec<usize> =
+                    others.iter().copied().filter(|&q| known[p][q].is_none()).collect();
+                unknown.sort_by(|&x, &y| lb[p][x].total_cmp(&lb[p][y]).then(x.cmp(&y)));
+                for (idx, &q) in unknown.iter().enumerate() {
+                    let partial: f64 = others.iter().filter_map(|&r| known[p][r]).sum();
+                    let rest: f64 = unknown[idx + 1..].iter().map(|&r| lb[p][r]).sum();
+                    let room = limit - partial - rest;
+                    if room < lb[p][q] {
+                        dropped = true;
+                        break;
+                    }
+                    match distance(p, q, Some(room))? {
+                        Some(d) => {
+                            known[p][q] = Some(d);
+                            known[q][p] = Some(d);
+                        }
+                        None => {
+                            dropped = true;
+                            break;
+                        }
+                    }
+                }
+                if dropped {
+                    continue;
+                }
+            }
+        }
+        let total: f64 = others.iter().map(|&q| known[p][q].unwrap_or(f64::INFINITY)).sum();
+        let better = match best {
+            None => true,
+            Some((bt, bi)) => total < bt || (total == bt && p < bi),
+        };
+        if better {
+            best = Some((total, p));
+        }
+    }
+    Ok(best.map_or(0, |(_, p)| p))
 }

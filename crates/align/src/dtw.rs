@@ -6,6 +6,80 @@
 use crate::error::{Error, Result};
 use crate::series::{Normalization, check_series, prepare, weight_scales};
 
+/// Default of [`Limits::max_cells`]: 2·10¹⁰ DTW cells, about a minute of one core's
+/// work (see `docs/methods.md`, "Alignment resources").
+pub const DEFAULT_MAX_CELLS: u64 = 20_000_000_000;
+
+/// Default of [`Limits::max_path_bytes`]: 2 GiB of warping-path memory.
+pub const DEFAULT_MAX_PATH_BYTES: u64 = 2 << 30;
+
+/// What a DTW computation or an alignment may use before it starts. The work is
+/// estimated first ([`Cost`]); above a limit the call returns [`Error::TooLarge`] without
+/// doing any of it. Raise a limit (or narrow the band) to go further.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Limits {
+    /// DTW cells (band cells of every pair the call computes), the measure of time.
+    pub max_cells: u64,
+    /// Bytes of warping-path memory (one byte per band cell of every path computed; for an
+    /// alignment, of all the paths together, since they may be computed at once).
+    pub max_path_bytes: u64,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Self { max_cells: DEFAULT_MAX_CELLS, max_path_bytes: DEFAULT_MAX_PATH_BYTES }
+    }
+}
+
+impl Limits {
+    /// No limit at all.
+    pub const UNLIMITED: Limits = Limits { max_cells: u64::MAX, max_path_bytes: u64::MAX };
+
+    /// Checks an estimate against the limits.
+    pub fn check(&self, cost: &Cost) -> Result<()> {
+        if cost.cells > self.max_cells {
+            return Err(Error::TooLarge {
+                what: "DTW cells",
+                needed: cost.cells,
+                limit: self.max_cells,
+                limit_name: "max_cells",
+            });
+        }
+        if cost.path_bytes > self.max_path_bytes {
+            return Err(Error::TooLarge {
+                what: "bytes of warping-path memory",
+                needed: cost.path_bytes,
+                limit: self.max_path_bytes,
+                limit_name: "max_path_bytes",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// An estimate of the work of a DTW computation or an alignment, made before it starts.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Cost {
+    /// DTW cells to compute (an upper bound when pruning may skip some).
+    pub cells: u64,
+    /// Bytes of warping-path memory.
+    pub path_bytes: u64,
+}
+
+/// The number of band cells of an n × m problem with half-width `band`.
+pub fn band_cells(n: usize, m: usize, band: Option<usize>) -> u64 {
+    if n == 0 || m == 0 {
+        return 0;
+    }
+    match band {
+        None => n as u64 * m as u64,
+        Some(_) => {
+            let bd = Band::new(n, m, band);
+            (0..n).map(|i| (bd.hi(i) - bd.lo(i) + 1) as u64).sum()
+        }
+    }
+}
+
 /// Options of a DTW computation.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct DtwOptions {
@@ -21,6 +95,8 @@ pub struct DtwOptions {
     /// certain to exceed this bound (on the reported distance, not the cost). Ignored by
     /// [`dtw`], which always completes.
     pub upper_bound: Option<f64>,
+    /// What the computation may use; checked before it starts (default [`Limits`]).
+    pub limits: Limits,
 }
 
 /// The result of [`dtw`].
@@ -93,7 +169,9 @@ fn check_pair(a: &[f64], b: &[f64], channels: usize, opts: &DtwOptions) -> Resul
 /// (the symmetric1 step pattern); `cost = D(n−1,m−1)`, `distance = sqrt(cost)`. Ties
 /// on the way back are broken diagonal first, then (i−1, j), then (i, j−1).
 ///
-/// Memory: one byte per band cell (n·m without a band) plus O(m).
+/// Memory: one byte per band cell (n·m without a band, about n·(2w + 1) with a band of
+/// half-width w) plus O(m). Refused with [`Error::TooLarge`] before any work when the
+/// cells or that memory exceed `opts.limits`.
 ///
 /// ```
 /// let a = [0.0, 1.0, 2.0, 3.0];
@@ -105,12 +183,15 @@ fn check_pair(a: &[f64], b: &[f64], channels: usize, opts: &DtwOptions) -> Resul
 /// ```
 pub fn dtw(a: &[f64], b: &[f64], channels: usize, opts: &DtwOptions) -> Result<Alignment> {
     let [pa, pb] = check_pair(a, b, channels, opts)?;
-    dtw_prepared(&pa, &pb, channels, opts.band)
+    let cells = band_cells(pa.len() / channels, pb.len() / channels, opts.band);
+    opts.limits.check(&Cost { cells, path_bytes: cells })?;
+    dtw_prepared(&pa, &pb, channels, opts.band, &|_| {})
 }
 
 /// The DTW distance `sqrt(D(n−1, m−1))` of [`dtw`] without the path, in O(min(n, m))
 /// memory; `None` when `opts.upper_bound` is set and the distance exceeds it (the
-/// computation stops at the first row whose every cell is above the bound).
+/// computation stops at the first row whose every cell is above the bound). Refused
+/// with [`Error::TooLarge`] when the cells exceed `opts.limits.max_cells`.
 ///
 /// ```
 /// let a = [0.0, 0.0, 1.0, 3.0];
@@ -135,8 +216,13 @@ pub fn dtw_distance(
         });
     }
     let [pa, pb] = check_pair(a, b, channels, opts)?;
-    distance_prepared(&pa, &pb, channels, opts.band, opts.upper_bound)
+    let cells = band_cells(pa.len() / channels, pb.len() / channels, opts.band);
+    opts.limits.check(&Cost { cells, path_bytes: 0 })?;
+    distance_prepared(&pa, &pb, channels, opts.band, opts.upper_bound, &|_| {})
 }
+
+/// Rows between two reports of progress to the `tick` callback of the kernels.
+const TICK_ROWS: usize = 1024;
 
 /// [`dtw_distance`] on prepared series (checked, normalized, weighted).
 pub(crate) fn distance_prepared(
@@ -145,18 +231,19 @@ pub(crate) fn distance_prepared(
     c: usize,
     band: Option<usize>,
     upper_bound: Option<f64>,
+    tick: &(dyn Fn(u64) + Sync),
 ) -> Result<Option<f64>> {
     // The transpose has the same band and the same cell values (min is exact), so the
     // shorter series goes along the rolling rows.
     let (a, b) = if a.len() < b.len() { (b, a) } else { (a, b) };
     let (n, m) = (a.len() / c, b.len() / c);
     let cost = match upper_bound {
-        None => rows_dispatch::<false>(a, b, c, n, m, band, INF, &mut []),
+        None => rows_dispatch::<false>(a, b, c, n, m, band, INF, &mut [], tick),
         Some(ub) => {
             // Slightly above ub², so rounding never abandons a distance equal to the bound;
             // the exact test is the one on sqrt(cost) below.
             let ub2 = if ub < 0.0 { -1.0 } else { ub * ub * (1.0 + 1e-14) };
-            let cost = rows_dispatch::<true>(a, b, c, n, m, band, ub2, &mut []);
+            let cost = rows_dispatch::<true>(a, b, c, n, m, band, ub2, &mut [], tick);
             match cost {
                 Some(cost) if cost.sqrt() <= ub => Some(cost),
                 _ => return Ok(None),
@@ -175,6 +262,7 @@ pub(crate) fn dtw_prepared(
     b: &[f64],
     c: usize,
     band: Option<usize>,
+    tick: &(dyn Fn(u64) + Sync),
 ) -> Result<Alignment> {
     let (n, m) = (a.len() / c, b.len() / c);
     let bd = Band::new(n, m, band);
@@ -186,7 +274,7 @@ pub(crate) fn dtw_prepared(
         reason: format!("the warping path of a {n} × {m} problem needs {cells} bytes"),
     })?;
     dirs.resize(cells, 0);
-    let cost = rows_dispatch::<false>(a, b, c, n, m, band, INF, &mut dirs).unwrap_or(INF);
+    let cost = rows_dispatch::<false>(a, b, c, n, m, band, INF, &mut dirs, tick).unwrap_or(INF);
     if !cost.is_finite() {
         return Err(Error::Overflow { n, m });
     }
@@ -227,18 +315,29 @@ fn rows_dispatch<const ABANDON: bool>(
     band: Option<usize>,
     ub2: f64,
     dirs: &mut [u8],
+    tick: &(dyn Fn(u64) + Sync),
 ) -> Option<f64> {
     let bd = Band::new(n, m, band);
+    let mut cells_since = 0u64;
+    // Reports every TICK_ROWS rows and once at the end, so progress adds up to the cells.
+    let mut row_done = |i: usize, cells: usize, last: bool| {
+        cells_since += cells as u64;
+        if last || (i + 1).is_multiple_of(TICK_ROWS) {
+            tick(cells_since);
+            cells_since = 0;
+        }
+    };
+    let row_done: &mut dyn FnMut(usize, usize, bool) = &mut row_done;
     match c {
-        1 => rows::<1, ABANDON>(a, b, 1, n, m, bd, ub2, dirs),
-        2 => rows::<2, ABANDON>(a, b, 2, n, m, bd, ub2, dirs),
-        3 => rows::<3, ABANDON>(a, b, 3, n, m, bd, ub2, dirs),
-        4 => rows::<4, ABANDON>(a, b, 4, n, m, bd, ub2, dirs),
-        5 => rows::<5, ABANDON>(a, b, 5, n, m, bd, ub2, dirs),
-        6 => rows::<6, ABANDON>(a, b, 6, n, m, bd, ub2, dirs),
-        7 => rows::<7, ABANDON>(a, b, 7, n, m, bd, ub2, dirs),
-        8 => rows::<8, ABANDON>(a, b, 8, n, m, bd, ub2, dirs),
-        _ => rows::<0, ABANDON>(a, b, c, n, m, bd, ub2, dirs),
+        1 => rows::<1, ABANDON>(a, b, 1, n, m, bd, ub2, dirs, row_done),
+        2 => rows::<2, ABANDON>(a, b, 2, n, m, bd, ub2, dirs, row_done),
+        3 => rows::<3, ABANDON>(a, b, 3, n, m, bd, ub2, dirs, row_done),
+        4 => rows::<4, ABANDON>(a, b, 4, n, m, bd, ub2, dirs, row_done),
+        5 => rows::<5, ABANDON>(a, b, 5, n, m, bd, ub2, dirs, row_done),
+        6 => rows::<6, ABANDON>(a, b, 6, n, m, bd, ub2, dirs, row_done),
+        7 => rows::<7, ABANDON>(a, b, 7, n, m, bd, ub2, dirs, row_done),
+        8 => rows::<8, ABANDON>(a, b, 8, n, m, bd, ub2, dirs, row_done),
+        _ => rows::<0, ABANDON>(a, b, c, n, m, bd, ub2, dirs, row_done),
     }
 }
 
@@ -272,6 +371,7 @@ fn rows<const C: usize, const ABANDON: bool>(
     bd: Band,
     ub2: f64,
     dirs: &mut [u8],
+    row_done: &mut dyn FnMut(usize, usize, bool),
 ) -> Option<f64> {
     let c = if C > 0 { C } else { c };
     let track = !dirs.is_empty();
@@ -315,6 +415,7 @@ fn rows<const C: usize, const ABANDON: bool>(
         if hi + 2 < m + 2 {
             cur[hi + 2] = INF;
         }
+        row_done(i, hi - lo + 1, i + 1 == n);
         // Every warping path crosses every row, and costs are ≥ 0.
         if ABANDON && row_min > ub2 {
             return None;

@@ -96,6 +96,21 @@ pub enum Error {
         /// Length of `b`.
         m: usize,
     },
+    /// The estimated work is above a limit of [`crate::Limits`]; nothing was computed.
+    #[error(
+        "this needs {needed} {what}, above the limit of {limit} (`limits.{limit_name}`): \
+         narrow the Sakoe-Chiba band, shorten or downsample the series, or raise the limit"
+    )]
+    TooLarge {
+        /// What was counted.
+        what: &'static str,
+        /// The estimate.
+        needed: u64,
+        /// The limit.
+        limit: u64,
+        /// The field of [`crate::Limits`] that holds it.
+        limit_name: &'static str,
+    },
     /// Demonstrations that cannot be aligned together (too few, different axes).
     #[error("demonstrations: {0}")]
     Demonstrations(String),

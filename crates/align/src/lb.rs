@@ -2,7 +2,7 @@
 
 use std::collections::VecDeque;
 
-use crate::dtw::DtwOptions;
+use crate::dtw::{Band, DtwOptions};
 use crate::error::{Error, Result};
 use crate::series::{check_series, prepare, weight_scales};
 
@@ -57,6 +57,75 @@ pub fn lb_keogh(a: &[f64], b: &[f64], channels: usize, r: usize, opts: &DtwOptio
     Ok(sum.sqrt())
 }
 
+/// A lower bound of the banded DTW cost (the squared distance) of prepared series of any
+/// lengths: every warping path visits each row i of `a` at some column j of its band
+/// `lo(i) ..= hi(i)`, and that cell costs at least the squared amount by which `a[i]`
+/// lies outside the per-channel envelope of `b` over the band. This is LB_Keogh with the
+/// band of [`crate::dtw`] (widened by |n − m|); for equal lengths it is LB_Keogh itself.
+/// The larger of the bounds in both directions is returned.
+pub(crate) fn lb_band_prepared(a: &[f64], b: &[f64], c: usize, band: Option<usize>) -> f64 {
+    let one_way = |a: &[f64], b: &[f64]| {
+        let (n, m) = (a.len() / c, b.len() / c);
+        let bd = Band::new(n, m, band);
+        let mut col = vec![0.0; m];
+        let (mut upper, mut lower) = (vec![0.0; n], vec![0.0; n]);
+        let mut sum = 0.0;
+        for k in 0..c {
+            col.iter_mut().zip(b.iter().skip(k).step_by(c)).for_each(|(o, v)| *o = *v);
+            window_envelope(&col, n, |i| (bd.lo(i), bd.hi(i)), &mut upper, &mut lower);
+            for i in 0..n {
+                let x = a[i * c + k];
+                let e = if x > upper[i] {
+                    x - upper[i]
+                } else if x < lower[i] {
+                    lower[i] - x
+                } else {
+                    0.0
+                };
+                sum += e * e;
+            }
+        }
+        sum
+    };
+    one_way(a, b).max(one_way(b, a))
+}
+
+/// Running max and min of `x` over the windows `window(i) = (lo, hi)`, i < n, whose ends
+/// never decrease with i, in O(n + len) with monotone deques.
+fn window_envelope(
+    x: &[f64],
+    n: usize,
+    window: impl Fn(usize) -> (usize, usize),
+    upper: &mut [f64],
+    lower: &mut [f64],
+) {
+    let mut maxq: VecDeque<usize> = VecDeque::new();
+    let mut minq: VecDeque<usize> = VecDeque::new();
+    let mut next = 0;
+    for i in 0..n {
+        let (start, end) = window(i);
+        while next <= end {
+            while maxq.back().is_some_and(|&j| x[j] <= x[next]) {
+                maxq.pop_back();
+            }
+            maxq.push_back(next);
+            while minq.back().is_some_and(|&j| x[j] >= x[next]) {
+                minq.pop_back();
+            }
+            minq.push_back(next);
+            next += 1;
+        }
+        while maxq.front().is_some_and(|&j| j < start) {
+            maxq.pop_front();
+        }
+        while minq.front().is_some_and(|&j| j < start) {
+            minq.pop_front();
+        }
+        upper[i] = maxq.front().map_or(f64::INFINITY, |&j| x[j]);
+        lower[i] = minq.front().map_or(f64::NEG_INFINITY, |&j| x[j]);
+    }
+}
+
 /// Running max and min of `x` over windows |j − i| ≤ r, in O(n) with monotone deques.
 fn envelope(x: &[f64], r: usize, upper: &mut [f64], lower: &mut [f64]) {
     let n = x.len();
@@ -103,6 +172,23 @@ mod tests {
                 assert_eq!(u[i], w.iter().copied().fold(f64::MIN, f64::max));
                 assert_eq!(l[i], w.iter().copied().fold(f64::MAX, f64::min));
             }
+        }
+    }
+
+    /// The banded bound never exceeds the banded DTW cost, for equal and unequal lengths.
+    #[test]
+    fn band_bound_is_below_dtw() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        for trial in 0..300 {
+            let c = 1 + trial % 3;
+            let (n, m) = (rng.random_range(1..40), rng.random_range(1..40));
+            let a: Vec<f64> = (0..n * c).map(|_| rng.random_range(-2.0..2.0)).collect();
+            let b: Vec<f64> = (0..m * c).map(|_| rng.random_range(-2.0..2.0)).collect();
+            let band = if trial % 4 == 0 { None } else { Some(rng.random_range(0..10)) };
+            let lb = lb_band_prepared(&a, &b, c, band);
+            let d = crate::dtw::distance_prepared(&a, &b, c, band, None, &|_| {}).unwrap().unwrap();
+            assert!(lb <= d * d * (1.0 + 1e-12) + 1e-12, "trial {trial}: {lb} > {}", d * d);
         }
     }
 

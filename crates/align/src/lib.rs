@@ -42,9 +42,13 @@ mod lb;
 mod series;
 
 pub use demos::{
-    AlignChannels, AlignOptions, Aligned, Reference, align_demonstrations, warp_to_reference,
+    AlignChannels, AlignOptions, Aligned, Progress, Reference, align_demonstrations,
+    align_demonstrations_with_progress, estimate_alignment, warp_to_reference,
 };
-pub use dtw::{Alignment, DtwOptions, dtw, dtw_distance};
+pub use dtw::{
+    Alignment, Cost, DEFAULT_MAX_CELLS, DEFAULT_MAX_PATH_BYTES, DtwOptions, Limits, band_cells,
+    dtw, dtw_distance,
+};
 pub use error::{Error, Result};
 pub use lb::lb_keogh;
 pub use series::Normalization;

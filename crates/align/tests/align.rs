@@ -137,3 +137,66 @@ fn mismatched_axes_and_bad_reference_are_errors() {
     assert!(e.to_string().contains("reference") && e.to_string().contains('3'), "{e}");
     assert!(align_demonstrations(&[], Reference::Medoid, &Default::default()).is_err());
 }
+
+/// The pruned medoid search gives the exhaustive answer: the least total of the DTW
+/// distances to the others, the lowest index on ties, on varied sets (unequal lengths,
+/// bands, duplicates that make ties).
+#[test]
+fn pruned_medoid_equals_the_exhaustive_one() {
+    let shapes = [(15, 200, 45), (45, 180, 15), (30, 220, 30), (5, 150, 80), (60, 200, 10)];
+    let sets: Vec<Vec<Demonstration>> = vec![
+        shapes.iter().map(|&(d, l, t)| stroke(d, l, t)).collect(),
+        shapes[..3].iter().map(|&(d, l, t)| stroke(d, l, t)).collect(),
+        vec![stroke(15, 200, 45), stroke(15, 200, 45), stroke(30, 200, 30), stroke(30, 200, 30)],
+        shapes.iter().rev().map(|&(d, l, t)| stroke(d, l, t)).collect(),
+    ];
+    for (s, demos) in sets.iter().enumerate() {
+        for band in [None, Some(40), Some(5)] {
+            let mut opts = AlignOptions::default();
+            opts.dtw.band = band;
+            let medoid = align_demonstrations(demos, Reference::Medoid, &opts).unwrap().reference;
+            let totals: Vec<f64> = (0..demos.len())
+                .map(|r| {
+                    let al = align_demonstrations(demos, Reference::Index(r), &opts).unwrap();
+                    al.distances.iter().sum()
+                })
+                .collect();
+            let want = (0..totals.len())
+                .fold(0, |best, i| if totals[i] < totals[best] { i } else { best });
+            assert_eq!(medoid, want, "set {s}, band {band:?}: totals {totals:?}");
+        }
+    }
+}
+
+/// An alignment above a limit is refused before any work, with a message that says what
+/// and how much; raising the limit lets it run; progress adds up to the total.
+#[test]
+fn limits_refuse_large_alignments_and_progress_is_reported() {
+    let demos = vec![stroke(15, 200, 45), stroke(45, 200, 15), stroke(30, 200, 30)];
+    let cost = align::estimate_alignment(&[260, 260, 260], &Reference::Medoid, None);
+    assert_eq!(cost.cells, 3 * 260 * 260 + 2 * 260 * 260);
+    assert_eq!(cost.path_bytes, 2 * 260 * 260);
+    let mut opts = AlignOptions::default();
+    opts.dtw.limits.max_cells = cost.cells - 1;
+    let e = align_demonstrations(&demos, Reference::Medoid, &opts).unwrap_err();
+    assert!(matches!(e, align::Error::TooLarge { needed, .. } if needed == cost.cells), "{e}");
+    assert!(e.to_string().contains("DTW cells") && e.to_string().contains("max_cells"), "{e}");
+    opts.dtw.limits.max_cells = cost.cells;
+    opts.dtw.limits.max_path_bytes = cost.path_bytes - 1;
+    let e = align_demonstrations(&demos, Reference::Medoid, &opts).unwrap_err().to_string();
+    assert!(e.contains("warping-path memory"), "{e}");
+    opts.dtw.limits.max_path_bytes = cost.path_bytes;
+    let last = std::sync::Mutex::new(None);
+    let al = align::align_demonstrations_with_progress(&demos, Reference::Medoid, &opts, &|p| {
+        assert!(p.cells_done <= p.cells_total);
+        *last.lock().unwrap() = Some(p);
+    })
+    .unwrap();
+    assert_eq!(al.reference, 2);
+    let p = last.lock().unwrap().unwrap();
+    assert_eq!((p.cells_done, p.cells_total), (cost.cells, cost.cells));
+    // A band shrinks the estimate to the band cells.
+    let banded = align::estimate_alignment(&[260, 260, 260], &Reference::Index(0), Some(10));
+    assert_eq!(banded.cells, 2 * align::band_cells(260, 260, Some(10)));
+    assert!(align::band_cells(260, 260, Some(10)) <= 260 * 21);
+}

@@ -121,7 +121,7 @@ fn options(rng: &mut ChaCha8Rng, c: usize, band: Option<usize>) -> DtwOptions {
         [rng.random_range(0..3)];
     let weights =
         rng.random_bool(0.5).then(|| (0..c).map(|_| rng.random_range(0.0..2.0)).collect());
-    DtwOptions { band, normalization, weights, upper_bound: None }
+    DtwOptions { band, normalization, weights, upper_bound: None, ..Default::default() }
 }
 
 proptest! {
