@@ -42,7 +42,7 @@ impl Table {
     /// A table from headers and columns (all columns the same length).
     pub fn new(headers: Vec<String>, columns: Vec<Vec<f64>>) -> Result<Self> {
         if headers.len() != columns.len() {
-            return Err(Error::LengthMismatch {
+            return Err(Error::CountMismatch {
                 what: "table columns (one per header)".into(),
                 expected: headers.len(),
                 found: columns.len(),
@@ -330,6 +330,24 @@ fn time_of(table: &Table) -> Result<(Vec<f64>, f64)> {
 /// positions (`v_`/`a_` columns ignored). `Logged`: `v_<axis>` is required; `a_<axis>`
 /// is used when present, otherwise it is the Savitzky–Golay derivative of `v_<axis>`.
 pub fn trajectory_from_table(table: &Table, opts: &ReadOptions) -> Result<Trajectory> {
+    trajectory_of(table, opts).map_err(|e| in_file(table, e))
+}
+
+/// An error about a table's contents, with the table's file in front when the error
+/// does not already name it.
+fn in_file(table: &Table, e: Error) -> Error {
+    match e {
+        Error::Csv { .. } | Error::Io { .. } | Error::NonFiniteOutput { .. } => e,
+        other => Error::Csv {
+            file: table.source().to_path_buf(),
+            line: None,
+            column: None,
+            message: other.to_string(),
+        },
+    }
+}
+
+fn trajectory_of(table: &Table, opts: &ReadOptions) -> Result<Trajectory> {
     let axes = axes_of(table)?;
     let (t, dt) = time_of(table)?;
     let x: Vec<Vec<f64>> = axes
@@ -364,7 +382,7 @@ pub fn demonstration_from_table(table: &Table, opts: &ReadOptions) -> Result<Dem
         .iter()
         .map(|a| table.column(&format!("f_{a}")).map(<[f64]>::to_vec))
         .collect::<Result<_>>()?;
-    Demonstration::new(traj, f)
+    Demonstration::new(traj, f).map_err(|e| in_file(table, e))
 }
 
 /// Reads a demonstration CSV file.
@@ -542,6 +560,37 @@ mod tests {
         assert!(e.contains("out.csv") && e.contains("dist_n") && e.contains("row 2"), "{e}");
         assert_eq!(std::fs::read(&p).unwrap(), b"keep");
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// A `t` column in ms, a file shorter than the derivative window and a wrong number
+    /// of channels: each message names the file, the sizes and what to do.
+    #[test]
+    fn messages_name_the_file_the_step_and_the_remedy() {
+        let ms = demo_csv(120).lines().enumerate().fold(String::new(), |mut s, (k, l)| {
+            if k == 0 {
+                s.push_str(l);
+            } else {
+                let (_, rest) = l.split_once(',').unwrap();
+                s.push_str(&format!("{},{rest}", k - 1));
+            }
+            s.push('\n');
+            s
+        });
+        let e = demonstration_from_table(&parse(&ms).unwrap(), &ReadOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("mem.csv: ") && e.contains("Δt = 1 s"), "{e}");
+        assert!(e.contains("time must be in seconds") && e.contains("0.051 s"), "{e}");
+        let e = demonstration_from_table(&parse(&demo_csv(10)).unwrap(), &ReadOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("mem.csv: ") && e.contains("10 samples"), "{e}");
+        assert!(
+            e.contains("51 samples at Δt = 0.001 s") && e.contains("--derivatives logged"),
+            "{e}"
+        );
+        let e = Table::new(vec!["a".into(), "b".into()], vec![vec![1.0]]).unwrap_err().to_string();
+        assert_eq!(e, "1 table columns (one per header) given, 2 expected");
     }
 
     #[test]

@@ -51,6 +51,49 @@ pub enum Error {
         /// Length found.
         found: usize,
     },
+    /// A count of channels or columns is wrong (not a length in samples).
+    #[error("{found} {what} given, {expected} expected")]
+    CountMismatch {
+        /// What was counted, plural (`force channels f_<axis> (one per axis)`, …).
+        what: String,
+        /// Expected count.
+        expected: usize,
+        /// Count found.
+        found: usize,
+    },
+    /// The Savitzky–Golay window, a length in seconds, holds too few samples at the
+    /// series' step: most often the time column is not in seconds.
+    #[error(
+        "the Savitzky-Golay window of {window} s holds {samples} sample(s) at Δt = {dt} s, and \
+         needs more than the polynomial order {order}: time must be in seconds (a `t` \
+         column logged in ms gives Δt = 1)"
+    )]
+    WindowTooShort {
+        /// Window (s).
+        window: f64,
+        /// The step (s).
+        dt: f64,
+        /// Samples the window holds.
+        samples: usize,
+        /// Polynomial order.
+        order: usize,
+    },
+    /// A series is shorter than the Savitzky–Golay window its derivatives need.
+    #[error(
+        "too few samples for derivatives: {found} samples, and the Savitzky-Golay window of \
+         {window} s is {required} samples at Δt = {dt} s; record a longer demonstration, or \
+         use the logged velocities and accelerations (`--derivatives logged`)"
+    )]
+    SeriesShorterThanWindow {
+        /// Samples given.
+        found: usize,
+        /// Window samples.
+        required: usize,
+        /// Window (s).
+        window: f64,
+        /// The step (s).
+        dt: f64,
+    },
     /// Not enough samples.
     #[error("too few samples: {found} given, at least {required} needed ({what})")]
     TooFewSamples {

@@ -13,6 +13,7 @@
 
 mod csvio;
 mod error;
+mod inspect;
 mod savgol;
 mod trajectory;
 
@@ -22,6 +23,7 @@ pub use csvio::{
     write_atomic, write_demonstration,
 };
 pub use error::{Error, Result};
+pub use inspect::{DataWarning, MOTIONLESS_FRACTION, inspect_demonstrations};
 pub use savgol::SavitzkyGolay;
 pub use trajectory::{
     Demonstration, DerivativeMode, TIME_UNIFORMITY_TOLERANCE, Trajectory, TrajectoryParts,

@@ -55,10 +55,11 @@ impl SavitzkyGolay {
             w += 1;
         }
         if w <= self.order {
-            return Err(Error::InvalidParameter {
-                name: "window",
-                value: self.window.to_string(),
-                reason: "the window must hold more samples than the polynomial order",
+            return Err(Error::WindowTooShort {
+                window: self.window,
+                dt,
+                samples: w,
+                order: self.order,
             });
         }
         Ok(w)
@@ -78,10 +79,11 @@ impl SavitzkyGolay {
             });
         }
         if y.len() < w {
-            return Err(Error::TooFewSamples {
-                what: format!("Savitzky-Golay window of {w} samples"),
+            return Err(Error::SeriesShorterThanWindow {
                 found: y.len(),
                 required: w,
+                window: self.window,
+                dt,
             });
         }
         let h = w / 2;
@@ -230,7 +232,10 @@ mod tests {
     #[test]
     fn errors_on_short_series_and_high_derivative() {
         let sg = SavitzkyGolay::default();
-        assert!(matches!(sg.derivative(&[0.0; 10], 1e-3, 1), Err(Error::TooFewSamples { .. })));
+        assert!(matches!(
+            sg.derivative(&[0.0; 10], 1e-3, 1),
+            Err(Error::SeriesShorterThanWindow { .. })
+        ));
         assert!(matches!(
             sg.derivative(&[0.0; 100], 1e-3, 4),
             Err(Error::InvalidParameter { name: "deriv", .. })

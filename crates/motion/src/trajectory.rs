@@ -115,8 +115,8 @@ fn check_axes(axes: &[String]) -> Result<()> {
 
 fn check_channels(kind: &str, axes: &[String], n: usize, data: &[Vec<f64>]) -> Result<()> {
     if data.len() != axes.len() {
-        return Err(Error::LengthMismatch {
-            what: format!("{kind} channels (one per axis)"),
+        return Err(Error::CountMismatch {
+            what: format!("{kind}_<axis> channels (one per axis)"),
             expected: axes.len(),
             found: data.len(),
         });
@@ -354,7 +354,8 @@ mod tests {
         assert!(matches!(e, Error::TooFewSamples { .. }));
         let t = Trajectory::new(axes(), grid(3), z.clone(), z.clone(), z.clone()).unwrap();
         let e = Demonstration::new(t, vec![vec![0.0; 3]]).unwrap_err();
-        assert!(matches!(e, Error::LengthMismatch { .. }));
+        assert!(matches!(e, Error::CountMismatch { expected: 2, found: 1, .. }), "{e}");
+        assert_eq!(e.to_string(), "1 f_<axis> channels (one per axis) given, 2 expected");
     }
 
     #[test]

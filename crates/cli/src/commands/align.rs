@@ -34,6 +34,8 @@ pub struct Args {
     /// Channel normalization before the cost: none, series or pooled.
     #[arg(long, value_name = "none|series|pooled", default_value = "series")]
     normalize: Normalization,
+    #[command(flatten)]
+    limits: super::LimitArgs,
     /// Output directory (created if missing).
     #[arg(long, value_name = "DIR")]
     out_dir: PathBuf,
@@ -81,11 +83,24 @@ pub fn run(args: Args) -> CmdResult {
         )?;
     }
     let demos = super::read_demonstrations(&args.demos, args.derivatives)?;
+    super::warn_suspicious(&demos, &args.demos);
     let mut opts = AlignOptions::default();
     opts.dtw.band = args.band;
     opts.dtw.normalization = args.normalize;
-    let aligned = align::align_demonstrations(&demos, reference, &opts)
-        .map_err(|e| super::name_files(&e.to_string(), &args.demos))?;
+    opts.dtw.limits = args.limits.limits();
+    let bar = super::progress_bar("aligning");
+    let report_progress = |p: align::Progress| {
+        if let Some(bar) = &bar {
+            bar.set_length(p.cells_total);
+            bar.set_position(p.cells_done);
+        }
+    };
+    let aligned =
+        align::align_demonstrations_with_progress(&demos, reference, &opts, &report_progress)
+            .map_err(|e| super::name_files(&super::explain_align_error(&e), &args.demos))?;
+    if let Some(bar) = bar {
+        bar.finish_and_clear();
+    }
     std::fs::create_dir_all(&args.out_dir)
         .map_err(|e| format!("{}: {e}", args.out_dir.display()))?;
     let mut report = String::new();

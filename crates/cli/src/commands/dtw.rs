@@ -30,6 +30,8 @@ pub struct Args {
     /// series), pooled (z-score with statistics of both series together).
     #[arg(long, value_name = "none|series|pooled", default_value = "none")]
     normalize: Normalization,
+    #[command(flatten)]
+    limits: super::LimitArgs,
     /// Also compute and print the warping path.
     #[arg(long)]
     path: bool,
@@ -68,12 +70,19 @@ pub fn run(args: Args) -> CmdResult {
         }
         .into());
     }
-    let opts = DtwOptions { band: args.band, normalization: args.normalize, ..Default::default() };
+    let opts = DtwOptions {
+        band: args.band,
+        normalization: args.normalize,
+        limits: args.limits.limits(),
+        ..Default::default()
+    };
+    let explain = |e: align::Error| super::explain_align_error(&e);
     let (distance, cost, path) = if args.path {
-        let al = align::dtw(&a, &b, ca, &opts)?;
+        let al = align::dtw(&a, &b, ca, &opts).map_err(explain)?;
         (al.distance, al.cost, Some(al.path))
     } else {
-        let d = align::dtw_distance(&a, &b, ca, &opts)?.ok_or("DTW was abandoned")?;
+        let d =
+            align::dtw_distance(&a, &b, ca, &opts).map_err(explain)?.ok_or("DTW was abandoned")?;
         (d, d * d, None)
     };
     let mut out = String::new();

@@ -68,6 +68,18 @@ pub fn run(args: Args) -> CmdResult {
         opts.set(k.trim(), v.trim())?;
     }
     let demos = super::read_demonstrations(&args.demos, args.derivatives)?;
+    let warnings = super::warn_suspicious(&demos, &args.demos);
+    let copies = warnings.iter().filter(|w| matches!(w, motion::DataWarning::Identical { .. }));
+    if matches!(opts.method, Method::Gwdl | Method::Dlwr) && copies.count() + 1 == demos.len() {
+        return Err(format!(
+            "all {} demonstrations are the same recording: {} learns from the differences \
+             between demonstrations, and every difference is zero; record demonstrations that \
+             differ (another depth, speed or path), or use --method lwr",
+            demos.len(),
+            opts.method
+        )
+        .into());
+    }
     let fitted = if args.aligned {
         generalize::fit(&demos, &opts)
     } else {

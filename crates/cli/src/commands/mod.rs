@@ -133,6 +133,19 @@ pub fn name_files(message: &str, paths: &[std::path::PathBuf]) -> String {
     msg
 }
 
+/// Prints a warning for everything suspicious about `demos` (copies, a robot that never
+/// moves, constant forces, mixed sample rates), each naming its file.
+pub fn warn_suspicious(
+    demos: &[motion::Demonstration],
+    paths: &[std::path::PathBuf],
+) -> Vec<motion::DataWarning> {
+    let warnings = motion::inspect_demonstrations(demos);
+    for w in &warnings {
+        print_stderr(&format!("forcegen: warning: {}", name_files(&w.to_string(), paths)));
+    }
+    warnings
+}
+
 /// Reads demonstration CSVs, velocities and accelerations per `derivatives`.
 pub fn read_demonstrations(
     paths: &[std::path::PathBuf],
@@ -140,4 +153,64 @@ pub fn read_demonstrations(
 ) -> Result<Vec<motion::Demonstration>, motion::Error> {
     let read = motion::ReadOptions { derivatives, ..Default::default() };
     paths.iter().map(|p| motion::read_demonstration(p, &read)).collect()
+}
+
+/// The resource limits of a DTW computation or an alignment, as command-line flags.
+#[derive(clap::Args, Clone, Copy, Debug)]
+pub struct LimitArgs {
+    /// Refuse to start above this many DTW cells (the time it takes: about 1 s per 10⁹
+    /// cells and core; default 2·10¹⁰). Narrow the band first.
+    #[arg(long, value_name = "N", default_value_t = ::align::DEFAULT_MAX_CELLS)]
+    max_cells: u64,
+    /// Refuse to start above this much warping-path memory, in MiB (one byte per band cell
+    /// of every path; default 2048).
+    #[arg(long, value_name = "MIB", default_value_t = ::align::DEFAULT_MAX_PATH_BYTES >> 20)]
+    max_path_mib: u64,
+}
+
+impl LimitArgs {
+    /// The library's limits.
+    pub fn limits(&self) -> ::align::Limits {
+        ::align::Limits {
+            max_cells: self.max_cells,
+            max_path_bytes: self.max_path_mib.saturating_mul(1 << 20),
+        }
+    }
+}
+
+/// An alignment error in the words of the command line: the limit names become flags.
+pub fn explain_align_error(e: &::align::Error) -> String {
+    match e {
+        ::align::Error::TooLarge { what, needed, limit, limit_name } => {
+            let (flag, value) = if *limit_name == "max_cells" {
+                ("--max-cells", needed.to_string())
+            } else {
+                ("--max-path-mib", needed.div_ceil(1 << 20).to_string())
+            };
+            format!(
+                "this needs {needed} {what}, above the limit of {limit}: narrow the Sakoe-Chiba \
+                 band (--band W), shorten or downsample the demonstrations, or raise the limit \
+                 ({flag} {value})"
+            )
+        }
+        other => other.to_string(),
+    }
+}
+
+/// A progress bar on standard error when it is a terminal; nothing otherwise (pipes and
+/// logs get no control characters).
+pub fn progress_bar(message: &str) -> Option<indicatif::ProgressBar> {
+    use std::io::IsTerminal;
+    if !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let bar = indicatif::ProgressBar::new(0);
+    let style = indicatif::ProgressStyle::with_template(
+        "{msg} [{bar:40}] {percent:>3}% of {human_len} DTW cells, eta {eta}",
+    )
+    .map(|s| s.progress_chars("=> "))
+    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar());
+    bar.set_style(style);
+    bar.set_message(message.to_string());
+    Some(bar)
 }
