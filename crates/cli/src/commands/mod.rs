@@ -158,8 +158,8 @@ pub fn read_demonstrations(
 /// The resource limits of a DTW computation or an alignment, as command-line flags.
 #[derive(clap::Args, Clone, Copy, Debug)]
 pub struct LimitArgs {
-    /// Refuse to start above this many DTW cells (the time it takes: about 1 s per 10⁹
-    /// cells and core; default 2·10¹⁰). Narrow the band first.
+    /// Refuse to start above this many DTW cells (the time it takes: about 2 s per 10⁹
+    /// cells on one core; default 2·10¹⁰). Narrow the band first.
     #[arg(long, value_name = "N", default_value_t = ::align::DEFAULT_MAX_CELLS)]
     max_cells: u64,
     /// Refuse to start above this much warping-path memory, in MiB (one byte per band cell
