@@ -56,6 +56,7 @@ pub fn run(args: Args) -> CmdResult {
         &ReadOptions { derivatives: mode, ..Default::default() },
     )?;
     let profile = policy.force_profile(&desired)?;
+    refuse_non_finite(&profile, &args.desired)?;
     emit_table(args.out.as_deref(), &profile.table())?;
     let n = profile.t.len();
     for (i, axis) in profile.axes.iter().enumerate() {
@@ -71,4 +72,30 @@ pub fn run(args: Args) -> CmdResult {
         }
     }
     Ok(())
+}
+
+/// A force or distance that is not finite comes from a desired trajectory with values far
+/// outside anything a policy can answer (a cell at 1e300): an error at the first such
+/// row, naming the desired file, instead of an output no reader accepts.
+fn refuse_non_finite(profile: &generalize::ForceProfile, desired: &std::path::Path) -> CmdResult {
+    let columns =
+        profile.axes.iter().zip(&profile.force).map(|(a, c)| (format!("f_{a}"), c)).chain(
+            profile.axes.iter().zip(&profile.distance).map(|(a, c)| (format!("dist_{a}"), c)),
+        );
+    let first = columns
+        .filter_map(|(name, c)| c.iter().position(|v| !v.is_finite()).map(|k| (k, name, c[k])))
+        .min_by_key(|(k, _, _)| *k);
+    match first {
+        None => Ok(()),
+        Some((k, name, value)) => Err(format!(
+            "{}: data row {} (t = {} s): the policy's `{name}` is {value}, not a finite number: \
+             the desired trajectory near this row is far outside any usable range (its \
+             positions, or the velocities and accelerations derived from them); nothing was \
+             written",
+            desired.display(),
+            k + 1,
+            profile.t[k]
+        )
+        .into()),
+    }
 }
