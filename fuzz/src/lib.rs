@@ -43,7 +43,7 @@ impl<'a> Bytes<'a> {
         match self.byte() % 16 {
             0 => self.any_f64(),
             1 => 0.0,
-            2 => 1e300 * if self.byte() % 2 == 0 { 1.0 } else { -1.0 },
+            2 => 1e300 * if self.byte().is_multiple_of(2) { 1.0 } else { -1.0 },
             _ => (self.byte() as i8) as f64 / 16.0,
         }
     }
@@ -167,9 +167,9 @@ pub fn dtw(data: &[u8]) {
         1 => align::Normalization::PerSeries,
         _ => align::Normalization::Pooled,
     };
-    let band = (b.byte() % 2 == 0).then(|| b.upto(60));
-    let weights = (b.byte() % 4 == 0).then(|| (0..b.upto(5)).map(|_| b.value()).collect());
-    let upper_bound = (b.byte() % 2 == 0).then(|| b.value());
+    let band = b.byte().is_multiple_of(2).then(|| b.upto(60));
+    let weights = b.byte().is_multiple_of(4).then(|| (0..b.upto(5)).map(|_| b.value()).collect());
+    let upper_bound = b.byte().is_multiple_of(2).then(|| b.value());
     let xa: Vec<f64> = (0..n * channels.max(1)).map(|_| b.value()).collect();
     let xb: Vec<f64> = (0..m * channels.max(1)).map(|_| b.value()).collect();
     let opts =
@@ -207,13 +207,13 @@ pub fn lwpr_update(data: &[u8]) {
     let mut b = Bytes::new(data);
     let n_inputs = 1 + b.upto(3);
     let mut params = regress::LwprParams::default();
-    if b.byte() % 2 == 0 {
+    if b.byte().is_multiple_of(2) {
         params.init_d = b.value();
     }
-    if b.byte() % 2 == 0 {
+    if b.byte().is_multiple_of(2) {
         params.meta = true;
     }
-    if b.byte() % 2 == 0 {
+    if b.byte().is_multiple_of(2) {
         params.diag_only = false;
     }
     let Ok(mut model) = regress::Lwpr::new(params, n_inputs) else { return };
@@ -238,7 +238,7 @@ pub fn nearest(data: &[u8]) {
     let mut b = Bytes::new(data);
     let p = b.upto(generalize::MAX_INPUTS + 1);
     let n = b.upto(200);
-    let metric = if b.byte() % 2 == 0 {
+    let metric = if b.byte().is_multiple_of(2) {
         generalize::NearestMetric::Raw
     } else {
         generalize::NearestMetric::Standardized
