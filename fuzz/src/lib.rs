@@ -60,6 +60,11 @@ pub fn csv_readers(data: &[u8]) {
     let source = Path::new("fuzz.csv");
     for header in [true, false] {
         let Ok(table) = motion::Table::from_reader(data, source, header) else { continue };
+        // A table without columns (an empty file read without a header) is no CSV to
+        // write back.
+        if table.headers().is_empty() {
+            continue;
+        }
         if let Ok(text) = table.to_csv_string() {
             let back = motion::Table::from_reader(text.as_bytes(), source, true)
                 .expect("a written table reads back");

@@ -50,6 +50,17 @@ replay_test!(lwpr_update);
 replay_test!(nearest);
 replay_test!(fit_set);
 
+/// Inputs the `regress_load` fuzzer found that make a loaded `LwprModel` panic when it
+/// predicts: its payload (`d`, `inv_norm`, … of the receptive fields) is not yet checked
+/// on deserialize. Every regress model is to validate its payload on load (issue 12,
+/// item 2, in the regress crate); this test replays them once that lands.
+#[test]
+#[ignore = "LwprModel does not validate its payload on deserialize yet"]
+fn regress_load_lwpr_payloads() {
+    let n = replay("regress_load_lwpr", entry::regress_load);
+    assert!(n > 0);
+}
+
 /// Writes the seed corpus: small valid inputs of every target, among them a policy file
 /// of every method fitted by the command line on `fixtures/` and a postcard file of
 /// every regress model. Run with `cargo test -p forcegen-cli --test fuzz_corpus --
