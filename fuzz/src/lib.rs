@@ -258,6 +258,31 @@ pub fn nearest(data: &[u8]) {
         if q.iter().any(|v| !v.is_finite()) {
             continue;
         }
+        // Where a squared distance overflows, every point is "infinitely far" and any
+        // answer is as good: the property is about the searches' arithmetic, not ties at
+        // infinity.
+        let metric_q: Vec<f64> = match metric {
+            generalize::NearestMetric::Raw => q.clone(),
+            generalize::NearestMetric::Standardized => {
+                q.iter().zip(path.mean()).zip(path.scale()).map(|((v, m), s)| (v - m) / s).collect()
+            }
+        };
+        let overflow = (0..path.len()).any(|i| {
+            let pt: Vec<f64> = match metric {
+                generalize::NearestMetric::Raw => path.point(i).to_vec(),
+                generalize::NearestMetric::Standardized => path
+                    .point(i)
+                    .iter()
+                    .zip(path.mean())
+                    .zip(path.scale())
+                    .map(|((v, m), s)| (v - m) / s)
+                    .collect(),
+            };
+            !metric_q.iter().zip(&pt).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().is_finite()
+        });
+        if overflow {
+            continue;
+        }
         let want = path.nearest_exhaustive(&q);
         assert_eq!(path.nearest(&q), want, "tree search disagrees with the scan");
         assert_eq!(path.nearest_tracked(&q, &mut cursor), want, "tracked search disagrees");

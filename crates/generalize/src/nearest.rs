@@ -243,6 +243,13 @@ impl AveragePath {
                 .flat_map(|r| r.iter().zip(&mean).zip(&scale).map(|((v, m), s)| (v - m) / s))
                 .collect(),
         };
+        if pts.iter().any(|v| !v.is_finite()) {
+            // A scale so small that a point is infinite in z-units: distances would be
+            // NaN or infinite and the search meaningless (found by fuzzing model files).
+            return Err("average path: a point is not finite in z-units (a scale too small \
+                        for the values)"
+                .into());
+        }
         let (perm, rank, nodes) = (Vec::new(), Vec::new(), Vec::new());
         let (root_box, pair_boxes) = (Vec::new(), Vec::new());
         let mut a =
