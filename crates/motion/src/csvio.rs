@@ -42,7 +42,7 @@ impl Table {
     /// A table from headers and columns (all columns the same length).
     pub fn new(headers: Vec<String>, columns: Vec<Vec<f64>>) -> Result<Self> {
         if headers.len() != columns.len() {
-            return Err(Error::LengthMismatch {
+            return Err(Error::CountMismatch {
                 what: "table columns (one per header)".into(),
                 expected: headers.len(),
                 found: columns.len(),
@@ -195,9 +195,29 @@ impl Table {
     }
 
     /// The table as CSV text: a header row, then numbers in shortest round-trip form.
-    pub fn to_csv_string(&self) -> String {
+    ///
+    /// This is the one CSV writer of the workspace, so no output file holds a number that
+    /// no reader accepts: a NaN or infinite cell is an [`Error::NonFiniteOutput`] naming
+    /// its column and row. Header names that need it are quoted (a comma, a quote, a line
+    /// break or surrounding blanks), so the text reads back to the same table.
+    pub fn to_csv_string(&self) -> Result<String> {
+        for (j, c) in self.columns.iter().enumerate() {
+            if let Some(k) = c.iter().position(|v| !v.is_finite()) {
+                return Err(Error::NonFiniteOutput {
+                    file: self.source.clone(),
+                    column: self.headers[j].clone(),
+                    row: k + 1,
+                    value: c[k],
+                });
+            }
+        }
         let mut s = String::with_capacity(16 * (self.rows() + 1) * self.headers.len().max(1));
-        s.push_str(&self.headers.join(","));
+        for (j, h) in self.headers.iter().enumerate() {
+            if j > 0 {
+                s.push(',');
+            }
+            push_field(&mut s, h);
+        }
         s.push('\n');
         for k in 0..self.rows() {
             for (j, c) in self.columns.iter().enumerate() {
@@ -208,12 +228,32 @@ impl Table {
             }
             s.push('\n');
         }
-        s
+        Ok(s)
     }
 
-    /// Writes the table to `path` atomically (see [`write_atomic`]).
+    /// Writes the table to `path` atomically (see [`write_atomic`]); nothing is written
+    /// when a cell is not finite.
     pub fn write(&self, path: &Path) -> Result<()> {
-        write_atomic(path, self.to_csv_string().as_bytes())
+        let text = self.to_csv_string().map_err(|e| match e {
+            Error::NonFiniteOutput { column, row, value, .. } => {
+                Error::NonFiniteOutput { file: path.to_path_buf(), column, row, value }
+            }
+            other => other,
+        })?;
+        write_atomic(path, text.as_bytes())
+    }
+}
+
+/// Appends a header field, quoted when the reader would otherwise split or trim it.
+fn push_field(s: &mut String, field: &str) {
+    let needs_quotes =
+        field.contains([',', '"', '\n', '\r']) || field.trim() != field || field.is_empty();
+    if needs_quotes {
+        s.push('"');
+        s.push_str(&field.replace('"', "\"\""));
+        s.push('"');
+    } else {
+        s.push_str(field);
     }
 }
 
@@ -290,6 +330,24 @@ fn time_of(table: &Table) -> Result<(Vec<f64>, f64)> {
 /// positions (`v_`/`a_` columns ignored). `Logged`: `v_<axis>` is required; `a_<axis>`
 /// is used when present, otherwise it is the Savitzky–Golay derivative of `v_<axis>`.
 pub fn trajectory_from_table(table: &Table, opts: &ReadOptions) -> Result<Trajectory> {
+    trajectory_of(table, opts).map_err(|e| in_file(table, e))
+}
+
+/// An error about a table's contents, with the table's file in front when the error
+/// does not already name it.
+fn in_file(table: &Table, e: Error) -> Error {
+    match e {
+        Error::Csv { .. } | Error::Io { .. } | Error::NonFiniteOutput { .. } => e,
+        other => Error::Csv {
+            file: table.source().to_path_buf(),
+            line: None,
+            column: None,
+            message: other.to_string(),
+        },
+    }
+}
+
+fn trajectory_of(table: &Table, opts: &ReadOptions) -> Result<Trajectory> {
     let axes = axes_of(table)?;
     let (t, dt) = time_of(table)?;
     let x: Vec<Vec<f64>> = axes
@@ -324,7 +382,7 @@ pub fn demonstration_from_table(table: &Table, opts: &ReadOptions) -> Result<Dem
         .iter()
         .map(|a| table.column(&format!("f_{a}")).map(<[f64]>::to_vec))
         .collect::<Result<_>>()?;
-    Demonstration::new(traj, f)
+    Demonstration::new(traj, f).map_err(|e| in_file(table, e))
 }
 
 /// Reads a demonstration CSV file.
@@ -428,7 +486,7 @@ mod tests {
     fn round_trips_exactly() {
         let t = parse(&demo_csv(120)).unwrap();
         let d = demonstration_from_table(&t, &ReadOptions::default()).unwrap();
-        let text = demonstration_table(&d, &WriteOptions::default()).to_csv_string();
+        let text = demonstration_table(&d, &WriteOptions::default()).to_csv_string().unwrap();
         let back = demonstration_from_table(
             &parse(&text).unwrap(),
             &ReadOptions { derivatives: DerivativeMode::Logged, ..Default::default() },
@@ -463,9 +521,83 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("motion-atomic-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let p = dir.join("a.csv");
-        write_atomic(&p, b"old").unwrap();
-        assert!(write_atomic(&dir.join("missing/dir/a.csv"), b"new").is_err());
-        assert_eq!(std::fs::read(&p).unwrap(), b"old");
+        write_atomic(&p, b"old contents").unwrap();
+        // Block the temporary file: a directory where it would be created, so creating
+        // it fails after the old file exists (as a full disk or a lost permission would).
+        let tmp = dir.join(format!(".a.csv.tmp-{}", std::process::id()));
+        std::fs::create_dir(&tmp).unwrap();
+        let e = write_atomic(&p, b"new").unwrap_err();
+        assert!(matches!(&e, Error::Io { path, .. } if path == &p), "{e}");
+        assert!(e.to_string().contains(&p.display().to_string()), "{e}");
+        assert_eq!(std::fs::read(&p).unwrap(), b"old contents");
+        // The same through the table writer, and a write succeeds once unblocked.
+        let table = Table::new(vec!["t".into()], vec![vec![1.0]]).unwrap();
+        assert!(table.write(&p).is_err());
+        assert_eq!(std::fs::read(&p).unwrap(), b"old contents");
+        std::fs::remove_dir(&tmp).unwrap();
+        table.write(&p).unwrap();
+        assert_eq!(std::fs::read(&p).unwrap(), b"t\n1\n");
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn writer_refuses_non_finite_cells_by_row_and_column() {
+        let table = Table::new(
+            vec!["t".into(), "dist_n".into()],
+            vec![vec![0.0, 1.0], vec![2.0, f64::INFINITY]],
+        )
+        .unwrap();
+        let e = table.to_csv_string().unwrap_err();
+        assert!(
+            matches!(&e, Error::NonFiniteOutput { column, row: 2, .. } if column == "dist_n"),
+            "{e}"
+        );
+        let dir = std::env::temp_dir().join(format!("motion-nonfinite-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("out.csv");
+        std::fs::write(&p, b"keep").unwrap();
+        let e = table.write(&p).unwrap_err().to_string();
+        assert!(e.contains("out.csv") && e.contains("dist_n") && e.contains("row 2"), "{e}");
+        assert_eq!(std::fs::read(&p).unwrap(), b"keep");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// A `t` column in ms, a file shorter than the derivative window and a wrong number
+    /// of channels: each message names the file, the sizes and what to do.
+    #[test]
+    fn messages_name_the_file_the_step_and_the_remedy() {
+        let ms = demo_csv(120).lines().enumerate().fold(String::new(), |mut s, (k, l)| {
+            if k == 0 {
+                s.push_str(l);
+            } else {
+                let (_, rest) = l.split_once(',').unwrap();
+                s.push_str(&format!("{},{rest}", k - 1));
+            }
+            s.push('\n');
+            s
+        });
+        let e = demonstration_from_table(&parse(&ms).unwrap(), &ReadOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("mem.csv: ") && e.contains("Δt = 1 s"), "{e}");
+        assert!(e.contains("time must be in seconds") && e.contains("0.051 s"), "{e}");
+        let e = demonstration_from_table(&parse(&demo_csv(10)).unwrap(), &ReadOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("mem.csv: ") && e.contains("10 samples"), "{e}");
+        assert!(
+            e.contains("51 samples at Δt = 0.001 s") && e.contains("--derivatives logged"),
+            "{e}"
+        );
+        let e = Table::new(vec!["a".into(), "b".into()], vec![vec![1.0]]).unwrap_err().to_string();
+        assert_eq!(e, "1 table columns (one per header) given, 2 expected");
+    }
+
+    #[test]
+    fn headers_that_need_quotes_round_trip() {
+        let table =
+            Table::new(vec!["a,b".into(), "say \"x\"".into()], vec![vec![1.0], vec![2.0]]).unwrap();
+        let back = parse(&table.to_csv_string().unwrap()).unwrap();
+        assert_eq!(back.headers(), table.headers());
     }
 }

@@ -51,6 +51,49 @@ pub enum Error {
         /// Length found.
         found: usize,
     },
+    /// A count of channels or columns is wrong (not a length in samples).
+    #[error("{found} {what} given, {expected} expected")]
+    CountMismatch {
+        /// What was counted, plural (`force channels f_<axis> (one per axis)`, …).
+        what: String,
+        /// Expected count.
+        expected: usize,
+        /// Count found.
+        found: usize,
+    },
+    /// The Savitzky–Golay window, a length in seconds, holds too few samples at the
+    /// series' step: most often the time column is not in seconds.
+    #[error(
+        "the Savitzky-Golay window of {window} s holds {samples} sample(s) at Δt = {dt} s, and \
+         needs more than the polynomial order {order}: time must be in seconds (a `t` \
+         column logged in ms gives Δt = 1)"
+    )]
+    WindowTooShort {
+        /// Window (s).
+        window: f64,
+        /// The step (s).
+        dt: f64,
+        /// Samples the window holds.
+        samples: usize,
+        /// Polynomial order.
+        order: usize,
+    },
+    /// A series is shorter than the Savitzky–Golay window its derivatives need.
+    #[error(
+        "too few samples for derivatives: {found} samples, and the Savitzky-Golay window of \
+         {window} s is {required} samples at Δt = {dt} s; record a longer demonstration, or \
+         use the logged velocities and accelerations (`--derivatives logged`)"
+    )]
+    SeriesShorterThanWindow {
+        /// Samples given.
+        found: usize,
+        /// Window samples.
+        required: usize,
+        /// Window (s).
+        window: f64,
+        /// The step (s).
+        dt: f64,
+    },
     /// Not enough samples.
     #[error("too few samples: {found} given, at least {required} needed ({what})")]
     TooFewSamples {
@@ -85,6 +128,23 @@ pub enum Error {
         column: Option<String>,
         /// What is wrong.
         message: String,
+    },
+    /// A table cell to be written is NaN or infinite; `row` counts data rows from 1 (the
+    /// header is line 1 of the file, so the row is on line `row + 1`).
+    #[error(
+        "{}: cannot write the non-finite value {value} in column `{column}`, data row {row} \
+         (no CSV output holds a number that cannot be read back)",
+        file.display()
+    )]
+    NonFiniteOutput {
+        /// The file being written (`<memory>` or `<stdout>` when there is none).
+        file: PathBuf,
+        /// Column name.
+        column: String,
+        /// 1-based data row.
+        row: usize,
+        /// The value.
+        value: f64,
     },
     /// Reading or writing a file failed.
     #[error("{}: {source}", path.display())]

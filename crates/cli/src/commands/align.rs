@@ -22,18 +22,20 @@ pub struct Args {
     #[arg(long, value_name = "K|medoid|dba", default_value = "medoid")]
     reference: String,
     /// DBA refinement steps (with `--reference dba`).
-    #[arg(long, value_name = "N", default_value_t = 10)]
+    #[arg(long, value_name = "N", default_value_t = 10, allow_negative_numbers = true)]
     dba_iterations: usize,
     /// Where velocities and accelerations come from: recompute (Savitzky–Golay
     /// derivatives of the positions) or logged (the file's `v_`/`a_` columns).
     #[arg(long, value_name = "recompute|logged", default_value = "recompute")]
     derivatives: DerivativeMode,
     /// Sakoe–Chiba band half-width (default: no band).
-    #[arg(long, value_name = "W")]
+    #[arg(long, value_name = "W", allow_negative_numbers = true)]
     band: Option<usize>,
     /// Channel normalization before the cost: none, series or pooled.
     #[arg(long, value_name = "none|series|pooled", default_value = "series")]
     normalize: Normalization,
+    #[command(flatten)]
+    limits: super::LimitArgs,
     /// Output directory (created if missing).
     #[arg(long, value_name = "DIR")]
     out_dir: PathBuf,
@@ -73,12 +75,32 @@ pub fn run(args: Args) -> CmdResult {
         }
         outputs.push(out);
     }
+    for out in &outputs {
+        super::refuse_overwriting_inputs(
+            "--out-dir",
+            out,
+            args.demos.iter().map(PathBuf::as_path),
+        )?;
+    }
     let demos = super::read_demonstrations(&args.demos, args.derivatives)?;
+    super::warn_suspicious(&demos, &args.demos);
     let mut opts = AlignOptions::default();
     opts.dtw.band = args.band;
     opts.dtw.normalization = args.normalize;
-    let aligned = align::align_demonstrations(&demos, reference, &opts)
-        .map_err(|e| super::name_files(&e.to_string(), &args.demos))?;
+    opts.dtw.limits = args.limits.limits();
+    let bar = super::progress_bar("aligning");
+    let report_progress = |p: align::Progress| {
+        if let Some(bar) = &bar {
+            bar.set_length(p.cells_total);
+            bar.set_position(p.cells_done);
+        }
+    };
+    let aligned =
+        align::align_demonstrations_with_progress(&demos, reference, &opts, &report_progress)
+            .map_err(|e| super::name_files(&super::explain_align_error(&e), &args.demos))?;
+    if let Some(bar) = bar {
+        bar.finish_and_clear();
+    }
     std::fs::create_dir_all(&args.out_dir)
         .map_err(|e| format!("{}: {e}", args.out_dir.display()))?;
     let mut report = String::new();
@@ -102,5 +124,5 @@ pub fn run(args: Args) -> CmdResult {
             out.display()
         ));
     }
-    super::emit(None, &report)
+    super::print_stdout(&report)
 }

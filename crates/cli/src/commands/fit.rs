@@ -60,6 +60,7 @@ fn reference(spec: &str, count: usize) -> Result<Reference, String> {
 
 /// Runs `forcegen fit`.
 pub fn run(args: Args) -> CmdResult {
+    super::refuse_overwriting_inputs("--out", &args.out, args.demos.iter().map(PathBuf::as_path))?;
     let mut params = PolicyParams::new(args.method).derivatives(args.derivatives).band(args.band);
     for kv in &args.set {
         let (k, v) = kv.split_once('=').ok_or_else(|| format!("--set {kv}: expected key=value"))?;
@@ -73,6 +74,18 @@ pub fn run(args: Args) -> CmdResult {
         return Err("--band sets the alignment; with --aligned nothing is aligned".into());
     }
     let demos = super::read_demonstrations(&args.demos, args.derivatives)?;
+    let warnings = super::warn_suspicious(&demos, &args.demos);
+    let copies = warnings.iter().filter(|w| matches!(w, motion::DataWarning::Identical { .. }));
+    if matches!(args.method, Method::Gwdl | Method::Dlwr) && copies.count() + 1 == demos.len() {
+        return Err(format!(
+            "all {} demonstrations are the same recording: {} learns from the differences \
+             between demonstrations, and every difference is zero; record demonstrations that \
+             differ (another depth, speed or path), or use --method lwr",
+            demos.len(),
+            args.method
+        )
+        .into());
+    }
     let params = params.reference(reference(&args.reference, demos.len())?).check()?;
     let fitted = if args.aligned {
         params.fit_aligned(&demos)
@@ -95,13 +108,12 @@ pub fn run(args: Args) -> CmdResult {
     })?;
     policy.save(&args.out)?;
     let (k, n) = policy.training_size();
-    println!(
-        "{}: {} on axes [{}], {k} demonstrations × {n} aligned points, Δt = {} s, derivatives {}",
+    super::print_stdout(&format!(
+        "{}: {} on axes [{}], {k} demonstrations × {n} aligned points, Δt = {} s, derivatives {}\n",
         args.out.display(),
         policy.method(),
         policy.axes().join(", "),
         policy.dt(),
         policy.derivatives()
-    );
-    Ok(())
+    ))
 }

@@ -13,13 +13,110 @@ pub mod score;
 /// What a subcommand returns; the message is printed on one line to stderr.
 pub type CmdResult = Result<(), Box<dyn std::error::Error + Send + Sync>>;
 
+/// The error of a command whose standard output was closed before everything was
+/// written (`forcegen … | head`). `main` ends quietly with [`STDOUT_CLOSED_EXIT`].
+#[derive(Debug)]
+pub struct StdoutClosed;
+
+impl std::fmt::Display for StdoutClosed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("standard output was closed")
+    }
+}
+
+impl std::error::Error for StdoutClosed {}
+
+/// The exit code when standard output was closed early: 141 = 128 + SIGPIPE, the code a
+/// shell reports for a program ended by a closed pipe, so `set -o pipefail` scripts see
+/// the same status as with other Unix tools.
+pub const STDOUT_CLOSED_EXIT: u8 = 141;
+
+/// Writes `text` to standard output; a closed pipe is [`StdoutClosed`], never a panic.
+pub fn print_stdout(text: &str) -> CmdResult {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Err(Box::new(StdoutClosed)),
+        Err(e) => Err(format!("<stdout>: {e}").into()),
+    }
+}
+
+/// Writes one line to standard error. A closed standard error loses the line but never
+/// stops the command (there is nowhere left to report anything).
+pub fn print_stderr(line: &str) {
+    use std::io::Write;
+    let _ = writeln!(std::io::stderr().lock(), "{line}");
+}
+
 /// Writes `text` to `out` atomically, or to stdout when `out` is `None`.
 pub fn emit(out: Option<&std::path::Path>, text: &str) -> CmdResult {
     match out {
         Some(path) => motion::write_atomic(path, text.as_bytes())?,
+        None => print_stdout(text)?,
+    }
+    Ok(())
+}
+
+/// Writes `table` as CSV to `out` atomically, or to stdout when `out` is `None`. A
+/// non-finite cell is an error naming the output, the column and the row, and nothing
+/// is written.
+pub fn emit_table(out: Option<&std::path::Path>, table: &motion::Table) -> CmdResult {
+    match out {
+        Some(path) => table.write(path)?,
         None => {
-            use std::io::Write;
-            std::io::stdout().write_all(text.as_bytes())?;
+            let text = table.to_csv_string().map_err(|e| match e {
+                motion::Error::NonFiniteOutput { column, row, value, .. } => {
+                    motion::Error::NonFiniteOutput { file: "<stdout>".into(), column, row, value }
+                }
+                other => other,
+            })?;
+            print_stdout(&text)?;
+        }
+    }
+    Ok(())
+}
+
+/// The file `path` names, as far as it can be known: its canonical path, and on unix its
+/// (device, inode), which also identifies hard links. `None` when it does not exist.
+fn identity(path: &std::path::Path) -> Option<(std::path::PathBuf, Option<(u64, u64)>)> {
+    let canonical = std::fs::canonicalize(path).ok()?;
+    #[cfg(unix)]
+    let inode = {
+        use std::os::unix::fs::MetadataExt;
+        std::fs::metadata(&canonical).ok().map(|m| (m.dev(), m.ino()))
+    };
+    #[cfg(not(unix))]
+    let inode = None;
+    Some((canonical, inode))
+}
+
+/// Refuses an output that is one of the inputs, before any work is done: the same
+/// path, the same file through a symbolic link, or (on unix) a hard link to it. An
+/// output that does not exist yet is compared through its canonical directory, so
+/// `dir/../demo.csv` is recognized too.
+pub fn refuse_overwriting_inputs<'a>(
+    flag: &str,
+    out: &std::path::Path,
+    inputs: impl IntoIterator<Item = &'a std::path::Path>,
+) -> CmdResult {
+    let out_id = identity(out).or_else(|| {
+        let name = out.file_name()?;
+        let dir = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(".".as_ref());
+        Some((std::fs::canonicalize(dir).ok()?.join(name), None))
+    });
+    let Some((out_path, out_inode)) = out_id else { return Ok(()) };
+    for input in inputs {
+        let Some((in_path, in_inode)) = identity(input) else { continue };
+        let same_inode = out_inode.is_some() && out_inode == in_inode;
+        if in_path == out_path || same_inode {
+            return Err(format!(
+                "{flag} {} is the input {}: writing it would destroy that input; choose \
+                 another output file",
+                out.display(),
+                input.display()
+            )
+            .into());
         }
     }
     Ok(())
@@ -36,6 +133,19 @@ pub fn name_files(message: &str, paths: &[std::path::PathBuf]) -> String {
     msg
 }
 
+/// Prints a warning for everything suspicious about `demos` (copies, a robot that never
+/// moves, constant forces, mixed sample rates), each naming its file.
+pub fn warn_suspicious(
+    demos: &[motion::Demonstration],
+    paths: &[std::path::PathBuf],
+) -> Vec<motion::DataWarning> {
+    let warnings = motion::inspect_demonstrations(demos);
+    for w in &warnings {
+        print_stderr(&format!("forcegen: warning: {}", name_files(&w.to_string(), paths)));
+    }
+    warnings
+}
+
 /// Reads demonstration CSVs, velocities and accelerations per `derivatives`.
 pub fn read_demonstrations(
     paths: &[std::path::PathBuf],
@@ -43,4 +153,64 @@ pub fn read_demonstrations(
 ) -> Result<Vec<motion::Demonstration>, motion::Error> {
     let read = motion::ReadOptions { derivatives, ..Default::default() };
     paths.iter().map(|p| motion::read_demonstration(p, &read)).collect()
+}
+
+/// The resource limits of a DTW computation or an alignment, as command-line flags.
+#[derive(clap::Args, Clone, Copy, Debug)]
+pub struct LimitArgs {
+    /// Refuse to start above this many DTW cells (the time it takes: about 2 s per 10⁹
+    /// cells on one core; default 2·10¹⁰). Narrow the band first.
+    #[arg(long, value_name = "N", default_value_t = ::align::DEFAULT_MAX_CELLS)]
+    max_cells: u64,
+    /// Refuse to start above this much warping-path memory, in MiB (one byte per band cell
+    /// of every path; default 2048).
+    #[arg(long, value_name = "MIB", default_value_t = ::align::DEFAULT_MAX_PATH_BYTES >> 20)]
+    max_path_mib: u64,
+}
+
+impl LimitArgs {
+    /// The library's limits.
+    pub fn limits(&self) -> ::align::Limits {
+        ::align::Limits {
+            max_cells: self.max_cells,
+            max_path_bytes: self.max_path_mib.saturating_mul(1 << 20),
+        }
+    }
+}
+
+/// An alignment error in the words of the command line: the limit names become flags.
+pub fn explain_align_error(e: &::align::Error) -> String {
+    match e {
+        ::align::Error::TooLarge { what, needed, limit, limit_name } => {
+            let (flag, value) = if *limit_name == "max_cells" {
+                ("--max-cells", needed.to_string())
+            } else {
+                ("--max-path-mib", needed.div_ceil(1 << 20).to_string())
+            };
+            format!(
+                "this needs {needed} {what}, above the limit of {limit}: narrow the Sakoe-Chiba \
+                 band (--band W), shorten or downsample the demonstrations, or raise the limit \
+                 ({flag} {value})"
+            )
+        }
+        other => other.to_string(),
+    }
+}
+
+/// A progress bar on standard error when it is a terminal; nothing otherwise (pipes and
+/// logs get no control characters).
+pub fn progress_bar(message: &str) -> Option<indicatif::ProgressBar> {
+    use std::io::IsTerminal;
+    if !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let bar = indicatif::ProgressBar::new(0);
+    let style = indicatif::ProgressStyle::with_template(
+        "{msg} [{bar:40}] {percent:>3}% of {human_len} DTW cells, eta {eta}",
+    )
+    .map(|s| s.progress_chars("=> "))
+    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar());
+    bar.set_style(style);
+    bar.set_message(message.to_string());
+    Some(bar)
 }

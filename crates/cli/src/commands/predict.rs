@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use generalize::{ForceLimit, OutsideData, Status, TaskPolicy};
 use motion::{DerivativeMode, ReadOptions};
 
-use super::{CmdResult, emit};
+use super::{CmdResult, emit_table};
 
 /// Arguments of `forcegen predict`.
 ///
@@ -51,6 +51,9 @@ pub struct Args {
 
 /// Runs `forcegen predict`.
 pub fn run(args: Args) -> CmdResult {
+    if let Some(out) = &args.out {
+        super::refuse_overwriting_inputs("--out", out, [args.policy.as_path(), &args.desired])?;
+    }
     let mut policy = TaskPolicy::load(&args.policy)?;
     let mut limits = *policy.limits();
     if let Some(c) = args.clamp {
@@ -73,14 +76,15 @@ pub fn run(args: Args) -> CmdResult {
     )?;
     let profile =
         policy.force_profile(&desired).map_err(|e| format!("{}: {e}", args.desired.display()))?;
-    emit(args.out.as_deref(), &profile.table().to_csv_string())?;
+    refuse_non_finite(&profile, &args.desired)?;
+    emit_table(args.out.as_deref(), &profile.table())?;
     let n = profile.t.len();
     let [far, clamped, unsupported] =
         [Status::FAR, Status::CLAMPED, Status::NO_SUPPORT].map(|s| profile.count(s));
     for (i, axis) in profile.axes.iter().enumerate() {
         if far[i] > 0 || clamped[i] > 0 || unsupported[i] > 0 {
             let (lo, hi) = policy.force_bounds(i)?;
-            eprintln!(
+            super::print_stderr(&format!(
                 "forcegen: axis {axis}: of {n} queries, {} farther than {} z-units from the \
                  demonstrations (extrapolation), {} without an active receptive field, {} \
                  forces clamped to [{lo}, {hi}] N (see the status_{axis} column)",
@@ -88,8 +92,34 @@ pub fn run(args: Args) -> CmdResult {
                 policy.limits().distance_threshold,
                 unsupported[i],
                 clamped[i],
-            );
+            ));
         }
     }
     Ok(())
+}
+
+/// A force or distance that is not finite comes from a desired trajectory with values far
+/// outside anything a policy can answer (a cell at 1e300): an error at the first such
+/// row, naming the desired file, instead of an output no reader accepts.
+fn refuse_non_finite(profile: &generalize::ForceProfile, desired: &std::path::Path) -> CmdResult {
+    let columns =
+        profile.axes.iter().zip(&profile.force).map(|(a, c)| (format!("f_{a}"), c)).chain(
+            profile.axes.iter().zip(&profile.distance).map(|(a, c)| (format!("dist_{a}"), c)),
+        );
+    let first = columns
+        .filter_map(|(name, c)| c.iter().position(|v| !v.is_finite()).map(|k| (k, name, c[k])))
+        .min_by_key(|(k, _, _)| *k);
+    match first {
+        None => Ok(()),
+        Some((k, name, value)) => Err(format!(
+            "{}: data row {} (t = {} s): the policy's `{name}` is {value}, not a finite number: \
+             the desired trajectory near this row is far outside any usable range (its \
+             positions, or the velocities and accelerations derived from them); nothing was \
+             written",
+            desired.display(),
+            k + 1,
+            profile.t[k]
+        )
+        .into()),
+    }
 }
