@@ -2,7 +2,7 @@
 //! p with forces) for measuring the alignment of long recordings (`docs/methods.md`,
 //! "Alignment resources"): smooth strokes whose phase is warped differently in each.
 //!
-//! `cargo run --release -p align --example long_demos -- DIR [SAMPLES]`
+//! `cargo run --release -p forcegen-align --example long_demos -- DIR [SAMPLES]`
 
 use motion::{Demonstration, SavitzkyGolay, Trajectory, WriteOptions};
 

@@ -175,14 +175,29 @@ fn cases() -> Vec<Case> {
         case(&format!("{fit} @d1.csv"), &["2 values"], o("out.fgp")),
         case("fit --method best --out @out.fgp @d1.csv @d2.csv", &["best", "gwdl"], o("out.fgp")),
         case(
-            &format!("{fit} --set fields=abc @d1.csv @d2.csv"),
+            "fit --method dlwr --out @out.fgp --set fields=abc @d1.csv @d2.csv",
             &["fields", "whole number"],
+            o("out.fgp"),
+        ),
+        case(
+            &format!("{fit} --set fields=30 @d1.csv @d2.csv"),
+            &["fields", "lr does not use this key", "coupling, nearest"],
+            o("out.fgp"),
+        ),
+        case(
+            "fit --method dlwr --out @out.fgp --set fields=100000 @d1.csv @d2.csv",
+            &["fields", "between 2 and 1000"],
+            o("out.fgp"),
+        ),
+        case(
+            "fit --method dlwr --out @out.fgp --set method=lwpr @d1.csv @d2.csv",
+            &["use --method"],
             o("out.fgp"),
         ),
         case(&format!("{fit} --set fields @d1.csv @d2.csv"), &["key=value"], o("out.fgp")),
         case(
             &format!("{fit} --set colour=red @d1.csv @d2.csv"),
-            &["colour", "unknown key"],
+            &["colour", "does not use this key"],
             o("out.fgp"),
         ),
         case(&format!("{fit} @empty.csv @d2.csv"), &["empty.csv", "empty"], o("out.fgp")),

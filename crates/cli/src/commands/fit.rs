@@ -101,9 +101,18 @@ pub fn run(args: Args) -> CmdResult {
             }
             _ => "",
         };
+        // Errors that compare a demonstration with the first one name both files.
+        let first = match e {
+            generalize::Error::UnequalLengths { .. }
+            | generalize::Error::AxesMismatch { .. }
+            | generalize::Error::DtMismatch { index: Some(_), .. } => args.demos.first(),
+            _ => None,
+        };
+        let first =
+            first.map_or(String::new(), |p| format!(" (demonstration 1 is {})", p.display()));
         match e.demonstration().and_then(|k| args.demos.get(k)) {
-            Some(path) => format!("{}: {e}{hint}", path.display()),
-            None => format!("{e}{hint}"),
+            Some(path) => format!("{}: {e}{hint}{first}", path.display()),
+            None => format!("{e}{hint}{first}"),
         }
     })?;
     policy.save(&args.out)?;

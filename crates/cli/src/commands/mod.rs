@@ -94,7 +94,7 @@ fn identity(path: &std::path::Path) -> Option<(std::path::PathBuf, Option<(u64, 
 /// Refuses an output that is one of the inputs, before any work is done: the same
 /// path, the same file through a symbolic link, or (on unix) a hard link to it. An
 /// output that does not exist yet is compared through its canonical directory, so
-/// `dir/../demo.csv` is recognized too.
+/// a path through `..` that ends at an input is recognized too.
 pub fn refuse_overwriting_inputs<'a>(
     flag: &str,
     out: &std::path::Path,
