@@ -113,6 +113,14 @@ fn setup() -> Files {
         })
         .collect();
     files.write("one_axis.csv", one_axis);
+    files.write(
+        "still_force.csv",
+        map_rows(&demo1, |_, c| {
+            c[1] = "0".into();
+            c[3] = "0".into();
+            c[5] = "0".into();
+        }),
+    );
     files.write("no_x.csv", "t,y\n0,1\n0.001,2\n0.002,3\n");
     files.write("dup.csv", "t,x_n,x_n\n0,1,1\n");
     files.write("series3.csv", "a,b,c\n1,2,3\n4,5,6\n");
@@ -357,6 +365,8 @@ fn cases() -> Vec<Case> {
             &["train.csv", "missing column"],
             o("out.csv"),
         ),
+        // relevance
+        case("relevance @still_force.csv", &["data row 1", "pearson", "constant"], None),
         // score
         case(
             "score --desired @d1.csv --measured @d2.csv --out @d2.csv",

@@ -29,6 +29,18 @@ pub fn run(args: Args) -> CmdResult {
     let demos = super::read_demonstrations(&args.demos, args.derivatives)?;
     let table = generalize::relevance(&demos)
         .map_err(|e| super::name_files(&e.to_string(), &args.demos))?;
+    // No output holds a number no reader takes back: an undefined coefficient is an error.
+    if let Some((k, r)) = table.rows.iter().enumerate().find(|(_, r)| !r.pearson.is_finite()) {
+        return Err(format!(
+            "data row {} (`{}` with `{}`), column `pearson`: the coefficient is undefined \
+             ({}) because one of the two is constant over every demonstration",
+            k + 1,
+            r.input,
+            r.force,
+            r.pearson
+        )
+        .into());
+    }
     let text = if args.json {
         let mut s = serde_json::to_string_pretty(&table)?;
         s.push('\n');
