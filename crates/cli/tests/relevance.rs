@@ -6,6 +6,42 @@ use motion::{Demonstration, Trajectory, WriteOptions};
 
 #[test]
 fn prints_one_coefficient_per_coupling_input() {
+    let (dir, files) = write_demos(false);
+    let out = relevance(&files);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], "input,force,pearson");
+    assert_eq!(lines.len(), 5, "{text}");
+    assert_eq!(lines[1], "x_p,f_n,1.0000");
+    assert_eq!(lines[3], "x_n,f_p,-1.0000");
+    drop(dir);
+}
+
+/// A constant input has no Pearson coefficient: an error naming the row and the pair,
+/// never a NaN in the output.
+#[test]
+fn an_undefined_coefficient_is_an_error_not_a_nan() {
+    let (_dir, files) = write_demos(true);
+    let out = relevance(&files);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(out.stdout.is_empty());
+    assert!(stderr.contains("data row 4") && stderr.contains("`v_n` with `f_p`"), "{stderr}");
+    assert!(stderr.contains("constant"), "{stderr}");
+}
+
+fn relevance(files: &[std::path::PathBuf]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_forcegen"))
+        .arg("relevance")
+        .args(["--derivatives", "logged"])
+        .args(files)
+        .output()
+        .unwrap()
+}
+
+/// Two demonstrations with f_n = 2 x_p and f_p = −x_n; `constant_vn` makes v_n constant.
+fn write_demos(constant_vn: bool) -> (tempfile::TempDir, Vec<std::path::PathBuf>) {
     let dir = tempfile::tempdir().unwrap();
     let n = 100;
     let mut files = Vec::new();
@@ -17,7 +53,14 @@ fn prints_one_coefficient_per_coupling_input() {
             vec!["n".into(), "p".into()],
             t,
             vec![xn.clone(), xp.clone()],
-            vec![vec![1.0; n], (0..n).map(|i| i as f64).collect()],
+            vec![
+                if constant_vn {
+                    vec![1.0; n]
+                } else {
+                    (0..n).map(|i| (i * i % 7) as f64).collect()
+                },
+                (0..n).map(|i| i as f64).collect(),
+            ],
             vec![vec![0.0; n], vec![0.0; n]],
         )
         .unwrap();
@@ -28,19 +71,5 @@ fn prints_one_coefficient_per_coupling_input() {
         motion::write_demonstration(&p, &d, &WriteOptions::default()).unwrap();
         files.push(p);
     }
-    let out = Command::new(env!("CARGO_BIN_EXE_forcegen"))
-        .arg("relevance")
-        .args(["--derivatives", "logged"])
-        .args(&files)
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let text = String::from_utf8(out.stdout).unwrap();
-    let lines: Vec<&str> = text.lines().collect();
-    assert_eq!(lines[0], "input,force,pearson");
-    assert_eq!(lines.len(), 5, "{text}");
-    assert_eq!(lines[1], "x_p,f_n,1.0000");
-    assert_eq!(lines[3], "x_n,f_p,-1.0000");
-    // v_n is constant: undefined coefficient.
-    assert_eq!(lines[4], "v_n,f_p,NaN");
+    (dir, files)
 }
