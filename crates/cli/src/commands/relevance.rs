@@ -33,6 +33,18 @@ pub fn run(args: Args) -> CmdResult {
             None => e.to_string(),
         }
     })?;
+    // No output holds a number no reader takes back: an undefined coefficient is an error.
+    if let Some((k, r)) = table.rows.iter().enumerate().find(|(_, r)| !r.pearson.is_finite()) {
+        return Err(format!(
+            "data row {} (`{}` with `{}`), column `pearson`: the coefficient is undefined \
+             ({}) because one of the two is constant over every demonstration",
+            k + 1,
+            r.input,
+            r.force,
+            r.pearson
+        )
+        .into());
+    }
     let text = if args.json {
         let mut s = serde_json::to_string_pretty(&table)?;
         s.push('\n');
