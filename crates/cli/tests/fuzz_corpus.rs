@@ -50,12 +50,10 @@ replay_test!(lwpr_update);
 replay_test!(nearest);
 replay_test!(fit_set);
 
-/// Inputs the `regress_load` fuzzer found that make a loaded `LwprModel` panic when it
-/// predicts: its payload (`d`, `inv_norm`, … of the receptive fields) is not yet checked
-/// on deserialize. Every regress model is to validate its payload on load (issue 12,
-/// item 2, in the regress crate); this test replays them once that lands.
+/// Inputs the `regress_load` fuzzer found that made a loaded `LwprModel` panic when it
+/// predicted, before its payload (`d`, `c`, … of the receptive fields) was checked on
+/// deserialize: they must now be refused or answer without a panic.
 #[test]
-#[ignore = "LwprModel does not validate its payload on deserialize yet"]
 fn regress_load_lwpr_payloads() {
     let n = replay("regress_load_lwpr", entry::regress_load);
     assert!(n > 0);
