@@ -12,9 +12,8 @@ use crate::savgol::{SavitzkyGolay, WindowWeights};
 /// samples ahead; this one does not, so it is available at once but noisier and, on
 /// motion that is not polynomial over the window, biased. With a window-end fit the
 /// estimate is exact on polynomials of degree ≤ `order`. A lower order than the centred
-/// filter's (for example 2 over the same 51 ms) keeps the noise down: docs/methods.md
-/// ("Inside a control loop") gives the measured difference from the centred estimate on
-/// the fixtures.
+/// filter's (for example 2 over the same 51 ms) keeps the noise down (docs/methods.md,
+/// "Inside a control loop").
 ///
 /// Until W samples have been seen, [`CausalDerivatives::update`] fits the samples it has
 /// with backward differences and says it is not ready.
