@@ -530,8 +530,7 @@ impl TaskPolicy {
         }
         let limits = &self.p.limits;
         let mut status = Status::INSIDE;
-        // `!(d <= thr)` also flags a NaN distance.
-        if !(q.distance <= limits.distance_threshold) {
+        if q.distance.is_nan() || q.distance > limits.distance_threshold {
             status |= Status::FAR;
         }
         if !q.supported {
