@@ -12,8 +12,9 @@ use crate::savgol::{SavitzkyGolay, WindowWeights};
 /// samples ahead; this one does not, so it is available at once but noisier and, on
 /// motion that is not polynomial over the window, biased. With a window-end fit the
 /// estimate is exact on polynomials of degree ≤ `order`. A lower order than the centred
-/// filter's (for example 2 over the same 51 ms) keeps the noise down (docs/methods.md,
-/// "Inside a control loop").
+/// filter's (for example 2 over the same 51 ms) keeps the noise down. On the fixtures the
+/// causal velocity is within 2 % (RMS) of the centred one, the acceleration only within
+/// 34–84 % (docs/methods.md, "Inside a control loop").
 ///
 /// Until W samples have been seen, [`CausalDerivatives::update`] fits the samples it has
 /// with backward differences and says it is not ready.
