@@ -1,6 +1,8 @@
 //! Fit time of every method on three fixture-sized demonstrations, and `predict` /
 //! `predict_tracked` per query per axis along an 8400-sample trajectory (the goal for
-//! GWDL and DLWR: under 1 µs per query per axis tracked).
+//! GWDL and DLWR: under 1 µs per query per axis tracked), and `TaskPolicy::step` per
+//! step, every axis at once, limits and statuses included (divide by the axis count for
+//! the per-axis cost).
 //!
 //! Uses `fixtures/demo{1,2,3}.csv` aligned onto demonstration 3 when they exist;
 //! otherwise three synthetic plunge-and-stroke demonstrations on one 8400-point timeline
@@ -92,6 +94,34 @@ fn benches(c: &mut Criterion) {
                 })
             });
         }
+    }
+    g.finish();
+
+    let mut g = c.benchmark_group(format!("step/{source}"));
+    g.throughput(Throughput::Elements(d.len() as u64));
+    for method in Method::ALL {
+        let policy = PolicyParams::new(method).check().unwrap().fit_set(&set).unwrap();
+        let na = policy.axes().len();
+        let states: Vec<[Vec<f64>; 3]> = (0..d.len())
+            .map(|k| {
+                [
+                    (0..na).map(|i| d.position(i)[k]).collect(),
+                    (0..na).map(|i| d.velocity(i)[k]).collect(),
+                    (0..na).map(|i| d.acceleration(i)[k]).collect(),
+                ]
+            })
+            .collect();
+        g.bench_function(method.name(), |b| {
+            b.iter(|| {
+                let mut state = policy.step_state();
+                let mut acc = 0.0;
+                for [x, v, a] in &states {
+                    let out = policy.step(black_box(x), v, a, &mut state).unwrap();
+                    acc += out[0].force + f64::from(out[1].status.bits());
+                }
+                acc
+            })
+        });
     }
     g.finish();
 }
