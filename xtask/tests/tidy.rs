@@ -283,12 +283,12 @@ fn a_broken_reference_is_caught() {
     .unwrap();
     let problems = path_problems(root);
     let want = [
-        "crates/a/src/lib.rs:2: `docs/plant.md#no-such-heading`: docs/plant.md has no heading #no-such-heading",
-        "crates/a/src/lib.rs:3: `docs/gone.md`: no such file or folder",
-        "crates/a/src/lib.rs:3: `crates/a/src/missing.rs`: no such file or folder",
-        "crates/a/src/lib.rs:4: refers to PLANT.md, which is not part of the repository",
-        "crates/a/src/lib.rs:4: `PLANT.md`: no such file or folder",
-        "crates/a/src/lib.rs:5: `fixtures/demo{1,2}.csv`: no such file or folder",
+        "crates/a/src/lib.rs:2: `docs/plant.md#no-such-heading`: docs/plant.md has no heading #no-such-heading".to_string(),
+        "crates/a/src/lib.rs:3: `docs/gone.md`: no such file or folder".to_string(),
+        "crates/a/src/lib.rs:3: `crates/a/src/missing.rs`: no such file or folder".to_string(),
+        format!("crates/a/src/lib.rs:4: refers to {spec}, which is not part of the repository"),
+        format!("crates/a/src/lib.rs:4: `{spec}`: no such file or folder"),
+        "crates/a/src/lib.rs:5: `fixtures/demo{1,2}.csv`: no such file or folder".to_string(),
     ];
     assert_eq!(problems, want);
 }
