@@ -243,6 +243,11 @@ fn cases() -> Vec<Case> {
         ),
         case(
             &format!("{fit} @no_fp.csv @d2.csv"),
+            &["no_fp.csv", "f_p missing", "ambiguous", "--axes n"],
+            o("out.fgp"),
+        ),
+        case(
+            &format!("{fit} --axes n,p @no_fp.csv @d2.csv"),
             &["no_fp.csv", "f_p", "missing column"],
             o("out.fgp"),
         ),

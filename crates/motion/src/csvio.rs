@@ -286,12 +286,26 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 }
 
 /// How a demonstration CSV is read.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct ReadOptions {
     /// Where velocities and accelerations come from.
     pub derivatives: DerivativeMode,
     /// The Savitzky–Golay filter for recomputed or missing derivatives.
     pub savgol: SavitzkyGolay,
+    /// The axes to read, in this order (`x_<axis>`, `v_<axis>`, `a_<axis>`, `f_<axis>`
+    /// for each); every other column is ignored, whatever its name. `None`: every
+    /// `x_<axis>` column is an axis, which a demonstration accepts only when each of them
+    /// has its `f_<axis>` column (a log with, say, `x_cmd` and no `f_cmd` is ambiguous and
+    /// an error that lists the candidates).
+    pub axes: Option<Vec<String>>,
+}
+
+impl ReadOptions {
+    /// These options reading exactly `axes`.
+    pub fn with_axes(mut self, axes: Vec<String>) -> Self {
+        self.axes = Some(axes);
+        self
+    }
 }
 
 /// The axis names of a demonstration table: the `x_<axis>` columns in header order.
@@ -347,8 +361,74 @@ fn in_file(table: &Table, e: Error) -> Error {
     }
 }
 
+/// The axes to read: the explicit ones (each must have its `x_` column), or every
+/// `x_<axis>` column; with `forces`, auto-detection must find an `f_<axis>` column for
+/// every candidate, otherwise the choice is left to the caller.
+fn chosen_axes(table: &Table, opts: &ReadOptions, forces: bool) -> Result<Vec<String>> {
+    let csv = |message: String| Error::Csv {
+        file: table.source().to_path_buf(),
+        line: Some(1),
+        column: None,
+        message,
+    };
+    match &opts.axes {
+        Some(axes) => {
+            if axes.is_empty() {
+                return Err(csv("no axes named (an empty axis list)".into()));
+            }
+            for (k, a) in axes.iter().enumerate() {
+                if axes[..k].contains(a) {
+                    return Err(csv(format!("axis `{a}` is named twice")));
+                }
+                if table.get(&format!("x_{a}")).is_none() {
+                    return Err(csv(format!(
+                        "no column `x_{a}` for the named axis `{a}` (position columns present: {})",
+                        axes_of(table).map(|c| c.join(", ")).unwrap_or_else(|_| "none".into())
+                    )));
+                }
+            }
+            Ok(axes.clone())
+        }
+        None => {
+            let axes = axes_of(table)?;
+            if forces {
+                let lacking: Vec<&String> =
+                    axes.iter().filter(|a| table.get(&format!("f_{a}")).is_none()).collect();
+                if !lacking.is_empty() && lacking.len() < axes.len() {
+                    return Err(csv(format!(
+                        "which columns are axes is ambiguous: the position columns name axes \
+                         [{}], but [{}] have no force column ({}); name the axes explicitly \
+                         (`--axes {}` on the command line, `ReadOptions::axes` in the \
+                         library) and every other column is ignored",
+                        axes.join(", "),
+                        lacking.iter().map(|a| a.as_str()).collect::<Vec<_>>().join(", "),
+                        lacking
+                            .iter()
+                            .map(|a| format!("f_{a} missing"))
+                            .collect::<Vec<_>>()
+                            .join(", "),
+                        axes.iter()
+                            .filter(|a| !lacking.contains(a))
+                            .map(String::as_str)
+                            .collect::<Vec<_>>()
+                            .join(",")
+                    )));
+                }
+            }
+            Ok(axes)
+        }
+    }
+}
+
 fn trajectory_of(table: &Table, opts: &ReadOptions) -> Result<Trajectory> {
-    let axes = axes_of(table)?;
+    trajectory_with_axes(table, opts, chosen_axes(table, opts, false)?)
+}
+
+fn trajectory_with_axes(
+    table: &Table,
+    opts: &ReadOptions,
+    axes: Vec<String>,
+) -> Result<Trajectory> {
     let (t, dt) = time_of(table)?;
     let x: Vec<Vec<f64>> = axes
         .iter()
@@ -376,7 +456,9 @@ fn trajectory_of(table: &Table, opts: &ReadOptions) -> Result<Trajectory> {
 
 /// A demonstration from a table in the demonstration schema (`f_<axis>` required).
 pub fn demonstration_from_table(table: &Table, opts: &ReadOptions) -> Result<Demonstration> {
-    let traj = trajectory_from_table(table, opts)?;
+    let traj = chosen_axes(table, opts, true)
+        .and_then(|axes| trajectory_with_axes(table, opts, axes))
+        .map_err(|e| in_file(table, e))?;
     let f: Vec<Vec<f64>> = traj
         .axes()
         .iter()

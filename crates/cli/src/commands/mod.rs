@@ -146,12 +146,18 @@ pub fn warn_suspicious(
     warnings
 }
 
-/// Reads demonstration CSVs, velocities and accelerations per `derivatives`.
+/// Reads demonstration CSVs, velocities and accelerations per `derivatives`, the named
+/// axes only when `axes` is given.
 pub fn read_demonstrations(
     paths: &[std::path::PathBuf],
     derivatives: motion::DerivativeMode,
+    axes: Option<&[String]>,
 ) -> Result<Vec<motion::Demonstration>, motion::Error> {
-    let read = motion::ReadOptions { derivatives, ..Default::default() };
+    let read = motion::ReadOptions {
+        derivatives,
+        axes: axes.map(<[String]>::to_vec),
+        ..Default::default()
+    };
     paths.iter().map(|p| motion::read_demonstration(p, &read)).collect()
 }
 

@@ -29,6 +29,10 @@ pub struct Args {
     /// was fitted).
     #[arg(long, value_name = "recompute|logged")]
     derivatives: Option<DerivativeMode>,
+    /// The axes to read from the desired trajectory, comma-separated (default: every
+    /// `x_<axis>` column; the policy takes its own axes by name and ignores the rest).
+    #[arg(long, value_name = "n,p", value_delimiter = ',')]
+    axes: Option<Vec<String>>,
     /// Clamp every force to ±N newtons (default: the policy's limit, a quarter of each
     /// axis's demonstrated force span beyond that span).
     #[arg(long, value_name = "N", conflicts_with = "force_margin", allow_negative_numbers = true)]
@@ -72,7 +76,7 @@ pub fn run(args: Args) -> CmdResult {
     let mode = args.derivatives.unwrap_or(policy.derivatives());
     let desired = motion::read_trajectory(
         &args.desired,
-        &ReadOptions { derivatives: mode, ..Default::default() },
+        &ReadOptions { derivatives: mode, axes: args.axes.clone(), ..Default::default() },
     )?;
     let profile =
         policy.force_profile(&desired).map_err(|e| format!("{}: {e}", args.desired.display()))?;
