@@ -595,7 +595,13 @@ mod tests {
         assert!(e.contains("not finite"), "{e}");
         let t = parse(&demo_csv(120).replace("f_p", "g_p")).unwrap();
         let e = demonstration_from_table(&t, &ReadOptions::default()).unwrap_err().to_string();
+        assert!(e.contains("f_p missing") && e.contains("ambiguous"), "{e}");
+        let named = ReadOptions::default().with_axes(vec!["n".into(), "p".into()]);
+        let e = demonstration_from_table(&t, &named).unwrap_err().to_string();
         assert!(e.contains("f_p") && e.contains("missing column"), "{e}");
+        // Only the named axis is read; the other columns are ignored.
+        let only_n = ReadOptions::default().with_axes(vec!["n".into()]);
+        assert_eq!(demonstration_from_table(&t, &only_n).unwrap().axes(), ["n"]);
     }
 
     #[test]
