@@ -5,7 +5,7 @@
 use regress::faer::MatRef;
 use regress::{Dataset, Fit, FitOrder, LwprModel, LwprParams, Standardizer};
 
-/// Number of epochs of the paper's LWPR baseline ([`fit_lwpr_baseline`]).
+/// Number of epochs of the paper's LWPR baseline (passes over the shuffled training set).
 pub const BASELINE_EPOCHS: usize = 10;
 
 /// The prediction cutoff of the reference library's Matlab (`lwpr_predict.m`) and Python
