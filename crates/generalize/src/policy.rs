@@ -339,15 +339,7 @@ impl CheckedPolicyParams {
             return Err(Error::TooFewDemonstrations { found: demos.len(), required: 2 });
         }
         // Axes are compared before alignment so that the error names the demonstration.
-        for (index, d) in demos.iter().enumerate().skip(1) {
-            if d.axes() != demos[0].axes() {
-                return Err(Error::AxesMismatch {
-                    index,
-                    expected: demos[0].axes().join(", "),
-                    found: d.axes().join(", "),
-                });
-            }
-        }
+        crate::training::check_same_axes(demos)?;
         let sg = SavitzkyGolay::default();
         let prepared: Vec<Demonstration> = demos
             .iter()

@@ -53,16 +53,8 @@ pub fn pearson(a: &[f64], b: &[f64]) -> f64 {
 /// coefficients need no common timeline, so the demonstrations are not aligned.
 pub fn relevance(demos: &[Demonstration]) -> Result<Relevance> {
     let first = demos.first().ok_or(Error::TooFewDemonstrations { found: 0, required: 1 })?;
+    crate::training::check_same_axes(demos)?;
     let axes = first.axes();
-    for (index, d) in demos.iter().enumerate() {
-        if d.axes() != axes {
-            return Err(Error::AxesMismatch {
-                index,
-                expected: axes.join(", "),
-                found: d.axes().join(", "),
-            });
-        }
-    }
     let cat = |get: &dyn Fn(&Demonstration) -> &[f64]| -> Vec<f64> {
         demos.iter().flat_map(|d| get(d).iter().copied()).collect()
     };

@@ -41,20 +41,28 @@ pub struct TrainingSet {
 /// Relative tolerance when comparing sample steps.
 pub const DT_TOLERANCE: f64 = 1e-3;
 
+/// Checks that every demonstration has the axes of the first, in the same order; the
+/// error names the first that does not.
+pub(crate) fn check_same_axes(demos: &[Demonstration]) -> Result<()> {
+    let Some(first) = demos.first() else { return Ok(()) };
+    match demos.iter().position(|d| d.axes() != first.axes()) {
+        Some(index) => Err(Error::AxesMismatch {
+            index,
+            expected: first.axes().join(", "),
+            found: demos[index].axes().join(", "),
+        }),
+        None => Ok(()),
+    }
+}
+
 /// Checks that K ≥ 2 demonstrations share axes, length and step; returns the mean step.
 pub fn check_aligned(demos: &[Demonstration]) -> Result<f64> {
     if demos.len() < 2 {
         return Err(Error::TooFewDemonstrations { found: demos.len(), required: 2 });
     }
+    check_same_axes(demos)?;
     let first = &demos[0];
     for (index, d) in demos.iter().enumerate().skip(1) {
-        if d.axes() != first.axes() {
-            return Err(Error::AxesMismatch {
-                index,
-                expected: first.axes().join(", "),
-                found: d.axes().join(", "),
-            });
-        }
         if d.len() != first.len() {
             return Err(Error::UnequalLengths { index, expected: first.len(), found: d.len() });
         }
