@@ -309,17 +309,15 @@ pub fn align_demonstrations_with_progress(
     opts: &AlignOptions,
     progress: &(dyn Fn(Progress) + Sync),
 ) -> Result<Aligned> {
-    let first =
-        demos.first().ok_or_else(|| Error::Demonstrations("no demonstrations to align".into()))?;
+    let first = demos.first().ok_or(Error::NoDemonstrations)?;
     let axes = first.axes();
     for (k, d) in demos.iter().enumerate().skip(1) {
         if d.axes() != axes {
-            return Err(Error::Demonstrations(format!(
-                "demonstration {} has axes [{}], demonstration 1 has [{}]",
-                k + 1,
-                d.axes().join(", "),
-                axes.join(", ")
-            )));
+            return Err(Error::AxesMismatch {
+                index: k,
+                expected: axes.to_vec(),
+                found: d.axes().to_vec(),
+            });
         }
     }
     let kinds = opts.channels.kinds();
@@ -343,7 +341,8 @@ pub fn align_demonstrations_with_progress(
     let full: Vec<Vec<f64>> = demos.iter().map(full_matrix).collect();
     let raw: Vec<Vec<f64>> = full.iter().map(|f| features(f, a, &kinds)).collect();
     for (k, r) in raw.iter().enumerate() {
-        check_series(&format!("demonstration {}", k + 1), r, c)?;
+        check_series("cost features", r, c)
+            .map_err(|e| Error::Demonstration { index: k, source: Box::new(e) })?;
     }
     let pooled = (opts.dtw.normalization == Normalization::Pooled).then(|| {
         let views: Vec<&[f64]> = raw.iter().map(Vec::as_slice).collect();

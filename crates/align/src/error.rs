@@ -111,12 +111,48 @@ pub enum Error {
         /// The field of [`crate::Limits`] that holds it.
         limit_name: &'static str,
     },
-    /// Demonstrations that cannot be aligned together (too few, different axes).
-    #[error("demonstrations: {0}")]
-    Demonstrations(String),
+    /// An empty list of demonstrations was given.
+    #[error("no demonstrations to align")]
+    NoDemonstrations,
+    /// A demonstration does not have the axes of the first one.
+    #[error(
+        "demonstration {} has axes [{}], demonstration 1 has [{}]",
+        index + 1,
+        found.join(", "),
+        expected.join(", ")
+    )]
+    AxesMismatch {
+        /// 0-based index of the offending demonstration (messages count from 1).
+        index: usize,
+        /// The first demonstration's axes.
+        expected: Vec<String>,
+        /// This demonstration's axes.
+        found: Vec<String>,
+    },
+    /// The values of demonstration `index` (0-based; messages count from 1) cannot be
+    /// aligned (empty, non-finite).
+    #[error("demonstration {}: {source}", index + 1)]
+    Demonstration {
+        /// 0-based index of the demonstration in the list given.
+        index: usize,
+        /// What is wrong with it.
+        #[source]
+        source: Box<Error>,
+    },
     /// Building an aligned demonstration failed.
     #[error(transparent)]
     Motion(#[from] motion::Error),
+}
+
+impl Error {
+    /// The 0-based index of the demonstration this error is about, if it is about one: a
+    /// caller that read the demonstrations from files names the file with it.
+    pub fn demonstration(&self) -> Option<usize> {
+        match self {
+            Self::AxesMismatch { index, .. } | Self::Demonstration { index, .. } => Some(*index),
+            _ => None,
+        }
+    }
 }
 
 /// The result type of this crate.

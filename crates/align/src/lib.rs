@@ -51,4 +51,4 @@ pub use dtw::{
 };
 pub use error::{Error, Result};
 pub use lb::lb_keogh;
-pub use series::Normalization;
+pub use series::{CONSTANT_REL, Normalization};

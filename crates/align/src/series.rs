@@ -100,8 +100,25 @@ pub(crate) fn moments(series: &[&[f64]], channels: usize) -> (Vec<f64>, Vec<f64>
             }
         }
     }
-    let std = var.iter().map(|q| (q / count).sqrt()).collect();
+    let std = var
+        .iter()
+        .zip(&mean)
+        .map(|(q, m)| {
+            let spread = (q / count).sqrt();
+            if is_constant(spread, *m) { 1.0 } else { spread }
+        })
+        .collect();
     (mean, std)
+}
+
+/// The relative spread at or below which a channel is constant: the same constant-column
+/// rule, with the same value, as `forcegen_regress::Standardizer` (a test checks both agree;
+/// align does not depend on regress). A constant channel is only shifted, so it enters the
+/// cost as (rounding-level) zeros instead of having its rounding noise blown up to order one.
+pub const CONSTANT_REL: f64 = 1e-12;
+
+fn is_constant(spread: f64, mean: f64) -> bool {
+    !(spread > CONSTANT_REL * mean.abs() && spread > 0.0)
 }
 
 pub(crate) fn scale_into(
@@ -113,9 +130,8 @@ pub(crate) fn scale_into(
 ) {
     for row in out.chunks_exact_mut(channels) {
         for (k, v) in row.iter_mut().enumerate() {
-            // A constant channel carries no shape information: it becomes all zeros.
-            let s = if std[k] > 0.0 { 1.0 / std[k] } else { 0.0 };
-            *v = (*v - mean[k]) * s * w.map_or(1.0, |w| w[k]);
+            // `moments` gives a constant channel the scale 1, so `std` is never 0 here.
+            *v = (*v - mean[k]) * (1.0 / std[k]) * w.map_or(1.0, |w| w[k]);
         }
     }
 }
@@ -170,7 +186,7 @@ mod tests {
     }
 
     #[test]
-    fn per_series_z_scores_and_constant_channels_vanish() {
+    fn per_series_z_scores_and_constant_channels_are_only_shifted() {
         let s = [1.0, 5.0, 2.0, 5.0, 3.0, 5.0];
         let p = prepare(&[&s], 2, Normalization::PerSeries, None);
         let col0: Vec<f64> = p[0].iter().step_by(2).copied().collect();
@@ -178,6 +194,14 @@ mod tests {
         let var: f64 = col0.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / 3.0;
         assert!(mean.abs() < 1e-15 && (var - 1.0).abs() < 1e-12);
         assert!(p[0].iter().skip(1).step_by(2).all(|v| *v == 0.0));
+    }
+
+    #[test]
+    fn rounding_noise_of_a_large_constant_is_not_blown_up() {
+        // 1e6 plus noise at the 1e-10 level: a spread far below 1e-12 · |mean|.
+        let s = [1e6, 0.0, 1e6 + 1e-10, 1.0, 1e6 - 1e-10, 2.0];
+        let p = prepare(&[&s], 2, Normalization::PerSeries, None);
+        assert!(p[0].iter().step_by(2).all(|v| v.abs() < 1e-9), "{:?}", p[0]);
     }
 
     #[test]

@@ -209,3 +209,24 @@ fn limits_refuse_large_alignments_and_progress_is_reported() {
     assert_eq!(banded.cells, 2 * forcegen_align::band_cells(260, 260, Some(10)));
     assert!(forcegen_align::band_cells(260, 260, Some(10)) <= 260 * 21);
 }
+
+/// Alignment z-scores and regression standardization share one constant-column rule.
+#[test]
+fn constant_channel_rule_is_the_standardizers() {
+    assert_eq!(forcegen_align::CONSTANT_REL, regress::CONSTANT_REL);
+    use regress::faer::Mat;
+    // A channel whose spread is just under, and one just over, the threshold.
+    for (spread_rel, constant) in [(0.5e-12, true), (4e-12, false)] {
+        let x = [1e3 * (1.0 - spread_rel), 1e3 * (1.0 + spread_rel)];
+        let s =
+            regress::Standardizer::fit(Mat::from_fn(2, 1, |i, _| x[i]).as_ref()).unwrap();
+        assert_eq!(s.scale()[0] == 1.0, constant, "standardizer at {spread_rel}");
+        let opts = forcegen_align::DtwOptions {
+            normalization: forcegen_align::Normalization::PerSeries,
+            ..Default::default()
+        };
+        // Shifted only, the pair stays at rounding level; z-scored, it becomes ±1.
+        let d = forcegen_align::dtw_distance(&x, &[0.0, 0.0], 1, &opts).unwrap().unwrap();
+        assert_eq!(d < 1e-6, constant, "alignment at {spread_rel}: distance {d}");
+    }
+}

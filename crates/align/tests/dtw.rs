@@ -5,8 +5,8 @@ use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-/// Z-scores (ddof 0, constant channels → 0) and weights, written straight from the
-/// definitions, independent of the crate's code.
+/// Z-scores (ddof 0; a constant channel, spread ≤ 1e-12 · |mean|, only shifted) and
+/// weights, written straight from the definitions, independent of the crate's code.
 fn normalize(series: &[&[f64]], c: usize, opts: &DtwOptions) -> Vec<Vec<f64>> {
     let stats = |set: &[&[f64]], k: usize| {
         let vals: Vec<f64> =
@@ -27,7 +27,8 @@ fn normalize(series: &[&[f64]], c: usize, opts: &DtwOptions) -> Vec<Vec<f64>> {
                 };
                 let w = opts.weights.as_ref().map_or(1.0, |w| w[k]).sqrt();
                 for v in out.iter_mut().skip(k).step_by(c) {
-                    *v = if std > 0.0 { (*v - mean) / std * w } else { 0.0 };
+                    let constant = !(std > 1e-12 * mean.abs() && std > 0.0);
+                    *v = if constant { (*v - mean) * w } else { (*v - mean) / std * w };
                 }
             }
             out

@@ -298,8 +298,13 @@ fn cases() -> Vec<Case> {
         case(&format!("{predict} --clamp nan"), &["clamp", "NaN"], o("out.csv")),
         case(
             "predict --policy @policy.fgp --desired @huge.csv --out @out.csv",
-            &["huge.csv", "data row 2976", "not a finite number"],
+            &["huge.csv", "line 3002", "column `x_p`", "beyond ±1e100"],
             o("out.csv"),
+        ),
+        case(
+            &format!("{fit} @d1.csv @d2.csv @huge.csv"),
+            &["huge.csv", "line 3002", "column `x_p`", "beyond ±1e100"],
+            o("out.fgp"),
         ),
         case(
             "predict --policy @policy.fgp --desired @one_axis.csv --out @out.csv",

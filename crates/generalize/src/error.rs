@@ -150,6 +150,18 @@ pub enum Error {
         /// Count found.
         found: usize,
     },
+    /// The average trajectory `s_av` of an axis cannot be searched for Eq. 9 (values so
+    /// large that they overflow in z-units, too many points).
+    #[error(
+        "axis `{axis}`: the average trajectory of the demonstrations cannot be searched for \
+         the nearest point (Eq. 9): {reason}; check the demonstrations' values and units"
+    )]
+    AveragePath {
+        /// The axis.
+        axis: String,
+        /// What is wrong.
+        reason: String,
+    },
     /// A parameter is out of its domain, unknown, or not used by the method.
     #[error("invalid parameter `{name}` = `{value}`: {reason}")]
     InvalidParameter {
@@ -188,6 +200,7 @@ impl Error {
             | Self::UnequalLengths { index, .. }
             | Self::AxesMismatch { index, .. } => Some(*index),
             Self::DtMismatch { index, .. } => *index,
+            Self::Align(e) => e.demonstration(),
             _ => None,
         }
     }

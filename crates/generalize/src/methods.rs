@@ -43,7 +43,7 @@ impl Method {
     }
 
     /// Whether the method needs the nearest point `s_min` of Eq. 9 to predict.
-    pub fn uses_nearest(self) -> bool {
+    pub(crate) fn uses_nearest(self) -> bool {
         matches!(self, Self::Gwdl | Self::Dlwr)
     }
 

@@ -381,11 +381,7 @@ impl CheckedPolicyParams {
                     Error::Regress { axis: name.clone(), what: "standardizer", source }
                 })?;
                 let path = AveragePath::new(a.s_av.data.clone(), a.s.cols, training.nearest, st)
-                    .map_err(|reason| Error::InvalidParameter {
-                        name: "average trajectory".into(),
-                        value: name.clone(),
-                        reason,
-                    })?;
+                    .map_err(|reason| Error::AveragePath { axis: name.clone(), reason })?;
                 AxisPolicy::new(name, model, path)
             })
             .collect::<Result<_>>()?;

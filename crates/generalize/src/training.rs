@@ -136,7 +136,7 @@ impl TrainingSet {
 
     /// The difference sequences `D^(k1,k2)`, k1 < k2, of axis `i` as lists of rows (the
     /// positive half from which DLWR's centres are placed).
-    pub fn difference_sequences(&self, i: usize) -> Vec<Vec<Vec<f64>>> {
+    pub(crate) fn difference_sequences(&self, i: usize) -> Vec<Vec<Vec<f64>>> {
         let ax = &self.axes[i];
         let n = self.n;
         self.pairs()
@@ -148,7 +148,7 @@ impl TrainingSet {
     }
 
     /// The average trajectory of axis `i` as a list of rows.
-    pub fn average_sequence(&self, i: usize) -> Vec<Vec<f64>> {
+    pub(crate) fn average_sequence(&self, i: usize) -> Vec<Vec<f64>> {
         let ax = &self.axes[i];
         (0..self.n).map(|r| ax.s_av.row(r).to_vec()).collect()
     }

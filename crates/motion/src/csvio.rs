@@ -158,6 +158,17 @@ impl Table {
                         format!("`{cell}` is not finite"),
                     ));
                 }
+                if v.abs() > crate::MAX_MAGNITUDE {
+                    return Err(csv_err(
+                        Some(line()),
+                        Some(h[j].clone()),
+                        format!(
+                            "`{cell}` is beyond ±{:e}, the largest magnitude forcegen \
+                             computes with: check the units and the recording",
+                            crate::MAX_MAGNITUDE
+                        ),
+                    ));
+                }
                 columns[j].push(v);
             }
         }

@@ -15,6 +15,20 @@ pub enum Error {
         /// The offending value.
         value: f64,
     },
+    /// A value is finite but beyond [`crate::MAX_MAGNITUDE`].
+    #[error(
+        "value {value} in channel `{channel}` at sample {index} is beyond ±{max:e}: check the \
+         units and the recording",
+        max = crate::MAX_MAGNITUDE
+    )]
+    TooLarge {
+        /// Channel name (`t`, `x_n`, …).
+        channel: String,
+        /// 0-based sample index.
+        index: usize,
+        /// The offending value.
+        value: f64,
+    },
     /// Sample times do not strictly increase.
     #[error("time does not strictly increase at sample {index} (t[{prev}] = {t_prev}, t[{index}] = {t})", prev = index - 1)]
     TimeNotIncreasing {

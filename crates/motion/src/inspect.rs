@@ -47,40 +47,52 @@ pub enum DataWarning {
     },
 }
 
-impl std::fmt::Display for DataWarning {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+impl DataWarning {
+    /// The warning in words, each demonstration called by `name(index)` (0-based): a
+    /// program that read them from files passes their paths, so nothing has to rewrite the
+    /// message. [`Display`](std::fmt::Display) calls them "demonstration 1", "demonstration 2", ….
+    ///
+    /// ```
+    /// use forcegen_motion::DataWarning;
+    /// let w = DataWarning::Motionless { demonstration: 1 };
+    /// let files = ["a.csv", "b.csv"];
+    /// assert!(w.describe(|k| files[k].to_string()).starts_with("b.csv: the robot does not move"));
+    /// ```
+    pub fn describe(&self, name: impl Fn(usize) -> String) -> String {
         match self {
-            Self::Identical { first, second } => write!(
-                f,
-                "demonstration {} is identical to demonstration {} (same positions and forces \
-                 at every sample): a copy adds no information, and the difference set of \
-                 GWDL and DLWR is zero for the pair",
-                second + 1,
-                first + 1
+            Self::Identical { first, second } => format!(
+                "{} is identical to {} (same positions and forces at every sample): a copy \
+                 adds no information, and the difference set of GWDL and DLWR is zero for the \
+                 pair",
+                name(*second),
+                name(*first)
             ),
-            Self::Motionless { demonstration } => write!(
-                f,
-                "demonstration {}: the robot does not move (every axis stays within {} of \
-                 the range the others cover); the policy learns nothing about motion from it",
-                demonstration + 1,
+            Self::Motionless { demonstration } => format!(
+                "{}: the robot does not move (every axis stays within {} of the range the \
+                 others cover); the policy learns nothing about motion from it",
+                name(*demonstration),
                 MOTIONLESS_FRACTION
             ),
-            Self::ConstantForce { demonstration, axis, value } => write!(
-                f,
-                "demonstration {}: the force of axis `{axis}` is {value} at every sample \
-                 (is the sensor connected?)",
-                demonstration + 1
+            Self::ConstantForce { demonstration, axis, value } => format!(
+                "{}: the force of axis `{axis}` is {value} at every sample (is the sensor \
+                 connected?)",
+                name(*demonstration)
             ),
-            Self::MixedRates { demonstration, dt, first_dt } => write!(
-                f,
-                "demonstration {}: sampled every {dt} s ({:.6} Hz), demonstration 1 every \
-                 {first_dt} s ({:.6} Hz); resample them onto one rate (motion::resample) \
-                 before aligning",
-                demonstration + 1,
+            Self::MixedRates { demonstration, dt, first_dt } => format!(
+                "{}: sampled every {dt} s ({:.6} Hz), {} every {first_dt} s ({:.6} Hz); \
+                 resample them onto one rate (motion::resample) before aligning",
+                name(*demonstration),
                 1.0 / dt,
+                name(0),
                 1.0 / first_dt
             ),
         }
+    }
+}
+
+impl std::fmt::Display for DataWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.describe(|k| format!("demonstration {}", k + 1)))
     }
 }
 

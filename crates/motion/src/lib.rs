@@ -28,6 +28,6 @@ pub use error::{Error, Result};
 pub use inspect::{DataWarning, MOTIONLESS_FRACTION, inspect_demonstrations};
 pub use savgol::SavitzkyGolay;
 pub use trajectory::{
-    Demonstration, DerivativeMode, TIME_UNIFORMITY_TOLERANCE, Trajectory, TrajectoryParts,
-    check_uniform_time, resample,
+    Demonstration, DerivativeMode, MAX_MAGNITUDE, TIME_UNIFORMITY_TOLERANCE, Trajectory,
+    TrajectoryParts, check_uniform_time, resample,
 };

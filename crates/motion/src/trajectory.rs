@@ -61,8 +61,18 @@ pub struct Demonstration {
     f: Vec<Vec<f64>>,
 }
 
+/// The largest magnitude a sample may have. Far above any position, velocity,
+/// acceleration, force or time in SI units, and far enough below `f64::MAX` that the sums
+/// of squares every method computes stay finite (their square is 1e200, and no data set
+/// holds 1e108 samples), so a value that is finite but absurd (a unit slip, a corrupt
+/// cell) is refused where it is read instead of overflowing deep inside a fit.
+pub const MAX_MAGNITUDE: f64 = 1e100;
+
 fn check_finite(channel: &str, values: &[f64]) -> Result<()> {
-    match values.iter().position(|v| !v.is_finite()) {
+    match values.iter().position(|v| !(v.abs() <= MAX_MAGNITUDE)) {
+        Some(index) if values[index].is_finite() => {
+            Err(Error::TooLarge { channel: channel.to_string(), index, value: values[index] })
+        }
         Some(index) => {
             Err(Error::NonFinite { channel: channel.to_string(), index, value: values[index] })
         }

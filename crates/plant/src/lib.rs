@@ -49,7 +49,7 @@ pub use medium::{Medium, Plasticine, PlasticineParams};
 pub use plant::{
     Channels, ExecOptions, ForceProfile, Plant, PlantParams, Recording, TruthChannels,
 };
-pub use sensors::{SensorParams, lowpass_gain};
+pub use sensors::SensorParams;
 pub use streams::{
     EXECUTION_SEED_BASE, STREAM_INTERNAL_MODEL, STREAM_MOTOR_NOISE, STREAM_SENSOR_BIAS,
     STREAM_SENSOR_NOISE,

@@ -52,7 +52,7 @@ impl SensorParams {
 }
 
 /// The gain α = 1 − exp(−2π·f_c·Δt) of the first-order low-pass at cut-off `fc` (Hz).
-pub fn lowpass_gain(fc: f64, dt: f64) -> f64 {
+pub(crate) fn lowpass_gain(fc: f64, dt: f64) -> f64 {
     1.0 - libm::exp(-2.0 * std::f64::consts::PI * fc * dt)
 }
 

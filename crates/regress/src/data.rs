@@ -112,7 +112,7 @@ pub fn check_matrix(what: &'static str, x: MatRef<'_, f64>) -> Result<()> {
 }
 
 /// Checks that every entry of `v` is finite; the error names the first bad row.
-pub fn check_vector(what: &'static str, v: &[f64]) -> Result<()> {
+pub(crate) fn check_vector(what: &'static str, v: &[f64]) -> Result<()> {
     match v.iter().position(|v| !v.is_finite()) {
         Some(row) => Err(Error::NonFinite { what, row, column: 0, value: v[row] }),
         None => Ok(()),

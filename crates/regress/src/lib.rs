@@ -40,7 +40,7 @@ mod standardize;
 /// `Mat`/`MatRef` values without naming faer themselves.
 pub use faer;
 
-pub use data::{Dataset, check_matrix, check_query, check_vector};
+pub use data::{Dataset, check_matrix, check_query};
 pub use error::{Error, Result};
 pub use linear::{LinearModel, LrParams, LrValidParams, WlsParams, WlsValidParams};
 pub use lwpr::{

@@ -13,12 +13,13 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::Predict;
+use crate::Prediction;
 use crate::centres::{arc_length, kmeans_pp, merge_close};
 use crate::data::Dataset;
+use crate::data::check_vector;
 use crate::error::{Error, Result, bad_model, invalid};
 use crate::params::{Fit, param_guard};
 use crate::standardize::Standardizer;
-use crate::{Prediction, check_vector};
 
 /// The most inputs an [`LwrModel`] takes: its `predict` standardizes into a stack buffer of
 /// this size so that it never allocates.

@@ -102,7 +102,9 @@ pub fn run(args: Args) -> CmdResult {
     };
     let aligned =
         align::align_demonstrations_with_progress(&demos, reference, &opts, &report_progress)
-            .map_err(|e| super::name_files(&super::explain_align_error(&e), &args.demos))?;
+            .map_err(|e| {
+                super::in_file(super::explain_align_error(&e), e.demonstration(), &args.demos)
+            })?;
     if let Some(bar) = bar {
         bar.finish_and_clear();
     }

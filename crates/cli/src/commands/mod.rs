@@ -122,15 +122,17 @@ pub fn refuse_overwriting_inputs<'a>(
     Ok(())
 }
 
-/// An error message with "demonstration k" (counted from 1, as the library's messages
-/// count) replaced by the k-th file's path, so the user sees which file is meant.
-pub fn name_files(message: &str, paths: &[std::path::PathBuf]) -> String {
-    let mut msg = message.to_string();
-    // From the last so that "demonstration 12" is not read as "demonstration 1".
-    for (k, p) in paths.iter().enumerate().rev() {
-        msg = msg.replace(&format!("demonstration {}", k + 1), &p.display().to_string());
+/// `message` prefixed with the path of the demonstration it is about (`index`, 0-based,
+/// as the library's errors report it), so the user sees which file is meant.
+pub fn in_file(
+    message: impl std::fmt::Display,
+    index: Option<usize>,
+    paths: &[std::path::PathBuf],
+) -> String {
+    match index.and_then(|k| paths.get(k)) {
+        Some(path) => format!("{}: {message}", path.display()),
+        None => message.to_string(),
     }
-    msg
 }
 
 /// Prints a warning for everything suspicious about `demos` (copies, a robot that never
@@ -141,7 +143,10 @@ pub fn warn_suspicious(
 ) -> Vec<motion::DataWarning> {
     let warnings = motion::inspect_demonstrations(demos);
     for w in &warnings {
-        print_stderr(&format!("forcegen: warning: {}", name_files(&w.to_string(), paths)));
+        let name = |k: usize| {
+            paths.get(k).map_or(format!("demonstration {}", k + 1), |p| p.display().to_string())
+        };
+        print_stderr(&format!("forcegen: warning: {}", w.describe(name)));
     }
     warnings
 }
