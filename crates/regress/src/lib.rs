@@ -1,6 +1,8 @@
 //! Regression on [faer]: linear least squares (LR), weighted least squares (WLS),
-//! locally weighted regression (LWR) and locally weighted projection regression (LWPR),
-//! with input standardization. The crate knows nothing of where its data come from.
+//! locally weighted regression (LWR), locally weighted projection regression (LWPR) and its
+//! predecessor receptive field weighted regression (RFWR, fixed-metric variant), with input
+//! standardization and a k-nearest-neighbour mutual-information estimator (KSG). The crate
+//! knows nothing of where its data come from.
 //!
 //! Every method has the same shape, as in linfa: unchecked parameters (`LrParams`,
 //! `WlsParams`, `LwrParams`, `LwprParams`) with documented defaults and builder setters →
@@ -33,7 +35,9 @@ mod error;
 mod linear;
 mod lwpr;
 mod lwr;
+mod mi;
 mod params;
+mod rfwr;
 mod standardize;
 
 /// The faer version this crate's signatures use, re-exported so callers build matching
@@ -51,7 +55,11 @@ pub use lwr::{
     Centres, LWR_MAX_FIELDS, LWR_MAX_INPUTS, LWR_MIN_WEIGHT, LwrModel, LwrParams, LwrValidParams,
     SkipReason, SkippedField,
 };
+pub use mi::{MI_DEFAULT_JITTER, MI_MAX_K, MiParams, digamma, mutual_information};
 pub use params::{Fit, ParamGuard};
+pub use rfwr::{
+    RFWR_MAX_EPOCHS, RFWR_MAX_FIELDS, RFWR_MAX_INPUTS, RfwrModel, RfwrParams, RfwrValidParams,
+};
 pub use standardize::{CONSTANT_REL, Standardizer};
 
 use faer::MatRef;
