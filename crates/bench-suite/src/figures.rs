@@ -22,6 +22,7 @@ fn colour(row: Row) -> RGBColor {
         Row::Replay => RGBColor(40, 80, 220),
         Row::LwprOtherCutoff => RGBColor(250, 150, 150),
         Row::DlwrOtherEq12 => RGBColor(250, 200, 120),
+        Row::Rfwr => RGBColor(120, 40, 40),
     }
 }
 
@@ -65,7 +66,8 @@ pub fn case_figure(set: &SetResult, case_index: usize) -> Result<String> {
         let panels = root.split_evenly((2, 2));
         let desired = &set.desired[case_index];
         let t: Vec<f64> = desired.t().to_vec();
-        let cells = &set.cells[case_index];
+        // The RFWR row is in the tables only: the figures keep the rows they had.
+        let cells: Vec<_> = set.cells[case_index].iter().filter(|c| c.row != Row::Rfwr).collect();
         for (k, panel) in panels.iter().enumerate() {
             let axis = k % 2;
             let is_force = k < 2;
@@ -77,7 +79,7 @@ pub fn case_figure(set: &SetResult, case_index: usize) -> Result<String> {
                     BLACK,
                     set.reference_force[case_index][axis].clone(),
                 ));
-                for cell in cells {
+                for cell in &cells {
                     series.push((
                         cell.row.name().into(),
                         colour(cell.row),
@@ -90,7 +92,7 @@ pub fn case_figure(set: &SetResult, case_index: usize) -> Result<String> {
                     BLACK,
                     desired.position(axis).iter().map(|x| 1e3 * x).collect(),
                 ));
-                for cell in cells {
+                for cell in &cells {
                     series.push((
                         cell.row.name().into(),
                         colour(cell.row),
@@ -260,6 +262,8 @@ pub fn phases_figure(set: &SetResult) -> Result<String> {
         .iter()
         .copied()
         .filter(|r| r.is_paper_method() || r.sensitivity_of().is_some())
+        // The RFWR row is in the tables only: the figure keeps the rows it had.
+        .filter(|r| *r != Row::Rfwr)
         .collect();
     let floor = 1e-10;
     let mut svg = String::new();

@@ -20,6 +20,7 @@ pub mod figures;
 pub mod paper;
 pub mod render;
 pub mod report;
+mod rfwr_row;
 pub mod rows;
 pub mod run;
 pub mod score;

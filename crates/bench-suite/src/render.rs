@@ -169,7 +169,9 @@ impl Report {
              (its C interface)\n\
              - Eq. 12, DLWR's first term: LWR weights at {} in the DLWR column \
              (docs/decisions/0021-eq12-weights.md), at {} in the sensitivity row; GWDL's Eq. 10 \
-             has no weights and one reading\n",
+             has no weights and one reading\n\
+             - RFWR row: receptive field weighted regression with a fixed metric in place of \
+             LWPR, everything else of the LWPR column kept (docs/methods.md, RFWR)\n",
             c.lwpr_cutoff, c.lwpr_sensitivity_cutoff, c.eq12_weights, c.eq12_sensitivity_weights
         )
     }

@@ -1,5 +1,6 @@
-//! The rows of the table: the paper's four methods, three reference rows, and two
-//! sensitivity rows that vary one recorded choice of a paper method.
+//! The rows of the table: the paper's four methods, three reference rows, two
+//! sensitivity rows that vary one recorded choice of a paper method, and one that swaps
+//! LWPR's learner for its predecessor RFWR.
 
 use generalize::Method;
 use serde::Serialize;
@@ -26,10 +27,14 @@ pub enum Row {
     LwprOtherCutoff,
     /// DLWR with the other reading of Eq. 12 (sensitivity row of [`Row::Dlwr`]).
     DlwrOtherEq12,
+    /// RFWR (fixed metric) in place of LWPR, everything else of the LWPR column kept
+    /// (sensitivity row of [`Row::Lwpr`]; fitted by `rfwr_row`, not by a
+    /// `generalize::Method`).
+    Rfwr,
 }
 
 /// Every row, in table order.
-pub const ROWS: [Row; 9] = [
+pub const ROWS: [Row; 10] = [
     Row::Lwr,
     Row::Dlwr,
     Row::Lwpr,
@@ -39,6 +44,7 @@ pub const ROWS: [Row; 9] = [
     Row::Replay,
     Row::LwprOtherCutoff,
     Row::DlwrOtherEq12,
+    Row::Rfwr,
 ];
 
 impl Row {
@@ -54,10 +60,11 @@ impl Row {
             Row::Replay => "REPLAY",
             Row::LwprOtherCutoff => "LWPR-cutoff-0.001",
             Row::DlwrOtherEq12 => "DLWR-Eq12-at-query",
+            Row::Rfwr => "RFWR",
         }
     }
 
-    /// The learning method behind the row, if it is learned.
+    /// The learning method of `generalize` behind the row, if it is one (RFWR is not).
     pub fn method(self) -> Option<Method> {
         match self {
             Row::Lwr => Some(Method::Lwr),
@@ -65,7 +72,7 @@ impl Row {
             Row::Lwpr | Row::LwprOtherCutoff => Some(Method::Lwpr),
             Row::Gwdl => Some(Method::Gwdl),
             Row::Lr => Some(Method::Lr),
-            Row::Oracle | Row::Replay => None,
+            Row::Oracle | Row::Replay | Row::Rfwr => None,
         }
     }
 
@@ -77,7 +84,7 @@ impl Row {
     /// For a sensitivity row, the paper column whose recorded choice it varies.
     pub fn sensitivity_of(self) -> Option<Row> {
         match self {
-            Row::LwprOtherCutoff => Some(Row::Lwpr),
+            Row::LwprOtherCutoff | Row::Rfwr => Some(Row::Lwpr),
             Row::DlwrOtherEq12 => Some(Row::Dlwr),
             _ => None,
         }

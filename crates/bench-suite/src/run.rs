@@ -303,6 +303,13 @@ pub fn run_cases(
         })
         .collect::<Result<_>>()?;
 
+    let lwpr_layout = policies
+        .iter()
+        .find(|(r, _)| *r == Row::Lwpr)
+        .map(|(_, p)| p.layout())
+        .ok_or_else(|| Error::Setup("the RFWR row needs the LWPR column's fit".into()))?;
+    let rfwr = crate::rfwr_row::RfwrPolicy::fit(&aligned.demonstrations, lwpr_layout)?;
+
     let reference_force: Vec<[Vec<f64>; 2]> =
         desired.par_iter().map(|d| Ok(plant.oracle_continuous(d)?.f)).collect::<Result<_>>()?;
 
@@ -310,7 +317,21 @@ pub fn run_cases(
         (0..cases.len()).flat_map(|c| ROWS.iter().map(move |r| (c, *r))).collect();
     let profiles: Vec<Profile> = jobs
         .par_iter()
-        .map(|&(c, row)| profile_for(plant, config, row, &policies, &desired[c], reference))
+        .map(|&(c, row)| match row {
+            Row::Rfwr => {
+                let f = rfwr.forces(&desired[c], plant.params().device.force_limit)?;
+                let count = |m: &[bool]| m.iter().filter(|b| **b).count();
+                Ok(Profile {
+                    clamped: [count(&f.clamped_mask[0]), count(&f.clamped_mask[1])],
+                    force: f.force,
+                    flagged: [0; 2],
+                    clamped_mask: f.clamped_mask,
+                    no_support_mask: f.no_support_mask,
+                    out_of_range: [Vec::new(), Vec::new()],
+                })
+            }
+            _ => profile_for(plant, config, row, &policies, &desired[c], reference),
+        })
         .collect::<Result<_>>()?;
     let oracle_job = |c: usize| {
         jobs.iter()

@@ -27,8 +27,10 @@ enum Command {
     Fit(commands::fit::Args),
     /// Turn a desired trajectory into a force profile with a saved policy.
     Predict(commands::predict::Args),
-    /// Pearson relevance of coupling inputs (the paper's Eq. 15).
+    /// Relevance of coupling inputs: Pearson (the paper's Eq. 15) or mutual information.
     Relevance(commands::relevance::Args),
+    /// Mutual information of two single-column CSV series (KSG estimator, nats).
+    Mi(commands::mi::Args),
     /// The simulated plant: demonstrate, execute, medium force, oracle.
     Plant(commands::plant::Args),
     /// Score an execution against a desired trajectory (Eq. 16).
@@ -44,6 +46,7 @@ fn main() -> ExitCode {
         Command::Fit(a) => commands::fit::run(a),
         Command::Predict(a) => commands::predict::run(a),
         Command::Relevance(a) => commands::relevance::run(a),
+        Command::Mi(a) => commands::mi::run(a),
         Command::Plant(a) => commands::plant::run(a),
         Command::Score(a) => commands::score::run(a),
     };

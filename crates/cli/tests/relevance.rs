@@ -31,10 +31,40 @@ fn an_undefined_coefficient_is_an_error_not_a_nan() {
     assert!(stderr.contains("constant"), "{stderr}");
 }
 
+/// `--measure mi`: the same rows in the same order, in nats; a constant input has MI 0
+/// (not an error, unlike its undefined Pearson coefficient), and `f_n = 2 x_p` exactly is
+/// far above the rest.
+#[test]
+fn mutual_information_beside_pearson() {
+    let (_dir, files) = write_demos(true);
+    let out = relevance_with(&files, &["--measure", "mi", "--k", "3"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], "input,force,mi");
+    assert_eq!(lines.len(), 5, "{text}");
+    let mi = |l: &str| -> f64 { l.rsplit(',').next().unwrap().parse().unwrap() };
+    assert!(lines[1].starts_with("x_p,f_n,") && mi(lines[1]) > 2.0, "{text}");
+    assert_eq!(lines[4], "v_n,f_p,0.0000");
+    let json = relevance_with(&files, &["--measure", "mi", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    assert_eq!(v["k"].as_u64(), Some(3));
+    assert_eq!(v["rows"].as_array().unwrap().len(), 4);
+    // --k belongs to --measure mi.
+    let out = relevance_with(&files, &["--k", "3"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--measure mi"));
+}
+
 fn relevance(files: &[std::path::PathBuf]) -> std::process::Output {
+    relevance_with(files, &[])
+}
+
+fn relevance_with(files: &[std::path::PathBuf], extra: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_forcegen"))
         .arg("relevance")
         .args(["--derivatives", "logged"])
+        .args(extra)
         .args(files)
         .output()
         .unwrap()

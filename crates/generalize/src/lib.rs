@@ -59,5 +59,7 @@ pub use params::{
     PolicyParams, TrainingParams,
 };
 pub use policy::{AxisOutput, AxisPolicy, Fitted, ForceProfile, Query, StepState, TaskPolicy};
-pub use relevance::{Relevance, RelevanceRow, pearson, relevance};
+pub use relevance::{
+    MiRelevance, MiRelevanceRow, Relevance, RelevanceRow, mi_relevance, pearson, relevance,
+};
 pub use training::{AxisData, DT_TOLERANCE, TrainingSet, check_aligned};

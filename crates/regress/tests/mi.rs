@@ -171,3 +171,25 @@ fn bad_input_is_an_error() {
         Err(Error::InvalidParameter { name: "jitter", .. })
     ));
 }
+
+/// The figures of docs/methods.md (Mutual information, Accuracy): mean, standard deviation
+/// and largest error over seeds 0–19 per ρ. Slow in a debug build, so run on request:
+/// `cargo test --release -p forcegen-regress --test mi -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn spread_over_twenty_seeds() {
+    for rho in [0.0f64, 0.3, 0.6, 0.9, 0.99] {
+        let truth = -0.5 * (1.0 - rho * rho).ln();
+        let errs: Vec<f64> = (0..20)
+            .map(|s| {
+                let (x, y) = gaussian(5000, rho, s);
+                mutual_information(&x, &y, 3).unwrap() - truth
+            })
+            .collect();
+        let m = errs.iter().sum::<f64>() / 20.0;
+        let sd = (errs.iter().map(|e| (e - m) * (e - m)).sum::<f64>() / 19.0).sqrt();
+        let mx = errs.iter().fold(0.0f64, |a, e| a.max(e.abs()));
+        eprintln!("rho {rho}: truth {truth:.4} mean err {m:.4} sd {sd:.3} max {mx:.3}");
+        assert!(m.abs() < 0.02 && mx < TOL, "ρ = {rho}: mean {m}, max {mx}");
+    }
+}

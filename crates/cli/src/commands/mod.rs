@@ -3,10 +3,12 @@
 pub mod align;
 pub mod dtw;
 pub mod fit;
+pub mod mi;
 pub mod plant;
 pub mod predict;
 pub mod regress;
 pub mod regress_lwpr;
+pub mod regress_rfwr;
 pub mod relevance;
 pub mod score;
 

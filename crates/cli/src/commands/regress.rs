@@ -1,6 +1,6 @@
 //! `forcegen regress`: fit a regression on a training CSV and predict a query CSV.
 //!
-//! One function per method (`run_lr`, `run_wls`, `run_lwr`, `run_lwpr`); each reads its
+//! One function per method (`run_lr`, `run_wls`, `run_lwr`, `run_lwpr`, `run_rfwr`); each reads its
 //! `--set` keys with [`Settings`] and returns the output table's columns.
 
 use std::path::{Path, PathBuf};
@@ -22,6 +22,8 @@ pub enum Method {
     Lwr,
     /// Locally weighted projection regression: `--epochs`, `--order`, `--seed`.
     Lwpr,
+    /// Receptive field weighted regression (fixed metric): the flags of lwpr.
+    Rfwr,
 }
 
 /// Arguments of `forcegen regress`.
@@ -44,19 +46,19 @@ pub struct Args {
     #[arg(long, value_name = "NAME")]
     weights: Option<String>,
     /// A method parameter, `key=value` (repeatable): wls `ridge`; lwr `fields`,
-    /// `bandwidth`, `ridge`, `seed`.
+    /// `bandwidth`, `ridge`, `seed`; lwpr and rfwr their parameter names.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
     /// Output CSV (default: stdout); written only when everything succeeded.
     #[arg(long, value_name = "P.csv")]
     out: Option<PathBuf>,
-    /// Training epochs (lwpr only).
+    /// Training epochs (lwpr and rfwr only).
     #[arg(long, value_name = "E", allow_negative_numbers = true)]
     epochs: Option<usize>,
-    /// Presentation order of the training rows, `file` or `shuffle` (lwpr only).
+    /// Presentation order of the training rows, `file` or `shuffle` (lwpr and rfwr only).
     #[arg(long, value_name = "file|shuffle")]
     order: Option<String>,
-    /// Seed of the shuffled order (lwpr only; lwr takes `--set seed=S`).
+    /// Seed of the shuffled order (lwpr and rfwr only; lwr takes `--set seed=S`).
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     seed: Option<u64>,
 }
@@ -132,6 +134,7 @@ pub fn run(args: Args) -> CmdResult {
         Method::Wls => run_wls(&args, &train, &query)?,
         Method::Lwr => run_lwr(&args, &train, &query)?,
         Method::Lwpr => run_lwpr(&args, &train, &query)?,
+        Method::Rfwr => run_rfwr(&args, &train, &query)?,
     };
     let table = Table::new(headers.into_iter().map(String::from).collect(), columns)?;
     emit_table(args.out.as_deref(), &table)
@@ -219,16 +222,34 @@ fn run_lwpr(
     Ok((super::regress_lwpr::COLUMNS.to_vec(), columns))
 }
 
-/// `--epochs`, `--order` and `--seed` belong to lwpr; `--weights` to wls.
+fn run_rfwr(
+    args: &Args,
+    train: &Train,
+    query: &Mat<f64>,
+) -> Result<Output, Box<dyn std::error::Error + Send + Sync>> {
+    let columns = super::regress_rfwr::fit_predict(
+        train.x.as_ref(),
+        &train.y,
+        query.as_ref(),
+        &args.set,
+        args.epochs,
+        args.order.as_deref(),
+        args.seed,
+    )?;
+    Ok((super::regress_lwpr::COLUMNS.to_vec(), columns))
+}
+
+/// `--epochs`, `--order` and `--seed` belong to lwpr and rfwr; `--weights` to wls.
 fn reject_unused(args: &Args) -> Result<(), String> {
     let name = |m: Method| match m {
         Method::Lr => "lr",
         Method::Wls => "wls",
         Method::Lwr => "lwr",
         Method::Lwpr => "lwpr",
+        Method::Rfwr => "rfwr",
     };
     let m = name(args.method);
-    if args.method != Method::Lwpr {
+    if !matches!(args.method, Method::Lwpr | Method::Rfwr) {
         for (flag, given) in [
             ("--epochs", args.epochs.is_some()),
             ("--order", args.order.is_some()),
@@ -240,7 +261,9 @@ fn reject_unused(args: &Args) -> Result<(), String> {
                 } else {
                     ""
                 };
-                return Err(format!("{flag} is only used by --method lwpr, not {m}{hint}"));
+                return Err(format!(
+                    "{flag} is only used by --method lwpr and rfwr, not {m}{hint}"
+                ));
             }
         }
     }

@@ -1,0 +1,84 @@
+//! The RFWR row: receptive field weighted regression (fixed-metric variant,
+//! `forcegen_regress::RfwrModel`) as a direct baseline beside the LWPR column, a
+//! sensitivity row that swaps the LWPR learner for its predecessor and keeps everything
+//! else of the LWPR column: the same `{s_d, f_d}` of the aligned demonstrations with the
+//! same inputs, `norm_in` the inputs' standard deviations, [`generalize::BASELINE_EPOCHS`]
+//! shuffled epochs on ChaCha8 stream = axis index, prediction cutoff
+//! [`generalize::LWPR_INTERFACE_CUTOFF`], forces clamped at the actuator limit, and 0 N
+//! where no receptive field is active (LWPR's answer there).
+//!
+//! It is fitted here rather than as a `generalize::Method`: it is a sensitivity check of
+//! one column, not a policy the library offers (docs/decisions/0052-rfwr-row-in-bench-suite.md).
+
+use generalize::{InputLayout, TrainingSet};
+use motion::{Demonstration, Trajectory};
+use regress::{Dataset, Fit, FitOrder, Predict, RfwrModel, RfwrParams, Standardizer};
+
+use crate::error::Result;
+
+/// One RFWR model per axis, on the inputs of `layout`.
+pub(crate) struct RfwrPolicy {
+    layout: InputLayout,
+    models: Vec<RfwrModel>,
+}
+
+/// The forces of one desired trajectory, per axis, with the samples clamped and those
+/// without support.
+pub(crate) struct RfwrForces {
+    pub(crate) force: [Vec<f64>; 2],
+    pub(crate) clamped_mask: [Vec<bool>; 2],
+    pub(crate) no_support_mask: [Vec<bool>; 2],
+}
+
+impl RfwrPolicy {
+    /// Fits every axis of the aligned demonstrations with the inputs of `layout` (the
+    /// LWPR column's).
+    pub(crate) fn fit(aligned: &[Demonstration], layout: &InputLayout) -> Result<Self> {
+        let set = TrainingSet::new(aligned, layout.coupling())?;
+        let models = set
+            .axes
+            .iter()
+            .enumerate()
+            .map(|(axis, a)| {
+                let wrap = |source| generalize::Error::Regress {
+                    axis: set.layout.axes()[axis].clone(),
+                    what: "rfwr",
+                    source,
+                };
+                let x = a.s.as_mat();
+                let scale = Standardizer::fit(x).map_err(wrap)?.scale().to_vec();
+                RfwrParams::default()
+                    .norm_in(scale)
+                    .cutoff(generalize::LWPR_INTERFACE_CUTOFF)
+                    .epochs(generalize::BASELINE_EPOCHS)
+                    .order(FitOrder::Shuffled { seed: 0, stream: axis as u64 })
+                    .fit(&Dataset::new(x, &a.f).map_err(wrap)?)
+                    .map_err(wrap)
+            })
+            .collect::<std::result::Result<_, generalize::Error>>()?;
+        Ok(Self { layout: set.layout, models })
+    }
+
+    /// The force profile of `desired`, clamped at ±`force_limit`.
+    pub(crate) fn forces(&self, desired: &Trajectory, force_limit: f64) -> Result<RfwrForces> {
+        let inputs = generalize::desired_inputs(&self.layout, desired)?;
+        let mut out = RfwrForces {
+            force: [Vec::new(), Vec::new()],
+            clamped_mask: [Vec::new(), Vec::new()],
+            no_support_mask: [Vec::new(), Vec::new()],
+        };
+        for (axis, (model, m)) in self.models.iter().zip(&inputs).enumerate().take(2) {
+            for k in 0..m.rows {
+                let p = model.evaluate(m.row(k));
+                // A non-finite value never reaches the plant: it counts as no support.
+                let (v, supported) =
+                    if p.value.is_finite() { (p.value, p.supported) } else { (0.0, false) };
+                let f = v.clamp(-force_limit, force_limit);
+                out.force[axis].push(f);
+                out.clamped_mask[axis].push(f != v);
+                out.no_support_mask[axis].push(!supported);
+            }
+        }
+        Ok(out)
+    }
+}
