@@ -73,7 +73,8 @@ fn bench(c: &mut Criterion) {
     let set = Dataset::new(x.as_ref(), &y).unwrap();
     let rows: Vec<Vec<f64>> = (0..N).map(|i| vec![x[(i, 0)], x[(i, 1)]]).collect();
     let g: Vec<f64> = (0..41).map(|i| -1.0 + i as f64 * 0.05).collect();
-    let queries: Vec<Vec<f64>> = g.iter().flat_map(|&a| g.iter().map(move |&b| vec![a, b])).collect();
+    let queries: Vec<Vec<f64>> =
+        g.iter().flat_map(|&a| g.iter().map(move |&b| vec![a, b])).collect();
 
     let mut group = c.benchmark_group("rfwr_vs_lwpr/rfwr");
     group.sample_size(20);

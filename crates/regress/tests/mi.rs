@@ -44,7 +44,8 @@ fn pearson(a: &[f64], b: &[f64]) -> f64 {
 /// `I(X; Y)` of x ~ U[−1, 1], y = x² + σ·N(0, 1) by quadrature: `h(Y) − ½ ln(2πeσ²)` with
 /// `p(y) = ∫₀¹ φ_σ(y − u²) du` (x and −x give the same y).
 fn parabola_mi(sigma: f64) -> f64 {
-    let phi = |z: f64| (-0.5 * z * z / (sigma * sigma)).exp() / (sigma * std::f64::consts::TAU.sqrt());
+    let phi =
+        |z: f64| (-0.5 * z * z / (sigma * sigma)).exp() / (sigma * std::f64::consts::TAU.sqrt());
     let (nu, ny) = (2000, 4000);
     let (y0, y1) = (-8.0 * sigma, 1.0 + 8.0 * sigma);
     let dy = (y1 - y0) / ny as f64;
@@ -121,7 +122,8 @@ fn independent_series_give_about_zero_and_units_do_not_matter() {
     let (a, b) = gaussian(2000, 0.7, 41);
     let a2: Vec<f64> = a.iter().map(|v| 1e-3 * v + 5.0).collect();
     let b2: Vec<f64> = b.iter().map(|v| 250.0 * v - 3.0).collect();
-    let (m1, m2) = (mutual_information(&a, &b, 3).unwrap(), mutual_information(&a2, &b2, 3).unwrap());
+    let (m1, m2) =
+        (mutual_information(&a, &b, 3).unwrap(), mutual_information(&a2, &b2, 3).unwrap());
     assert!((m1 - m2).abs() < 1e-3, "{m1} vs {m2}");
 }
 
@@ -132,7 +134,8 @@ fn repeated_values_constant_series_and_determinism() {
     let (x, y) = gaussian(5000, 0.8, 50);
     let q = |v: &[f64]| v.iter().map(|a| (a * 100.0).round() / 100.0).collect::<Vec<_>>();
     let (xq, yq) = (q(&x), q(&y));
-    let (m, mq) = (mutual_information(&x, &y, 3).unwrap(), mutual_information(&xq, &yq, 3).unwrap());
+    let (m, mq) =
+        (mutual_information(&x, &y, 3).unwrap(), mutual_information(&xq, &yq, 3).unwrap());
     assert!((m - mq).abs() < 0.03, "{m} vs quantized {mq}");
     // Without jitter, ties at the k-th distance count strictly: every sample has a twin, so
     // ε = 0 for k = 1 and the counts are 0: ψ(1) + ψ(N) − 2ψ(1) = ψ(N) − ψ(1) ≈ ln N.
@@ -164,8 +167,14 @@ fn bad_input_is_an_error() {
         Err(Error::NonFinite { row: 3, column: 1, .. })
     ));
     assert!(matches!(mutual_information(&x, &x, 5), Err(Error::TooFewRows { required: 6, .. })));
-    assert!(matches!(mutual_information(&x, &x, 0), Err(Error::InvalidParameter { name: "k", .. })));
-    assert!(matches!(mutual_information(&x, &x, 65), Err(Error::InvalidParameter { name: "k", .. })));
+    assert!(matches!(
+        mutual_information(&x, &x, 0),
+        Err(Error::InvalidParameter { name: "k", .. })
+    ));
+    assert!(matches!(
+        mutual_information(&x, &x, 65),
+        Err(Error::InvalidParameter { name: "k", .. })
+    ));
     assert!(matches!(
         MiParams::default().jitter(-1.0).estimate(&x, &x),
         Err(Error::InvalidParameter { name: "jitter", .. })

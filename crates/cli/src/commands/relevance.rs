@@ -52,8 +52,7 @@ pub fn run(args: Args) -> CmdResult {
         return Err("--k is only used by --measure mi".into());
     }
     let demos = super::read_demonstrations(&args.demos, args.derivatives, args.axes.as_deref())?;
-    let name_file = |e: generalize::Error| match e.demonstration().and_then(|k| args.demos.get(k))
-    {
+    let name_file = |e: generalize::Error| match e.demonstration().and_then(|k| args.demos.get(k)) {
         Some(path) => format!("{}: {e}", path.display()),
         None => e.to_string(),
     };

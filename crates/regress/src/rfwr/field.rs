@@ -85,8 +85,8 @@ impl Field {
         xt[n] = 1.0;
         let e = y - dot(&self.beta, xt);
         let lam = self.lambda;
-        for i in 0..q {
-            px[i] = dot(&self.p[i * q..(i + 1) * q], xt);
+        for (v, row) in px.iter_mut().zip(self.p.chunks_exact(q)) {
+            *v = dot(row, xt);
         }
         let denom = lam / w + dot(xt, px);
         let inv_lam = 1.0 / lam;
@@ -131,11 +131,8 @@ impl Field {
             xt[j] = xn[j] - self.c[j];
         }
         xt[n] = 1.0;
-        let mut s = 0.0;
-        for i in 0..q {
-            s += xt[i] * dot(&self.p[i * q..(i + 1) * q], &xt[..q]);
-        }
-        s
+        let xt = &xt[..q];
+        xt.iter().zip(self.p.chunks_exact(q)).map(|(t, row)| t * dot(row, xt)).sum()
     }
 
     /// Checks a loaded field for a model of n inputs: every array of its length, every value

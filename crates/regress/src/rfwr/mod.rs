@@ -354,7 +354,11 @@ impl RfwrValidParams {
             ));
         }
         if !(1..=RFWR_MAX_EPOCHS).contains(&self.epochs) {
-            return Err(invalid("epochs", self.epochs, format!("must lie in 1 to {RFWR_MAX_EPOCHS}")));
+            return Err(invalid(
+                "epochs",
+                self.epochs,
+                format!("must lie in 1 to {RFWR_MAX_EPOCHS}"),
+            ));
         }
         Ok(())
     }
