@@ -199,8 +199,10 @@ mod tests {
         assert_eq!((m.rows[0].input.as_str(), m.rows[0].force.as_str()), ("x_p", "f_n"));
         assert!(p.rows[0].pearson.abs() < 0.1, "{}", p.rows[0].pearson);
         assert!(m.rows[0].mi > 1.0, "{}", m.rows[0].mi);
+        // Independent pairs: the estimate's spread at n = 2000 is about 0.016 nats
+        // (0.010 at n = 5000, crates/regress/tests/mi.rs), so 0.07 is over four of them.
         for r in &m.rows[1..] {
-            assert!(r.mi.abs() < 0.05, "{} with {}: {}", r.input, r.force, r.mi);
+            assert!(r.mi.abs() < 0.07, "{} with {}: {}", r.input, r.force, r.mi);
         }
         assert!(mi_relevance(&demos, 0).is_err());
         assert!(mi_relevance(&[], 3).is_err());
