@@ -434,6 +434,18 @@ const QUOTED_CONSTANTS: &[(&str, &str, &str, &str)] = &[
         "MAX_LLOYD",
     ),
     (
+        "docs/methods.md",
+        "reported from `GAP_WARNING_STEPS` = {},",
+        "crates/motion/src/resampling.rs",
+        "GAP_WARNING_STEPS",
+    ),
+    (
+        "docs/methods.md",
+        "an error above `DEFAULT_MAX_GAP_STEPS` = {} (`--max-gap`)",
+        "crates/motion/src/resampling.rs",
+        "DEFAULT_MAX_GAP_STEPS",
+    ),
+    (
         "docs/plant.md",
         "execution run r uses {} + r",
         "crates/plant/src/streams.rs",

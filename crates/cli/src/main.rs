@@ -33,6 +33,10 @@ enum Command {
     Plant(commands::plant::Args),
     /// Score an execution against a desired trajectory (Eq. 16).
     Score(commands::score::Args),
+    /// A demonstration CSV from a ROS 2 bag (MCAP): wrench, pose and twist topics.
+    Import(commands::import::Args),
+    /// A demonstration or trajectory CSV onto a uniform grid at a given rate.
+    Resample(commands::resample::Args),
 }
 
 fn main() -> ExitCode {
@@ -46,6 +50,8 @@ fn main() -> ExitCode {
         Command::Relevance(a) => commands::relevance::run(a),
         Command::Plant(a) => commands::plant::run(a),
         Command::Score(a) => commands::score::run(a),
+        Command::Import(a) => commands::import::run(a),
+        Command::Resample(a) => commands::resample::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

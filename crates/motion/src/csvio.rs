@@ -6,11 +6,14 @@
 //! Numbers are written with Rust's shortest round-trip formatting, so a value read back
 //! is the same `f64`.
 
+use std::borrow::Cow;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
+use crate::resampling::{ResampleReport, Resampling, resample_table};
 use crate::savgol::SavitzkyGolay;
+use crate::schema::Schema;
 use crate::trajectory::{Demonstration, DerivativeMode, Trajectory, check_uniform_time};
 
 /// The 1-based line of the record starting at byte `offset`: line breaks (`\n`, `\r\n`
@@ -164,6 +167,12 @@ impl Table {
         Ok(Self { source: source.to_path_buf(), headers: headers.unwrap_or_default(), columns })
     }
 
+    /// The same table, naming `source` in its error messages.
+    pub fn with_source(mut self, source: &Path) -> Self {
+        self.source = source.to_path_buf();
+        self
+    }
+
     /// The file this table was read from (`<memory>` otherwise).
     pub fn source(&self) -> &Path {
         &self.source
@@ -298,6 +307,13 @@ pub struct ReadOptions {
     /// has its `f_<axis>` column (a log with, say, `x_cmd` and no `f_cmd` is ambiguous and
     /// an error that lists the candidates).
     pub axes: Option<Vec<String>>,
+    /// Columns of the file read as roles of the schema, and the units they were logged
+    /// in (applied first; by default none and SI).
+    pub schema: Schema,
+    /// Resample onto a uniform grid before anything else (after the schema): for logs at
+    /// another rate than wanted, or with jittered stamps. `None`: the file's time must be
+    /// uniform.
+    pub resample: Option<Resampling>,
 }
 
 impl ReadOptions {
@@ -343,8 +359,33 @@ fn time_of(table: &Table) -> Result<(Vec<f64>, f64)> {
 /// `Recompute`: velocities and accelerations are Savitzky–Golay derivatives of the
 /// positions (`v_`/`a_` columns ignored). `Logged`: `v_<axis>` is required; `a_<axis>`
 /// is used when present, otherwise it is the Savitzky–Golay derivative of `v_<axis>`.
+/// The schema's mappings and units, then the resampling of `opts`, apply first.
 pub fn trajectory_from_table(table: &Table, opts: &ReadOptions) -> Result<Trajectory> {
-    trajectory_of(table, opts).map_err(|e| in_file(table, e))
+    trajectory_from_table_with_report(table, opts).map(|(t, _)| t)
+}
+
+/// [`trajectory_from_table`], with what the resampling did (when `opts` resample).
+pub fn trajectory_from_table_with_report(
+    table: &Table,
+    opts: &ReadOptions,
+) -> Result<(Trajectory, Option<ResampleReport>)> {
+    let (table, report) = prepare(table, opts)?;
+    let traj = trajectory_of(&table, opts).map_err(|e| in_file(&table, e))?;
+    Ok((traj, report))
+}
+
+/// The table in the schema's names and units, resampled when `opts` say so (borrowed
+/// as it is when they change nothing).
+fn prepare<'a>(
+    table: &'a Table,
+    opts: &ReadOptions,
+) -> Result<(Cow<'a, Table>, Option<ResampleReport>)> {
+    let table =
+        if opts.schema.is_identity() { Cow::Borrowed(table) } else { Cow::Owned(opts.schema.apply(table)?) };
+    match &opts.resample {
+        None => Ok((table, None)),
+        Some(r) => resample_table(&table, r).map(|(t, rep)| (Cow::Owned(t), Some(rep))),
+    }
 }
 
 /// An error about a table's contents, with the table's file in front when the error
@@ -455,7 +496,18 @@ fn trajectory_with_axes(
 }
 
 /// A demonstration from a table in the demonstration schema (`f_<axis>` required).
+/// The schema's mappings and units, then the resampling of `opts`, apply first.
 pub fn demonstration_from_table(table: &Table, opts: &ReadOptions) -> Result<Demonstration> {
+    demonstration_from_table_with_report(table, opts).map(|(d, _)| d)
+}
+
+/// [`demonstration_from_table`], with what the resampling did (when `opts` resample).
+pub fn demonstration_from_table_with_report(
+    table: &Table,
+    opts: &ReadOptions,
+) -> Result<(Demonstration, Option<ResampleReport>)> {
+    let (table, report) = prepare(table, opts)?;
+    let table: &Table = &table;
     let traj = chosen_axes(table, opts, true)
         .and_then(|axes| trajectory_with_axes(table, opts, axes))
         .map_err(|e| in_file(table, e))?;
@@ -464,7 +516,7 @@ pub fn demonstration_from_table(table: &Table, opts: &ReadOptions) -> Result<Dem
         .iter()
         .map(|a| table.column(&format!("f_{a}")).map(<[f64]>::to_vec))
         .collect::<Result<_>>()?;
-    Demonstration::new(traj, f).map_err(|e| in_file(table, e))
+    Ok((Demonstration::new(traj, f).map_err(|e| in_file(table, e))?, report))
 }
 
 /// Reads a demonstration CSV file.
@@ -481,6 +533,22 @@ pub fn read_demonstration(path: &Path, opts: &ReadOptions) -> Result<Demonstrati
 /// Reads a desired-trajectory CSV file (the demonstration schema without forces).
 pub fn read_trajectory(path: &Path, opts: &ReadOptions) -> Result<Trajectory> {
     trajectory_from_table(&Table::read(path, true)?, opts)
+}
+
+/// [`read_demonstration`], with what the resampling did (when `opts` resample).
+pub fn read_demonstration_with_report(
+    path: &Path,
+    opts: &ReadOptions,
+) -> Result<(Demonstration, Option<ResampleReport>)> {
+    demonstration_from_table_with_report(&Table::read(path, true)?, opts)
+}
+
+/// [`read_trajectory`], with what the resampling did (when `opts` resample).
+pub fn read_trajectory_with_report(
+    path: &Path,
+    opts: &ReadOptions,
+) -> Result<(Trajectory, Option<ResampleReport>)> {
+    trajectory_from_table_with_report(&Table::read(path, true)?, opts)
 }
 
 /// Which channels [`trajectory_table`] and [`demonstration_table`] write.

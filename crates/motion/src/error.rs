@@ -29,7 +29,7 @@ pub enum Error {
     #[error(
         "time is not uniform: step {index} is {step} s against a mean step of {mean_step} s \
          (relative deviation {deviation:.3e} > 1e-3); resample onto a uniform grid first \
-         (motion::resample)"
+         (`--rate HZ` on the command line, `ReadOptions::resample` in the library)"
     )]
     NonUniformTime {
         /// 0-based index of the step (between samples index and index + 1).
@@ -103,6 +103,46 @@ pub enum Error {
         found: usize,
         /// Samples needed.
         required: usize,
+    },
+    /// A column mapping or a unit cannot be used.
+    #[error("schema: {0}")]
+    Schema(String),
+    /// Resampling would bridge a gap between samples longer than its limit.
+    #[error(
+        "no sample for {gap} s after t = {start} s ({steps:.1} median steps of {median} s, above \
+         the limit of {limit} steps): linear interpolation would invent the motion in between; \
+         record without dropouts, cut the file, or raise the limit (`--max-gap STEPS`, \
+         `Resampling::max_gap_steps`)"
+    )]
+    GapTooLong {
+        /// The gap (s).
+        gap: f64,
+        /// Time of the sample before it (s).
+        start: f64,
+        /// The gap in median steps.
+        steps: f64,
+        /// The median step (s).
+        median: f64,
+        /// The limit in median steps.
+        limit: f64,
+    },
+    /// A ROS 2 bag cannot be read or turned into a demonstration.
+    #[error(
+        "{}: {}{}{message}",
+        file.display(),
+        topic.as_ref().map(|t| format!("topic `{t}`: ")).unwrap_or_default(),
+        time.map(|t| format!("at t = {t} s: ")).unwrap_or_default()
+    )]
+    Bag {
+        /// The bag file.
+        file: PathBuf,
+        /// The topic, when the problem is in one.
+        topic: Option<String>,
+        /// Seconds after the bag's first header stamp of the topics read, when the
+        /// problem is at one time.
+        time: Option<f64>,
+        /// What is wrong.
+        message: String,
     },
     /// The axis list is empty, repeated, or does not match.
     #[error("axes: {0}")]

@@ -11,22 +11,38 @@
 //! # Ok::<(), forcegen_motion::Error>(())
 //! ```
 
+#[cfg(feature = "mcap")]
+mod bag;
 mod causal;
 mod csvio;
 mod error;
 mod inspect;
+mod resampling;
 mod savgol;
+mod schema;
 mod trajectory;
 
+#[cfg(feature = "mcap")]
+pub use bag::{
+    BagImport, BagOptions, MessageKind, StampedVector, TopicInfo, TopicReport, decode_stamped,
+    import_bag, list_bag_topics,
+};
 pub use causal::CausalDerivatives;
 pub use csvio::{
-    ReadOptions, Table, WriteOptions, axes_of, demonstration_from_table, demonstration_table,
-    push_number, read_demonstration, read_trajectory, trajectory_from_table, trajectory_table,
-    write_atomic, write_demonstration,
+    ReadOptions, Table, WriteOptions, axes_of, demonstration_from_table,
+    demonstration_from_table_with_report, demonstration_table, push_number, read_demonstration,
+    read_demonstration_with_report, read_trajectory, read_trajectory_with_report,
+    trajectory_from_table, trajectory_from_table_with_report, trajectory_table, write_atomic,
+    write_demonstration,
 };
 pub use error::{Error, Result};
 pub use inspect::{DataWarning, MOTIONLESS_FRACTION, inspect_demonstrations};
+pub use resampling::{
+    DEFAULT_MAX_GAP_STEPS, GAP_WARNING_STEPS, MAX_RESAMPLED_SAMPLES, ResampleReport, Resampling,
+    resample_table, resample_uniform,
+};
 pub use savgol::SavitzkyGolay;
+pub use schema::{ColumnMap, Quantity, Schema, UNITS, Units, quantity_of};
 pub use trajectory::{
     Demonstration, DerivativeMode, TIME_UNIFORMITY_TOLERANCE, Trajectory, TrajectoryParts,
     check_uniform_time, resample,

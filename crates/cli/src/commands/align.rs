@@ -28,11 +28,8 @@ pub struct Args {
     /// derivatives of the positions) or logged (the file's `v_`/`a_` columns).
     #[arg(long, value_name = "recompute|logged", default_value = "recompute")]
     derivatives: DerivativeMode,
-    /// The axes to read, comma-separated, in this order (default: every `x_<axis>`
-    /// column, which must then each have an `f_<axis>` column); every other column is
-    /// ignored, whatever its name.
-    #[arg(long, value_name = "n,p", value_delimiter = ',')]
-    axes: Option<Vec<String>>,
+    #[command(flatten)]
+    read: super::read_args::ReadArgs,
     /// Sakoe–Chiba band half-width (default: no band).
     #[arg(long, value_name = "W", allow_negative_numbers = true)]
     band: Option<usize>,
@@ -87,7 +84,7 @@ pub fn run(args: Args) -> CmdResult {
             args.demos.iter().map(PathBuf::as_path),
         )?;
     }
-    let demos = super::read_demonstrations(&args.demos, args.derivatives, args.axes.as_deref())?;
+    let demos = super::read_args::read_demonstrations(&args.demos, args.derivatives, &args.read)?;
     super::warn_suspicious(&demos, &args.demos);
     let mut opts = AlignOptions::default();
     opts.dtw.band = args.band;

@@ -33,11 +33,8 @@ pub struct Args {
     /// derivatives of the positions) or logged (the file's `v_`/`a_` columns as written).
     #[arg(long, value_name = "recompute|logged", default_value = "recompute")]
     derivatives: DerivativeMode,
-    /// The axes to read, comma-separated, in this order (default: every `x_<axis>`
-    /// column, which must then each have an `f_<axis>` column); every other column is
-    /// ignored, whatever its name.
-    #[arg(long, value_name = "n,p", value_delimiter = ',')]
-    axes: Option<Vec<String>>,
+    #[command(flatten)]
+    read: super::read_args::ReadArgs,
     /// Sakoe–Chiba band half-width of the alignment, in samples (default: full DTW).
     #[arg(long, value_name = "W")]
     band: Option<usize>,
@@ -78,7 +75,7 @@ pub fn run(args: Args) -> CmdResult {
     if args.aligned && args.band.is_some() {
         return Err("--band sets the alignment; with --aligned nothing is aligned".into());
     }
-    let demos = super::read_demonstrations(&args.demos, args.derivatives, args.axes.as_deref())?;
+    let demos = super::read_args::read_demonstrations(&args.demos, args.derivatives, &args.read)?;
     let warnings = super::warn_suspicious(&demos, &args.demos);
     let copies = warnings.iter().filter(|w| matches!(w, motion::DataWarning::Identical { .. }));
     if matches!(args.method, Method::Gwdl | Method::Dlwr) && copies.count() + 1 == demos.len() {

@@ -3,11 +3,14 @@
 pub mod align;
 pub mod dtw;
 pub mod fit;
+pub mod import;
 pub mod plant;
 pub mod predict;
+pub mod read_args;
 pub mod regress;
 pub mod regress_lwpr;
 pub mod relevance;
+pub mod resample;
 pub mod score;
 
 /// What a subcommand returns; the message is printed on one line to stderr.
@@ -144,21 +147,6 @@ pub fn warn_suspicious(
         print_stderr(&format!("forcegen: warning: {}", name_files(&w.to_string(), paths)));
     }
     warnings
-}
-
-/// Reads demonstration CSVs, velocities and accelerations per `derivatives`, the named
-/// axes only when `axes` is given.
-pub fn read_demonstrations(
-    paths: &[std::path::PathBuf],
-    derivatives: motion::DerivativeMode,
-    axes: Option<&[String]>,
-) -> Result<Vec<motion::Demonstration>, motion::Error> {
-    let read = motion::ReadOptions {
-        derivatives,
-        axes: axes.map(<[String]>::to_vec),
-        ..Default::default()
-    };
-    paths.iter().map(|p| motion::read_demonstration(p, &read)).collect()
 }
 
 /// The resource limits of a DTW computation or an alignment, as command-line flags.

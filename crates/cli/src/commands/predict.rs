@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use generalize::{ForceLimit, OutsideData, Status, TaskPolicy};
-use motion::{DerivativeMode, ReadOptions};
+use motion::{DerivativeMode, Resampling, Table};
 
 use super::{CmdResult, emit_table};
 
@@ -29,10 +29,14 @@ pub struct Args {
     /// was fitted).
     #[arg(long, value_name = "recompute|logged")]
     derivatives: Option<DerivativeMode>,
-    /// The axes to read from the desired trajectory, comma-separated (default: every
-    /// `x_<axis>` column; the policy takes its own axes by name and ignores the rest).
-    #[arg(long, value_name = "n,p", value_delimiter = ',')]
-    axes: Option<Vec<String>>,
+    #[command(flatten)]
+    read: super::read_args::ReadArgs,
+    /// A desired trajectory at another rate than the policy's, or with jittered stamps:
+    /// resample it onto the policy's rate (linear interpolation of the positions,
+    /// derivatives recomputed), predict there, and write the forces and distances
+    /// interpolated back onto the desired trajectory's own times.
+    #[arg(long, conflicts_with = "rate")]
+    resample: bool,
     /// Clamp every force to ±N newtons (default: the policy's limit, a quarter of each
     /// axis's demonstrated force span beyond that span).
     #[arg(long, value_name = "N", conflicts_with = "force_margin", allow_negative_numbers = true)]
@@ -74,14 +78,56 @@ pub fn run(args: Args) -> CmdResult {
     }
     policy.set_limits(limits)?;
     let mode = args.derivatives.unwrap_or(policy.derivatives());
-    let desired = motion::read_trajectory(
-        &args.desired,
-        &ReadOptions { derivatives: mode, axes: args.axes.clone(), ..Default::default() },
-    )?;
-    let profile =
-        policy.force_profile(&desired).map_err(|e| format!("{}: {e}", args.desired.display()))?;
+    let mut opts = args.read.options(mode)?;
+    let policy_rate = 1.0 / policy.dt();
+    let policy_hz = hz(policy_rate);
+    // With --resample, the desired times (in the schema's units) onto which the forces
+    // are interpolated back.
+    let mut own_times = None;
+    if args.resample {
+        let table = opts.schema.apply(&motion::Table::read(&args.desired, true)?)?;
+        own_times = Some(table.column("t")?.to_vec());
+        opts.resample = Some(Resampling { rate: policy_rate, max_gap_steps: args.read.max_gap });
+    }
+    let (desired, report) = motion::read_trajectory_with_report(&args.desired, &opts)
+        .map_err(|e| match e {
+            motion::Error::Csv { ref message, .. } if message.contains("time is not uniform") => {
+                format!(
+                    "{e}; or add --resample to resample it onto the policy's rate ({policy_hz} Hz)"
+                )
+            }
+            other => other.to_string(),
+        })?;
+    super::read_args::warn_gap(&args.desired, report.as_ref());
+    let profile = policy.force_profile(&desired).map_err(|e| match e {
+        generalize::Error::DtMismatch { index: None, expected, found } => format!(
+            "{}: sampled every {found} s ({} Hz), the policy every {expected} s ({policy_hz} Hz): \
+             add --resample to resample it onto the policy's rate (the forces are then written \
+             at the desired trajectory's own times), or resample it first with `forcegen \
+             resample {} --rate {policy_hz} --out OUT.csv`",
+            args.desired.display(),
+            hz(1.0 / found),
+            args.desired.display()
+        ),
+        e => format!("{}: {e}", args.desired.display()),
+    })?;
     refuse_non_finite(&profile, &args.desired)?;
-    emit_table(args.out.as_deref(), &profile.table())?;
+    let table = profile.table();
+    let table = match &own_times {
+        None => table,
+        Some(times) => {
+            let (back, dropped) = onto_times(&table, times)?;
+            if dropped > 0 {
+                super::print_stderr(&format!(
+                    "forcegen: note: {}: the last {dropped} desired sample(s) come after the \
+                     last sample of the policy-rate grid and have no force",
+                    args.desired.display()
+                ));
+            }
+            back
+        }
+    };
+    emit_table(args.out.as_deref(), &table)?;
     let n = profile.t.len();
     let [far, clamped, unsupported] =
         [Status::FAR, Status::CLAMPED, Status::NO_SUPPORT].map(|s| profile.count(s));
@@ -100,6 +146,46 @@ pub fn run(args: Args) -> CmdResult {
         }
     }
     Ok(())
+}
+
+/// A rate for a message: a whole number of Hz when it is one to 1e-6 relative (a mean
+/// step of 0.0010000000000000002 s is 1000 Hz), otherwise as it is.
+fn hz(rate: f64) -> f64 {
+    if (rate - rate.round()).abs() <= 1e-6 * rate { rate.round() } else { rate }
+}
+
+/// The profile `table` (at the policy's rate, first column `t`) at the desired
+/// trajectory's own `times`: forces and distances linearly interpolated, a status the
+/// union of the flags of the two grid samples around the time (its own flags at a grid
+/// time). Times after the grid's last sample are dropped; their count is returned.
+fn onto_times(table: &Table, times: &[f64]) -> Result<(Table, usize), motion::Error> {
+    let grid = table.column("t")?;
+    let last = grid[grid.len() - 1];
+    let step = grid[1] - grid[0];
+    let kept: Vec<f64> = times.iter().copied().filter(|&t| t <= last + 1e-9 * step).collect();
+    let dropped = times.len() - kept.len();
+    let mut columns: Vec<Vec<f64>> = vec![kept.clone()];
+    for (h, c) in table.headers().iter().zip(table.columns()).skip(1) {
+        let status = h.starts_with("status_");
+        let mut out = Vec::with_capacity(kept.len());
+        let mut seg = 0;
+        for &t in &kept {
+            while seg + 2 < grid.len() && grid[seg + 1] <= t {
+                seg += 1;
+            }
+            let u = ((t - grid[seg]) / (grid[seg + 1] - grid[seg])).clamp(0.0, 1.0);
+            out.push(if status {
+                // Flags are small integers stored as f64; the union of both neighbours,
+                // or one neighbour's when the time is (to rounding) on it.
+                let (a, b) = (c[seg] as u32, c[seg + 1] as u32);
+                f64::from(if u <= 1e-9 { a } else if u >= 1.0 - 1e-9 { b } else { a | b })
+            } else {
+                c[seg] + u * (c[seg + 1] - c[seg])
+            });
+        }
+        columns.push(out);
+    }
+    Table::new(table.headers().to_vec(), columns)
 }
 
 /// A force or distance that is not finite comes from a desired trajectory with values far

@@ -16,11 +16,8 @@ pub struct Args {
     /// Where velocities come from: recompute (Savitzky–Golay) or logged.
     #[arg(long, value_name = "recompute|logged", default_value = "recompute")]
     derivatives: DerivativeMode,
-    /// The axes to read, comma-separated, in this order (default: every `x_<axis>`
-    /// column, which must then each have an `f_<axis>` column); every other column is
-    /// ignored, whatever its name.
-    #[arg(long, value_name = "n,p", value_delimiter = ',')]
-    axes: Option<Vec<String>>,
+    #[command(flatten)]
+    read: super::read_args::ReadArgs,
     /// Print JSON instead of CSV.
     #[arg(long)]
     json: bool,
@@ -31,7 +28,7 @@ pub struct Args {
 
 /// Runs `forcegen relevance`.
 pub fn run(args: Args) -> CmdResult {
-    let demos = super::read_demonstrations(&args.demos, args.derivatives, args.axes.as_deref())?;
+    let demos = super::read_args::read_demonstrations(&args.demos, args.derivatives, &args.read)?;
     let table = generalize::relevance(&demos).map_err(|e| {
         match e.demonstration().and_then(|k| args.demos.get(k)) {
             Some(path) => format!("{}: {e}", path.display()),
