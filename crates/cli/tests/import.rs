@@ -50,8 +50,16 @@ fn bags_to_a_policy_to_forces_at_another_rate() {
         let b = bag(d, &format!("demo{k}.mcap"), scale, k == 1);
         let out = s(&d.join(format!("demo{k}.csv")));
         let mut args = vec![
-            "import", &b, "--wrench-topic", "/ft_sensor/wrench", "--pose-topic", "/tool/pose",
-            "--rate", "500", "--out", &out,
+            "import",
+            &b,
+            "--wrench-topic",
+            "/ft_sensor/wrench",
+            "--pose-topic",
+            "/tool/pose",
+            "--rate",
+            "500",
+            "--out",
+            &out,
         ];
         if k == 1 {
             args.extend(["--twist-topic", "/tool/twist"]);
@@ -75,7 +83,10 @@ fn bags_to_a_policy_to_forces_at_another_rate() {
     assert!(text.contains("at 1000 Hz"), "{text}");
     let forces = s(&d.join("forces.csv"));
     let err = fails(&["predict", "--policy", &model, "--desired", &desired, "--out", &forces]);
-    assert!(err.contains("(1000 Hz)") && err.contains("(500 Hz)") && err.contains("--resample"), "{err}");
+    assert!(
+        err.contains("(1000 Hz)") && err.contains("(500 Hz)") && err.contains("--resample"),
+        "{err}"
+    );
     assert!(err.contains("forcegen resample"), "{err}");
     assert!(!Path::new(&forces).exists());
     ok(&["predict", "--policy", &model, "--desired", &desired, "--resample", "--out", &forces]);
@@ -104,9 +115,18 @@ fn lists_the_topics_of_a_bag() {
     let text = ok(&["import", "--list", &b]);
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(lines[0], "topic\ttype\tencoding\tmessages\trate_hz");
-    assert!(lines[1].starts_with("/ft_sensor/wrench\tgeometry_msgs/msg/WrenchStamped\tcdr\t4001\t"), "{text}");
-    assert!(lines[2].starts_with("/tool/pose\tgeometry_msgs/msg/PoseStamped\tcdr\t1001\t"), "{text}");
-    assert!(lines[3].starts_with("/tool/twist\tgeometry_msgs/msg/TwistStamped\tcdr\t1001\t"), "{text}");
+    assert!(
+        lines[1].starts_with("/ft_sensor/wrench\tgeometry_msgs/msg/WrenchStamped\tcdr\t4001\t"),
+        "{text}"
+    );
+    assert!(
+        lines[2].starts_with("/tool/pose\tgeometry_msgs/msg/PoseStamped\tcdr\t1001\t"),
+        "{text}"
+    );
+    assert!(
+        lines[3].starts_with("/tool/twist\tgeometry_msgs/msg/TwistStamped\tcdr\t1001\t"),
+        "{text}"
+    );
 }
 
 #[test]
@@ -122,9 +142,16 @@ fn bad_bags_and_flags_fail_with_file_topic_and_time() {
     };
     let run = |a: Vec<String>| fails(&a.iter().map(String::as_str).collect::<Vec<_>>());
     let err = run(import(&["--wrench-topic", "/ft_sensor/wrench", "--pose-topic", "/pose"]));
-    assert!(err.contains("b.mcap: topic `/pose`: 0 messages") && err.contains("/tool/pose"), "{err}");
+    assert!(
+        err.contains("b.mcap: topic `/pose`: 0 messages") && err.contains("/tool/pose"),
+        "{err}"
+    );
     let err = run(import(&["--wrench-topic", "/tool/pose", "--pose-topic", "/ft_sensor/wrench"]));
-    assert!(err.contains("topic `/tool/pose`") && err.contains("expected `geometry_msgs/msg/WrenchStamped`"), "{err}");
+    assert!(
+        err.contains("topic `/tool/pose`")
+            && err.contains("expected `geometry_msgs/msg/WrenchStamped`"),
+        "{err}"
+    );
     let ok_topics = ["--wrench-topic", "/ft_sensor/wrench", "--pose-topic", "/tool/pose"];
     let err = run(import(&[&ok_topics[..], &["--axes", "n,p"]].concat()));
     assert!(err.contains("three names"), "{err}");
@@ -136,9 +163,31 @@ fn bad_bags_and_flags_fail_with_file_topic_and_time() {
     assert!(bytes.starts_with(mcap::MAGIC) && bytes.ends_with(mcap::MAGIC));
     let cut = s(&d.join("cut.mcap"));
     std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
-    let err = fails(&["import", &cut, "--rate", "500", "--out", &out, ok_topics[0], ok_topics[1], ok_topics[2], ok_topics[3]]);
+    let err = fails(&[
+        "import",
+        &cut,
+        "--rate",
+        "500",
+        "--out",
+        &out,
+        ok_topics[0],
+        ok_topics[1],
+        ok_topics[2],
+        ok_topics[3],
+    ]);
     assert!(err.contains("cut.mcap") && err.contains("truncated"), "{err}");
-    let err = fails(&["import", &b, "--rate", "500", "--out", &b, ok_topics[0], ok_topics[1], ok_topics[2], ok_topics[3]]);
+    let err = fails(&[
+        "import",
+        &b,
+        "--rate",
+        "500",
+        "--out",
+        &b,
+        ok_topics[0],
+        ok_topics[1],
+        ok_topics[2],
+        ok_topics[3],
+    ]);
     assert!(err.contains("would destroy that input"), "{err}");
     assert_eq!(std::fs::read(&b).unwrap(), bytes);
     // Without --list, the topics, the rate and the output are needed (a usage error).
@@ -153,9 +202,33 @@ fn bad_bags_and_flags_fail_with_file_topic_and_time() {
     });
     let gap = s(&d.join("gap.mcap"));
     ros2_bag::write_file(gap.as_ref(), &ros2_bag::mcap_bytes(&topics, Compress::Lz4));
-    let err = fails(&["import", &gap, "--rate", "500", "--out", &out, ok_topics[0], ok_topics[1], ok_topics[2], ok_topics[3]]);
+    let err = fails(&[
+        "import",
+        &gap,
+        "--rate",
+        "500",
+        "--out",
+        &out,
+        ok_topics[0],
+        ok_topics[1],
+        ok_topics[2],
+        ok_topics[3],
+    ]);
     assert!(err.contains("topic `/tool/pose`: at t = 1.001 s: no message for 0.04 s"), "{err}");
     assert!(err.contains("--max-gap"), "{err}");
-    let text = ok(&["import", &gap, "--rate", "500", "--max-gap", "12", "--out", &out, ok_topics[0], ok_topics[1], ok_topics[2], ok_topics[3]]);
+    let text = ok(&[
+        "import",
+        &gap,
+        "--rate",
+        "500",
+        "--max-gap",
+        "12",
+        "--out",
+        &out,
+        ok_topics[0],
+        ok_topics[1],
+        ok_topics[2],
+        ok_topics[3],
+    ]);
     assert!(text.contains("samples at 500 Hz"), "{text}");
 }

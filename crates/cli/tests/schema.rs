@@ -25,7 +25,8 @@ fn fails(args: &[&str], code: i32) -> String {
 fn signals(t: f64, s: f64) -> ([f64; 2], [f64; 2]) {
     // Deeper demonstrations are also faster, so that they differ in timing too.
     let t = t * (0.8 + 0.2 * s);
-    let x = [0.004 * s * (1.0 - (1.7 * t).cos()), 0.05 * s * (0.9 * t).sin() + 0.003 * (4.0 * t).sin()];
+    let x =
+        [0.004 * s * (1.0 - (1.7 * t).cos()), 0.05 * s * (0.9 * t).sin() + 0.003 * (4.0 * t).sin()];
     let f = [8.0 + 2000.0 * x[0] + 30.0 * x[1], 3.0 * x[1] * s + 200.0 * x[0] * x[0]];
     (x, f)
 }
@@ -42,14 +43,23 @@ fn robot_log(s: f64, hz: f64, jitter: f64, drop: Option<usize>) -> String {
         let j = jitter * (((k * 7919) % 13) as f64 / 6.0 - 1.0);
         let t_ms = k as f64 * 1000.0 / hz + j;
         let (x, f) = signals(t_ms * 1e-3, s);
-        writeln!(out, "{t_ms},{k},{},{},0.5,{},{},31.5", x[0] * 1e3, x[1] * 1e3, f[0], f[1]).unwrap();
+        writeln!(out, "{t_ms},{k},{},{},0.5,{},{},31.5", x[0] * 1e3, x[1] * 1e3, f[0], f[1])
+            .unwrap();
     }
     out
 }
 
 const MAP: [&str; 10] = [
-    "--axes", "n,p", "--column", "t=stamp_ms", "--column", "x_n=tool_px_mm", "--column",
-    "x_p=tool_py_mm", "--unit", "t=ms,x=mm",
+    "--axes",
+    "n,p",
+    "--column",
+    "t=stamp_ms",
+    "--column",
+    "x_n=tool_px_mm",
+    "--column",
+    "x_p=tool_py_mm",
+    "--unit",
+    "t=ms,x=mm",
 ];
 
 fn with_forces() -> Vec<&'static str> {
@@ -107,9 +117,13 @@ fn a_log_with_other_names_units_and_extra_columns_fits() {
     args.extend([&files[0], &files[1]].map(String::as_str));
     let err = fails(&args, 1);
     assert!(err.contains("--unit x=ms") && err.contains("`ms` is not a unit of role `x`"), "{err}");
-    let err = fails(&["fit", "--method", "lr", "--out", &model, "--column", "q_n=a", &files[0], &files[1]], 2);
+    let err = fails(
+        &["fit", "--method", "lr", "--out", &model, "--column", "q_n=a", &files[0], &files[1]],
+        2,
+    );
     assert!(err.contains("not a role of the schema"), "{err}");
-    let mut args = vec!["fit", "--method", "lr", "--out", &model, "--column", "x_n=nope", "--axes", "n"];
+    let mut args =
+        vec!["fit", "--method", "lr", "--out", &model, "--column", "x_n=nope", "--axes", "n"];
     args.extend([&files[0], &files[1]].map(String::as_str));
     let err = fails(&args, 1);
     assert!(err.contains("column `nope`: missing column, mapped to `x_n`"), "{err}");
@@ -141,7 +155,10 @@ fn jittered_logs_need_a_rate_and_gaps_are_reported() {
     assert!(!err.contains("j0.csv"), "{err}");
     args.extend(["--max-gap", "3"]);
     let err = fails(&args, 1);
-    assert!(err.contains("j1.csv") && err.contains("column `t`") && err.contains("--max-gap"), "{err}");
+    assert!(
+        err.contains("j1.csv") && err.contains("column `t`") && err.contains("--max-gap"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -150,7 +167,8 @@ fn resample_writes_the_schema_at_the_new_rate() {
     let input = dir.path().join("log.csv");
     std::fs::write(&input, robot_log(1.0, 500.0, 0.2, None)).unwrap();
     let out = dir.path().join("r.csv");
-    let mut args = vec!["resample", input.to_str().unwrap(), "--rate", "1000", "--out", out.to_str().unwrap()];
+    let mut args =
+        vec!["resample", input.to_str().unwrap(), "--rate", "1000", "--out", out.to_str().unwrap()];
     args.extend(with_forces());
     let (text, _) = ok(&args);
     assert!(text.contains("2000 samples") && text.contains("at 1000 Hz"), "{text}");
@@ -166,18 +184,39 @@ fn resample_writes_the_schema_at_the_new_rate() {
     }
     // A trajectory without forces is written without them; the input is never the output.
     let traj_out = dir.path().join("tr.csv");
-    let mut args = vec!["resample", input.to_str().unwrap(), "--rate", "250", "--out", traj_out.to_str().unwrap()];
+    let mut args = vec![
+        "resample",
+        input.to_str().unwrap(),
+        "--rate",
+        "250",
+        "--out",
+        traj_out.to_str().unwrap(),
+    ];
     args.extend(MAP);
     let (text, _) = ok(&args);
     assert!(text.contains("no force columns"), "{text}");
     let t = motion::Table::read(&traj_out, true).unwrap();
     assert_eq!(t.headers(), ["t", "x_n", "x_p", "v_n", "v_p", "a_n", "a_p"]);
     let before = std::fs::read(&input).unwrap();
-    let mut args = vec!["resample", input.to_str().unwrap(), "--rate", "250", "--out", input.to_str().unwrap()];
+    let mut args = vec![
+        "resample",
+        input.to_str().unwrap(),
+        "--rate",
+        "250",
+        "--out",
+        input.to_str().unwrap(),
+    ];
     args.extend(MAP);
     assert!(fails(&args, 1).contains("would destroy that input"));
     assert_eq!(std::fs::read(&input).unwrap(), before);
-    let mut args = vec!["resample", input.to_str().unwrap(), "--rate", "0", "--out", traj_out.to_str().unwrap()];
+    let mut args = vec![
+        "resample",
+        input.to_str().unwrap(),
+        "--rate",
+        "0",
+        "--out",
+        traj_out.to_str().unwrap(),
+    ];
     args.extend(MAP);
     assert!(fails(&args, 1).contains("rate"));
     assert!(Path::new(&traj_out).exists());

@@ -114,7 +114,10 @@ pub struct StampedVector {
 
 /// Decodes one CDR-serialized message of `kind` (the layout in the module's
 /// documentation). Errors say what is wrong with the bytes.
-pub fn decode_stamped(kind: MessageKind, data: &[u8]) -> std::result::Result<StampedVector, String> {
+pub fn decode_stamped(
+    kind: MessageKind,
+    data: &[u8],
+) -> std::result::Result<StampedVector, String> {
     if data.len() < 4 {
         return Err(format!("{} bytes, shorter than the 4-byte CDR header", data.len()));
     }
@@ -391,7 +394,10 @@ pub fn import_bag(path: &Path, opts: &BagOptions) -> Result<BagImport> {
         let m = decode_stamped(s.kind, data)
             .map_err(|e| err(format!("message {} does not decode: {e}", s.stamps.len() + 1)))?;
         if let Some(c) = m.value.iter().find(|v| !v.is_finite()) {
-            return Err(err(format!("message {} holds the non-finite value {c}", s.stamps.len() + 1)));
+            return Err(err(format!(
+                "message {} holds the non-finite value {c}",
+                s.stamps.len() + 1
+            )));
         }
         if s.stamps.is_empty() {
             s.frame_id = m.frame_id;
@@ -429,7 +435,8 @@ pub fn import_bag(path: &Path, opts: &BagOptions) -> Result<BagImport> {
     for s in &series {
         for k in 1..s.stamps.len() {
             if s.stamps[k] <= s.stamps[k - 1] {
-                let what = if s.stamps[k] == s.stamps[k - 1] { "repeats" } else { "goes back from" };
+                let what =
+                    if s.stamps[k] == s.stamps[k - 1] { "repeats" } else { "goes back from" };
                 return Err(bag_err(
                     path,
                     Some(&s.topic),
@@ -450,7 +457,12 @@ pub fn import_bag(path: &Path, opts: &BagOptions) -> Result<BagImport> {
         let spans: Vec<String> = series
             .iter()
             .map(|s| {
-                format!("{} {}–{} s", s.topic, secs(s.stamps[0]), secs(s.stamps[s.stamps.len() - 1]))
+                format!(
+                    "{} {}–{} s",
+                    s.topic,
+                    secs(s.stamps[0]),
+                    secs(s.stamps[s.stamps.len() - 1])
+                )
             })
             .collect();
         return Err(bag_err(
@@ -540,7 +552,12 @@ pub fn import_bag(path: &Path, opts: &BagOptions) -> Result<BagImport> {
     .map_err(|e| in_bag(path, e))?;
     let demonstration =
         Demonstration::new(traj, channels[0].clone()).map_err(|e| in_bag(path, e))?;
-    Ok(BagImport { demonstration, start_stamp_ns: start, start_offset: secs(start), topics: reports })
+    Ok(BagImport {
+        demonstration,
+        start_stamp_ns: start,
+        start_offset: secs(start),
+        topics: reports,
+    })
 }
 
 fn in_bag(path: &Path, e: Error) -> Error {

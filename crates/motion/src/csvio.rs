@@ -380,8 +380,11 @@ fn prepare<'a>(
     table: &'a Table,
     opts: &ReadOptions,
 ) -> Result<(Cow<'a, Table>, Option<ResampleReport>)> {
-    let table =
-        if opts.schema.is_identity() { Cow::Borrowed(table) } else { Cow::Owned(opts.schema.apply(table)?) };
+    let table = if opts.schema.is_identity() {
+        Cow::Borrowed(table)
+    } else {
+        Cow::Owned(opts.schema.apply(table)?)
+    };
     match &opts.resample {
         None => Ok((table, None)),
         Some(r) => resample_table(&table, r).map(|(t, rep)| (Cow::Owned(t), Some(rep))),

@@ -111,9 +111,10 @@ impl Units {
         let (role, unit) = (role.trim(), unit.trim());
         let q = Quantity::of_role(role)
             .ok_or_else(|| bad(format!("the role `{role}` is not one of t, x, v, a, f")))?;
-        let &(name, _, factor) = UNITS.iter().find(|u| u.0 == unit && u.1 == q).ok_or_else(|| {
-            bad(format!("`{unit}` is not a unit of role `{role}` (one of {})", unit_names(q)))
-        })?;
+        let &(name, _, factor) =
+            UNITS.iter().find(|u| u.0 == unit && u.1 == q).ok_or_else(|| {
+                bad(format!("`{unit}` is not a unit of role `{role}` (one of {})", unit_names(q)))
+            })?;
         self.factors[slot(q)] = factor;
         self.names[slot(q)] = name;
         Ok(())

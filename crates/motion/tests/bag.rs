@@ -22,8 +22,9 @@ fn opts() -> BagOptions {
 #[test]
 fn decodes_the_hand_encoded_layout_exactly() {
     let stamp = EPOCH_NS + 123_456_789;
-    let w = decode_stamped(MessageKind::WrenchStamped, &ros2_bag::wrench(stamp, [1.5, -2.25, 1e-300]))
-        .unwrap();
+    let w =
+        decode_stamped(MessageKind::WrenchStamped, &ros2_bag::wrench(stamp, [1.5, -2.25, 1e-300]))
+            .unwrap();
     assert_eq!(w.stamp_ns, stamp);
     assert_eq!(w.frame_id, "ft_sensor");
     assert_eq!(w.value, [1.5, -2.25, 1e-300]);
@@ -83,8 +84,11 @@ fn two_rates_with_jitter_onto_one_grid() {
         let t0 = (start - EPOCH_NS) as f64 * 1e-9;
         let (mut ex, mut ef, mut ev) = (0.0f64, 0.0f64, 0.0f64);
         for (k, &t) in d.t().iter().enumerate() {
-            let (x, f, v) =
-                (ros2_bag::position(t0 + t, 1.0), ros2_bag::force(t0 + t, 1.0), ros2_bag::velocity(t0 + t, 1.0));
+            let (x, f, v) = (
+                ros2_bag::position(t0 + t, 1.0),
+                ros2_bag::force(t0 + t, 1.0),
+                ros2_bag::velocity(t0 + t, 1.0),
+            );
             for i in 0..3 {
                 ex = ex.max((d.trajectory().position(i)[k] - x[i]).abs());
                 ef = ef.max((d.force(i)[k] - f[i]).abs());
@@ -143,7 +147,10 @@ fn a_missing_topic_names_the_topics_there_are() {
     let e = import_bag(&path, &opts()).unwrap_err();
     let msg = e.to_string();
     assert!(matches!(&e, Error::Bag { topic: Some(t), .. } if t == "/tool/pose"), "{msg}");
-    assert!(msg.contains("b.mcap") && msg.contains("0 messages") && msg.contains("--list"), "{msg}");
+    assert!(
+        msg.contains("b.mcap") && msg.contains("0 messages") && msg.contains("--list"),
+        "{msg}"
+    );
     // A twist topic that is not there either.
     let path = write(dir.path(), "c.mcap", &ros2_bag::mcap_bytes(&topics, Compress::Zstd));
     let mut o = opts();
@@ -207,7 +214,8 @@ fn repeated_or_backward_stamps_and_long_gaps_are_errors_with_topic_and_time() {
     let base: Vec<i64> = (0..=250).map(|k| EPOCH_NS + k * 4_000_000).collect();
     let mut dup = base.clone();
     dup[100] = dup[99];
-    let path = write(dir.path(), "d.mcap", &ros2_bag::mcap_bytes(&with_pose_stamps(&dup), Compress::Zstd));
+    let path =
+        write(dir.path(), "d.mcap", &ros2_bag::mcap_bytes(&with_pose_stamps(&dup), Compress::Zstd));
     let e = import_bag(&path, &opts()).unwrap_err();
     assert!(
         matches!(&e, Error::Bag { topic: Some(t), time: Some(s), .. } if t == "/tool/pose" && (*s - 0.396).abs() < 1e-9),
@@ -216,22 +224,44 @@ fn repeated_or_backward_stamps_and_long_gaps_are_errors_with_topic_and_time() {
     assert!(e.to_string().contains("message 101 repeats"), "{e}");
     let mut back = base.clone();
     back.swap(50, 51);
-    let path = write(dir.path(), "o.mcap", &ros2_bag::mcap_bytes(&with_pose_stamps(&back), Compress::Zstd));
+    let path = write(
+        dir.path(),
+        "o.mcap",
+        &ros2_bag::mcap_bytes(&with_pose_stamps(&back), Compress::Zstd),
+    );
     let msg = import_bag(&path, &opts()).unwrap_err().to_string();
     assert!(msg.contains("goes back") && msg.contains("at t = 0.2 s"), "{msg}");
     // 30 ms without a pose (7.5 steps of 4 ms) is over the limit of 5; 12 ms passes
     // with a warning in the report.
-    let gap: Vec<i64> = base.iter().copied().filter(|&ns| !(ns > EPOCH_NS + 400_000_000 && ns < EPOCH_NS + 430_000_000)).collect();
-    let path = write(dir.path(), "g.mcap", &ros2_bag::mcap_bytes(&with_pose_stamps(&gap), Compress::Zstd));
+    let gap: Vec<i64> = base
+        .iter()
+        .copied()
+        .filter(|&ns| !(ns > EPOCH_NS + 400_000_000 && ns < EPOCH_NS + 430_000_000))
+        .collect();
+    let path =
+        write(dir.path(), "g.mcap", &ros2_bag::mcap_bytes(&with_pose_stamps(&gap), Compress::Zstd));
     let msg = import_bag(&path, &opts()).unwrap_err().to_string();
-    assert!(msg.contains("/tool/pose") && msg.contains("at t = 0.4 s") && msg.contains("no message for 0.032 s"), "{msg}");
+    assert!(
+        msg.contains("/tool/pose")
+            && msg.contains("at t = 0.4 s")
+            && msg.contains("no message for 0.032 s"),
+        "{msg}"
+    );
     let mut o = opts();
     o.max_gap_steps = 10.0;
     let import = import_bag(&path, &o).unwrap();
     assert!(import.topics[1].gap_is_suspicious());
     assert_eq!(import.topics[1].gap_start, 0.4);
-    let small: Vec<i64> = base.iter().copied().filter(|&ns| ns != EPOCH_NS + 400_000_000 && ns != EPOCH_NS + 404_000_000).collect();
-    let path = write(dir.path(), "s.mcap", &ros2_bag::mcap_bytes(&with_pose_stamps(&small), Compress::Zstd));
+    let small: Vec<i64> = base
+        .iter()
+        .copied()
+        .filter(|&ns| ns != EPOCH_NS + 400_000_000 && ns != EPOCH_NS + 404_000_000)
+        .collect();
+    let path = write(
+        dir.path(),
+        "s.mcap",
+        &ros2_bag::mcap_bytes(&with_pose_stamps(&small), Compress::Zstd),
+    );
     let import = import_bag(&path, &opts()).unwrap();
     let p = &import.topics[1];
     assert!(p.gap_is_suspicious() && (p.largest_gap - 0.012).abs() < 1e-12, "{p:?}");

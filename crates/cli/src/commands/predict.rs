@@ -89,8 +89,8 @@ pub fn run(args: Args) -> CmdResult {
         own_times = Some(table.column("t")?.to_vec());
         opts.resample = Some(Resampling { rate: policy_rate, max_gap_steps: args.read.max_gap });
     }
-    let (desired, report) = motion::read_trajectory_with_report(&args.desired, &opts)
-        .map_err(|e| match e {
+    let (desired, report) =
+        motion::read_trajectory_with_report(&args.desired, &opts).map_err(|e| match e {
             motion::Error::Csv { ref message, .. } if message.contains("time is not uniform") => {
                 format!(
                     "{e}; or add --resample to resample it onto the policy's rate ({policy_hz} Hz)"
@@ -178,7 +178,13 @@ fn onto_times(table: &Table, times: &[f64]) -> Result<(Table, usize), motion::Er
                 // Flags are small integers stored as f64; the union of both neighbours,
                 // or one neighbour's when the time is (to rounding) on it.
                 let (a, b) = (c[seg] as u32, c[seg + 1] as u32);
-                f64::from(if u <= 1e-9 { a } else if u >= 1.0 - 1e-9 { b } else { a | b })
+                f64::from(if u <= 1e-9 {
+                    a
+                } else if u >= 1.0 - 1e-9 {
+                    b
+                } else {
+                    a | b
+                })
             } else {
                 c[seg] + u * (c[seg + 1] - c[seg])
             });

@@ -103,8 +103,12 @@ pub fn mcap_bytes(topics: &[Topic], compress: Compress) -> Vec<u8> {
     all.sort();
     let mut seq = vec![0u32; topics.len()];
     for (log, k, j) in all {
-        let header =
-            mcap::records::MessageHeader { channel_id: ids[k], sequence: seq[k], log_time: log, publish_time: log };
+        let header = mcap::records::MessageHeader {
+            channel_id: ids[k],
+            sequence: seq[k],
+            log_time: log,
+            publish_time: log,
+        };
         seq[k] += 1;
         w.write_to_known_channel(&header, &topics[k].messages[j].1).unwrap();
     }
@@ -165,7 +169,9 @@ pub fn stamps(start_ns: i64, hz: f64, seconds: f64, jitter_ns: i64, salt: u64) -
     let n = (seconds * hz).floor() as i64 + 1;
     let step = 1e9 / hz;
     (0..n)
-        .map(|k| start_ns + (k as f64 * step).round() as i64 + jitter(k as u64 * 31 + salt, jitter_ns))
+        .map(|k| {
+            start_ns + (k as f64 * step).round() as i64 + jitter(k as u64 * 31 + salt, jitter_ns)
+        })
         .collect()
 }
 
