@@ -33,11 +33,8 @@ pub struct Args {
     /// Where velocities come from: recompute (Savitzky–Golay) or logged.
     #[arg(long, value_name = "recompute|logged", default_value = "recompute")]
     derivatives: DerivativeMode,
-    /// The axes to read, comma-separated, in this order (default: every `x_<axis>`
-    /// column, which must then each have an `f_<axis>` column); every other column is
-    /// ignored, whatever its name.
-    #[arg(long, value_name = "n,p", value_delimiter = ',')]
-    axes: Option<Vec<String>>,
+    #[command(flatten)]
+    read: super::read_args::ReadArgs,
     /// Print JSON instead of CSV.
     #[arg(long)]
     json: bool,
@@ -51,7 +48,7 @@ pub fn run(args: Args) -> CmdResult {
     if args.measure == Measure::Pearson && args.k.is_some() {
         return Err("--k is only used by --measure mi".into());
     }
-    let demos = super::read_demonstrations(&args.demos, args.derivatives, args.axes.as_deref())?;
+    let demos = super::read_args::read_demonstrations(&args.demos, args.derivatives, &args.read)?;
     let name_file = |e: generalize::Error| match e.demonstration().and_then(|k| args.demos.get(k)) {
         Some(path) => format!("{}: {e}", path.display()),
         None => e.to_string(),
