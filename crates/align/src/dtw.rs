@@ -328,17 +328,167 @@ fn rows_dispatch<const ABANDON: bool>(
         }
     };
     let row_done: &mut dyn FnMut(usize, usize, bool) = &mut row_done;
-    match c {
-        1 => rows::<1, ABANDON>(a, b, 1, n, m, bd, ub2, dirs, row_done),
-        2 => rows::<2, ABANDON>(a, b, 2, n, m, bd, ub2, dirs, row_done),
-        3 => rows::<3, ABANDON>(a, b, 3, n, m, bd, ub2, dirs, row_done),
-        4 => rows::<4, ABANDON>(a, b, 4, n, m, bd, ub2, dirs, row_done),
-        5 => rows::<5, ABANDON>(a, b, 5, n, m, bd, ub2, dirs, row_done),
-        6 => rows::<6, ABANDON>(a, b, 6, n, m, bd, ub2, dirs, row_done),
-        7 => rows::<7, ABANDON>(a, b, 7, n, m, bd, ub2, dirs, row_done),
-        8 => rows::<8, ABANDON>(a, b, 8, n, m, bd, ub2, dirs, row_done),
-        _ => rows::<0, ABANDON>(a, b, c, n, m, bd, ub2, dirs, row_done),
+    // Blocks of LANES rows along anti-diagonals first (compiled for the widest SIMD the
+    // processor offers), then the remaining rows one by one.
+    macro_rules! wave {
+        ($c:literal) => {
+            pulp::Arch::new().dispatch(Wave::<$c, ABANDON> { a, b, n, m, bd, ub2, dirs, row_done })
+        };
     }
+    match c {
+        1 => wave!(1),
+        2 => wave!(2),
+        3 => wave!(3),
+        4 => wave!(4),
+        5 => wave!(5),
+        6 => wave!(6),
+        7 => wave!(7),
+        8 => wave!(8),
+        _ => {
+            let mut prev = vec![INF; m + 2];
+            prev[0] = 0.0;
+            rows::<0, ABANDON>(a, b, c, n, m, bd, ub2, dirs, row_done, 0, prev, 0)
+        }
+    }
+}
+
+/// Rows per block of the anti-diagonal kernel: its lanes.
+const LANES: usize = 8;
+
+/// [`rows_wave`]'s arguments, for `pulp`'s dispatch, which compiles it for each SIMD
+/// level (the kernel is inlined into each).
+struct Wave<'a, 'r, const C: usize, const ABANDON: bool> {
+    a: &'a [f64],
+    b: &'a [f64],
+    n: usize,
+    m: usize,
+    bd: Band,
+    ub2: f64,
+    dirs: &'a mut [u8],
+    row_done: &'r mut dyn FnMut(usize, usize, bool),
+}
+
+impl<const C: usize, const ABANDON: bool> pulp::WithSimd for Wave<'_, '_, C, ABANDON> {
+    type Output = Option<f64>;
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> Option<f64> {
+        let Self { a, b, n, m, bd, ub2, dirs, row_done } = self;
+        rows_wave::<C, ABANDON>(a, b, n, m, bd, ub2, dirs, row_done)
+    }
+}
+
+/// The dynamic program in blocks of [`LANES`] rows (rows `i0 .. i0 + LANES`), computed
+/// along anti-diagonals: at step t lane k holds cell `(i0 + k, lo(i0) + t − k)`, whose
+/// three predecessors are lane k's and lane k − 1's previous values (lane 0 reads the row
+/// above the block), so the lanes are independent and every cell is the same `+` and
+/// `min`s of the same values as in [`rows`] (bit-identical). Cells of a block outside a
+/// row's band get the cost +∞ and so the value +∞, which is what the band boundary needs.
+/// The rows left over (fewer than a block) go through [`rows`].
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn rows_wave<const C: usize, const ABANDON: bool>(
+    a: &[f64],
+    b: &[f64],
+    n: usize,
+    m: usize,
+    bd: Band,
+    ub2: f64,
+    dirs: &mut [u8],
+    row_done: &mut dyn FnMut(usize, usize, bool),
+) -> Option<f64> {
+    const K: usize = LANES;
+    let track = !dirs.is_empty();
+    // `b` reversed and channel-major, K padding entries on either side, so that the K
+    // lanes of one step read K consecutive entries of each channel.
+    let stride = m + 2 * K;
+    let mut br = vec![0.0; C * stride];
+    for r in 0..m {
+        for ch in 0..C {
+            br[ch * stride + K + r] = b[(m - 1 - r) * C + ch];
+        }
+    }
+    // `row[j + 1]` = D(row above the block, j); `row[0]` is column −1, holding the
+    // virtual D(−1, −1) = 0 for the first block. Entries past the band are +∞.
+    let mut row = vec![INF; m + K + 2];
+    row[0] = 0.0;
+    let mut dblk = if track { vec![0u8; (m + K) * K] } else { Vec::new() };
+    let mut offset = 0;
+    let blocks = n / K;
+    for blk in 0..blocks {
+        let i0 = blk * K;
+        let lo: [usize; K] = std::array::from_fn(|k| bd.lo(i0 + k));
+        let hi: [usize; K] = std::array::from_fn(|k| bd.hi(i0 + k));
+        let base = lo[0];
+        let width = hi[K - 1] - base + 1;
+        // Lane k is in its row's band at steps tlo[k] ..= thi[k].
+        let tlo: [usize; K] = std::array::from_fn(|k| lo[k] - base + k);
+        let thi: [usize; K] = std::array::from_fn(|k| hi[k] - base + k);
+        // Steps at which every lane is in its band.
+        let all_in =
+            (tlo.iter().copied().max().unwrap_or(0), thi.iter().copied().min().unwrap_or(0));
+        let ablk: [[f64; K]; C] =
+            std::array::from_fn(|ch| std::array::from_fn(|k| a[(i0 + k) * C + ch]));
+        let (mut cur, mut prv, mut row_min) = ([INF; K], [INF; K], [INF; K]);
+        for t in 0..width + K - 1 {
+            // Lane k's column is base + t − k, i.e. reversed index m − 1 − base − t + k.
+            let r0 = K + m - 1 - base - t;
+            let mut cost = [0.0; K];
+            for ch in 0..C {
+                let bs = &br[ch * stride + r0..ch * stride + r0 + K];
+                let ac = &ablk[ch];
+                for k in 0..K {
+                    let d = ac[k] - bs[k];
+                    cost[k] += d * d;
+                }
+            }
+            if t < all_in.0 || t > all_in.1 {
+                for k in 0..K {
+                    if t < tlo[k] || t > thi[k] {
+                        cost[k] = INF;
+                    }
+                }
+            }
+            let j0 = base + t;
+            let (diag0, up0) = (row[j0], row[j0 + 1]);
+            let mut new = [0.0; K];
+            for k in 0..K {
+                let (diag, up) = if k == 0 { (diag0, up0) } else { (prv[k - 1], cur[k - 1]) };
+                let left = cur[k];
+                let m1 = min(diag, up);
+                new[k] = cost[k] + min(m1, left);
+                if track {
+                    dblk[t * K + k] = if left < m1 { 2 } else { (up < diag) as u8 };
+                }
+                if ABANDON {
+                    row_min[k] = min(row_min[k], new[k]);
+                }
+            }
+            if t + 1 >= K {
+                row[j0 + 2 - K] = new[K - 1];
+            }
+            prv = cur;
+            cur = new;
+        }
+        if blk == 0 {
+            row[0] = INF;
+        }
+        for k in 0..K {
+            let cells = hi[k] - lo[k] + 1;
+            if track {
+                let d = &mut dirs[offset..offset + cells];
+                for (q, o) in d.iter_mut().enumerate() {
+                    *o = dblk[(tlo[k] + q) * K + k];
+                }
+                offset += cells;
+            }
+            row_done(i0 + k, cells, i0 + k + 1 == n);
+            if ABANDON && row_min[k] > ub2 {
+                return None;
+            }
+        }
+    }
+    row.truncate(m + 2);
+    rows::<C, ABANDON>(a, b, C, n, m, bd, ub2, dirs, row_done, blocks * K, row, offset)
 }
 
 #[inline(always)]
@@ -355,11 +505,12 @@ fn sqdist<const C: usize>(x: &[f64], y: &[f64], c: usize) -> f64 {
     }
 }
 
-/// The dynamic program over rows of `a`, two rolling rows of m + 2 entries (entry j + 1
-/// is column j; entry 0 and the entries just outside the band are +∞, except the
-/// virtual D(−1, −1) = 0 that starts the recursion). With a non-empty `dirs`, the
+/// The dynamic program over rows `first..n` of `a`, two rolling rows of m + 2 entries
+/// (entry j + 1 is column j; entry 0 and the entries just outside the band are +∞, except
+/// the virtual D(−1, −1) = 0 that starts the recursion); `prev` is row `first − 1` in that
+/// layout (for `first = 0`, +∞ but the 0 in entry 0). With a non-empty `dirs`, the
 /// choice of every band cell is recorded there (0 diagonal, 1 from (i−1, j), 2 from
-/// (i, j−1)), row after row. Returns `None` when abandoned.
+/// (i, j−1)), row after row from `offset`. Returns `None` when abandoned.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn rows<const C: usize, const ABANDON: bool>(
@@ -372,14 +523,14 @@ fn rows<const C: usize, const ABANDON: bool>(
     ub2: f64,
     dirs: &mut [u8],
     row_done: &mut dyn FnMut(usize, usize, bool),
+    first: usize,
+    mut prev: Vec<f64>,
+    mut offset: usize,
 ) -> Option<f64> {
     let c = if C > 0 { C } else { c };
     let track = !dirs.is_empty();
-    let mut prev = vec![INF; m + 2];
     let mut cur = vec![INF; m + 2];
-    prev[0] = 0.0;
-    let mut offset = 0;
-    for i in 0..n {
+    for i in first..n {
         let (lo, hi) = (bd.lo(i), bd.hi(i));
         let ai = &a[i * c..(i + 1) * c];
         let bs = &b[lo * c..(hi + 1) * c];
