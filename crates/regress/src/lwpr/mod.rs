@@ -513,6 +513,15 @@ impl LwprValidParams {
     fn dist_bound(&self) -> f64 {
         if self.cutoff > 0.0 { -2.0 * self.cutoff.ln() * (1.0 + 1e-12) } else { f64::INFINITY }
     }
+
+    /// The squared distance beyond which an update can leave a receptive field's activation
+    /// uncomputed: it is then below `W_UPDATE` (no update of the field) and below
+    /// `0.1 · w_gen` (not a template for a new field, and below `w_gen` and `w_prune`), so
+    /// the field changes nothing. The relative margin keeps a field whose rounded
+    /// activation could reach the smaller of the two.
+    fn skip_bound(&self) -> f64 {
+        -2.0 * W_UPDATE.min(0.1 * self.w_gen).ln() * (1.0 + 1e-9)
+    }
 }
 
 impl Fit for LwprValidParams {
@@ -545,10 +554,54 @@ pub struct LwprModel {
     inv_norm: Vec<f64>,
     /// Squared distance beyond which the activation is at or below the cutoff.
     dist_bound: f64,
+    /// Squared distance beyond which an update needs no activation (see
+    /// [`LwprValidParams::skip_bound`]).
+    skip_bound: f64,
     rfs: Vec<Field>,
     n_updates: u64,
     n_pruned: u64,
     ws: Workspace,
+    /// The activation pass's copy of every receptive field's centre and metric diagonal
+    /// (n each, field after field), contiguous; only when `diag_only`.
+    act: Activations,
+}
+
+/// Centres and metric diagonals of the receptive fields side by side in two flat arrays,
+/// so that an update's pass over every field reads memory in order. Kept equal to the
+/// fields' own `c` and diagonal of `d` (derived, not serialized).
+#[derive(Clone, Debug, Default)]
+struct Activations {
+    c: Vec<f64>,
+    d: Vec<f64>,
+}
+
+impl Activations {
+    fn rebuild(rfs: &[Field], n: usize) -> Self {
+        let mut act = Self::default();
+        for rf in rfs {
+            act.push(rf, n);
+        }
+        act
+    }
+    fn push(&mut self, rf: &Field, n: usize) {
+        self.c.extend_from_slice(&rf.c);
+        self.d.extend((0..n).map(|j| rf.d[j * n + j]));
+    }
+    fn set_metric(&mut self, k: usize, rf: &Field, n: usize) {
+        for (j, v) in self.d[k * n..(k + 1) * n].iter_mut().enumerate() {
+            *v = rf.d[j * n + j];
+        }
+    }
+    /// Mirrors `Vec::swap_remove(k)` of the fields.
+    fn swap_remove(&mut self, k: usize, n: usize) {
+        let last = self.c.len() / n - 1;
+        if k != last {
+            self.c.copy_within(last * n..(last + 1) * n, k * n);
+            self.d.copy_within(last * n..(last + 1) * n, k * n);
+        }
+        self.c.truncate(last * n);
+        self.d.truncate(last * n);
+    }
 }
 
 /// The serialized form of [`LwprModel`]: what was learned; the rest is derived on load.
@@ -591,6 +644,9 @@ impl TryFrom<LwprModelRepr> for LwprModel {
                 .map_err(|reason| bad_model(M, format!("receptive field {k}"), reason))?;
         }
         model.rfs = r.rfs;
+        if model.params.diag_only {
+            model.act = Activations::rebuild(&model.rfs, model.n_in);
+        }
         model.n_updates = r.n_updates;
         model.n_pruned = r.n_pruned;
         Ok(model)
@@ -607,10 +663,12 @@ impl LwprModel {
             n_in: n_inputs,
             inv_norm,
             dist_bound: params.dist_bound(),
+            skip_bound: params.skip_bound(),
             rfs: Vec::new(),
             n_updates: 0,
             n_pruned: 0,
             ws: Workspace::new(n_inputs),
+            act: Activations::default(),
             params: params.clone(),
         })
     }
@@ -690,9 +748,28 @@ impl LwprModel {
         }
         self.n_updates += 1;
         let params = &self.params;
+        let diag_only = params.diag_only;
+        let skip = self.skip_bound;
         let (mut w_max, mut i_max, mut w_sec, mut i_sec) = (0.0, usize::MAX, 0.0, usize::MAX);
         for (k, rf) in self.rfs.iter_mut().enumerate() {
-            let w = (-0.5 * rf.dist(&ws.xn, n, params.diag_only)).exp();
+            let q = if diag_only {
+                // The same products and sum, in the same order, as `Field::dist`.
+                let (c, d) = (&self.act.c[k * n..(k + 1) * n], &self.act.d[k * n..(k + 1) * n]);
+                let mut q = 0.0;
+                for j in 0..n {
+                    let v = ws.xn[j] - c[j];
+                    q += d[j] * (v * v);
+                }
+                q
+            } else {
+                rf.dist(&ws.xn, n, false)
+            };
+            // A field this far is neither updated, nor the most active one a new field
+            // could copy, nor one of two to prune: its activation is not needed.
+            if q > skip {
+                continue;
+            }
+            let w = (-0.5 * q).exp();
             if w > w_sec {
                 if w > w_max {
                     (w_sec, i_sec) = (w_max, i_max);
@@ -703,6 +780,9 @@ impl LwprModel {
             }
             if w > W_UPDATE {
                 rf.update(params, n, ws, y, w);
+                if diag_only && params.update_d {
+                    self.act.set_metric(k, rf, n);
+                }
             }
         }
         if w_max <= params.w_gen {
@@ -713,6 +793,9 @@ impl LwprModel {
                 (i_max != usize::MAX && w_max > 0.1 * params.w_gen && self.rfs[i_max].trustworthy)
                     .then(|| &self.rfs[i_max]);
             let field = Field::new(n, params, &ws.xn, y, template);
+            if diag_only {
+                self.act.push(&field, n);
+            }
             self.rfs.push(field);
         } else if w_sec > params.w_prune && i_sec != usize::MAX {
             let trace = |rf: &Field| (0..n).map(|j| rf.d[j * n + j]).sum::<f64>();
@@ -720,6 +803,9 @@ impl LwprModel {
             let victim =
                 if trace(&self.rfs[i_max]) < trace(&self.rfs[i_sec]) { i_max } else { i_sec };
             self.rfs.swap_remove(victim);
+            if diag_only {
+                self.act.swap_remove(victim, n);
+            }
             self.n_pruned += 1;
         }
     }
