@@ -1,6 +1,8 @@
 //! Project tasks: `cargo xtask reproduce-table1`, `cargo xtask refresh-docs-figures`,
-//! `cargo xtask fixtures [--check]`, `cargo xtask conditioning`, `cargo xtask plot-demos`.
+//! `cargo xtask fixtures [--check]`, `cargo xtask conditioning`, `cargo xtask plot-demos`,
+//! `cargo xtask bench-peers`.
 
+mod bench_peers;
 mod conditioning;
 mod fixtures;
 mod plot;
@@ -35,6 +37,8 @@ enum Command {
     Conditioning,
     /// Plot the three fixture demonstrations to docs/figures/demonstrations.svg.
     PlotDemos,
+    /// Time our DTW and LWPR beside dtaidistance and the reference LWPR library, side by side.
+    BenchPeers(bench_peers::Args),
 }
 
 /// The workspace root (the parent of this crate's directory).
@@ -54,6 +58,7 @@ fn main() -> ExitCode {
         Command::Fixtures { check } => fixtures::run(check),
         Command::Conditioning => conditioning::run(),
         Command::PlotDemos => plot::run(),
+        Command::BenchPeers(args) => bench_peers::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
