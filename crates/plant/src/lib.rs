@@ -26,6 +26,7 @@
 //! ```
 
 mod acceptance;
+mod closed_loop;
 mod demonstrator;
 mod device;
 mod error;
@@ -41,6 +42,9 @@ pub const AXIS_N: usize = 0;
 pub const AXIS_P: usize = 1;
 
 pub use acceptance::{AcceptanceReport, Check, DemoSummary, acceptance};
+pub use closed_loop::{
+    ClosedLoopRecording, FEEDBACK_BANDWIDTH_HZ, FEEDBACK_DAMPING_RATIO, FeedbackReference, PdGains,
+};
 pub use demonstrator::{DemoSpec, DemonstratorParams, demo_seed, standard_demonstrations};
 pub use device::{DeviceParams, Diagnostics, LoopPoint, STABILITY_DEPTH_STEP, STABILITY_MAX_DEPTH};
 pub use error::{Error, Result};

@@ -184,6 +184,14 @@ pub struct Plant {
     diagnostics: Diagnostics,
 }
 
+/// What the encoders read at one step: x̃ and ṽ per axis (the true state with ideal
+/// sensors).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Measured {
+    pub(crate) x: [f64; 2],
+    pub(crate) v: [f64; 2],
+}
+
 /// The sensors of one run.
 struct SensorSet {
     encoders: [Encoder; 2],
@@ -235,9 +243,12 @@ impl Plant {
         &self.medium
     }
 
-    /// Runs `samples` steps from rest at the surface. `actor(k, x, v, x_history)` returns
-    /// f_a[k] from the true state at step k; `x_history[i]` holds x_i[0..=k].
-    fn run<A>(
+    /// Runs `samples` steps from rest at the surface. `actor(k, x, v, x_history, measured)`
+    /// returns f_a[k] from the true state at step k; `x_history[i]` holds x_i[0..=k] and
+    /// `measured` is the encoders' (x̃[k], ṽ[k]), read before the actor acts (the same
+    /// reading the log holds; the encoders draw no random numbers, so reading them first
+    /// changes nothing for an actor that ignores them).
+    pub(crate) fn run<A>(
         &self,
         samples: usize,
         ideal: bool,
@@ -246,7 +257,7 @@ impl Plant {
         mut actor: A,
     ) -> Recording
     where
-        A: FnMut(usize, [f64; 2], [f64; 2], &[Vec<f64>; 2]) -> [f64; 2],
+        A: FnMut(usize, [f64; 2], [f64; 2], &[Vec<f64>; 2], Measured) -> [f64; 2],
     {
         let dev = &self.params.device;
         let dt = dev.dt;
@@ -272,7 +283,17 @@ impl Plant {
                 rec.truth.x[i].push(x[i]);
                 rec.truth.v[i].push(v[i]);
             }
-            let mut fa = actor(k, x, v, &rec.truth.x);
+            let measured = match &mut sensors {
+                Some(s) => {
+                    let mut m = Measured { x: [0.0; 2], v: [0.0; 2] };
+                    for i in 0..2 {
+                        (m.x[i], m.v[i]) = s.encoders[i].measure(x[i]);
+                    }
+                    m
+                }
+                None => Measured { x, v },
+            };
+            let mut fa = actor(k, x, v, &rec.truth.x, measured);
             for f in &mut fa {
                 *f = f.clamp(-dev.force_limit, dev.force_limit);
             }
@@ -280,21 +301,10 @@ impl Plant {
             for i in 0..2 {
                 rec.truth.f_a[i].push(fa[i]);
                 rec.truth.f_env[i].push(fe0[i]);
-            }
-            match &mut sensors {
-                Some(s) => {
-                    for i in 0..2 {
-                        let (xm, vm) = s.encoders[i].measure(x[i]);
-                        rec.measured.x[i].push(xm);
-                        rec.measured.v[i].push(vm);
-                    }
-                }
-                None => {
-                    for i in 0..2 {
-                        rec.measured.x[i].push(x[i]);
-                        rec.measured.v[i].push(v[i]);
-                        rec.measured.f_a[i].push(fa[i]);
-                    }
+                rec.measured.x[i].push(measured.x[i]);
+                rec.measured.v[i].push(measured.v[i]);
+                if sensors.is_none() {
+                    rec.measured.f_a[i].push(fa[i]);
                 }
             }
             for sub in 0..n_sub {
@@ -342,7 +352,7 @@ impl Plant {
             return Err(Error::Input(format!("a demonstration of {samples} samples is too short")));
         }
         let mut demonstrator = Demonstrator::new(spec, demo, dev, &self.medium, seed);
-        let actor = |k: usize, x: [f64; 2], v: [f64; 2], hist: &[Vec<f64>; 2]| {
+        let actor = |k: usize, x: [f64; 2], v: [f64; 2], hist: &[Vec<f64>; 2], _: Measured| {
             demonstrator.actor_force(k, x, v, hist)
         };
         Ok(self.run(samples, ideal_sensors, 1, seed, actor))
@@ -352,6 +362,16 @@ impl Plant {
     /// force sample (docs/plant.md#the-model, Device).
     pub fn execute(&self, forces: &ForceProfile, opts: &ExecOptions) -> Result<Recording> {
         let profile = ForceProfile::new(forces.dt, forces.f.clone())?;
+        self.check_exec(&profile, opts)?;
+        let f = &profile.f;
+        Ok(self.run(profile.len(), opts.ideal_sensors, opts.substeps, opts.seed, |k, _, _, _, _| {
+            [f[AXIS_N][k], f[AXIS_P][k]]
+        }))
+    }
+
+    /// Checks the options shared by open- and closed-loop execution: the profile's step,
+    /// at least one substep, and the loop's stability at that substep.
+    pub(crate) fn check_exec(&self, profile: &ForceProfile, opts: &ExecOptions) -> Result<()> {
         self.check_dt(profile.dt, "force profile")?;
         if opts.substeps == 0 {
             return Err(Error::InvalidParameter {
@@ -368,13 +388,10 @@ impl Plant {
                 opts.substeps,
             )?;
         }
-        let f = &profile.f;
-        Ok(self.run(profile.len(), opts.ideal_sensors, opts.substeps, opts.seed, |k, _, _, _| {
-            [f[AXIS_N][k], f[AXIS_P][k]]
-        }))
+        Ok(())
     }
 
-    fn check_dt(&self, dt: f64, what: &str) -> Result<()> {
+    pub(crate) fn check_dt(&self, dt: f64, what: &str) -> Result<()> {
         let want = self.params.device.dt;
         if (dt / want - 1.0).abs() > 1e-6 {
             return Err(Error::Input(format!(
@@ -385,7 +402,7 @@ impl Plant {
     }
 
     /// The positions of axes `n` and `p` of a desired trajectory.
-    fn desired_axes(&self, desired: &motion::Trajectory) -> Result<[usize; 2]> {
+    pub(crate) fn desired_axes(&self, desired: &motion::Trajectory) -> Result<[usize; 2]> {
         self.check_dt(desired.dt(), "desired trajectory")?;
         let find = |name: &str| {
             desired.axis_index(name).ok_or_else(|| {
