@@ -4,7 +4,9 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use bench_suite::{CASES, Outcome, SuiteConfig, figures, reproduce};
+use std::time::Instant;
+
+use bench_suite::{CASES, Outcome, SuiteConfig, closed_loop, figures, reproduce, tuned};
 
 /// Arguments of `reproduce-table1`.
 #[derive(clap::Args)]
@@ -77,6 +79,7 @@ pub fn run(args: Args) -> crate::TaskResult {
         b.set_message("learning, executing, scoring");
         b
     });
+    let started = Instant::now();
     let outcome = reproduce(&config, commit, rustc, |p| {
         if let Some(b) = &bar {
             b.set_position(u64::from(p.done));
@@ -99,11 +102,65 @@ pub fn run(args: Args) -> crate::TaskResult {
     println!("{}", report.relevance_markdown());
 
     write_outputs(&outcome, &args.out)?;
+    let table1_s = started.elapsed().as_secs_f64();
     println!(
         "Wrote {0}/table1.md, {0}/table1.csv, {0}/table1.json and {0}/figures/*.svg",
         args.out.display()
     );
+    let (closed_s, tuned_s) = beyond_table1(&config, &outcome, &args.out)?;
+    eprintln!(
+        "wall time: Table 1 {table1_s:.2} s, closed loop {closed_s:.2} s, tuned {tuned_s:.2} s"
+    );
     Ok(())
+}
+
+/// The closed-loop table and the tuned variant of Table 1, written beside Table 1
+/// (closed-loop.{md,csv,json}, tuned.{md,csv,json}, figures/closed-loop-<case>.svg,
+/// figures/tuning.svg); returns the wall time of each stage in seconds.
+fn beyond_table1(
+    config: &SuiteConfig,
+    outcome: &Outcome,
+    out: &Path,
+) -> Result<(f64, f64), Box<dyn std::error::Error>> {
+    let plant = plant::Plant::new(config.plant.clone())?;
+    let figures_dir = out.join("figures");
+    let started = Instant::now();
+    let closed = closed_loop::closed_loop_table(&plant, &outcome.main, config.noisy_runs)?;
+    for (name, text) in [
+        ("closed-loop.md", closed.to_markdown()),
+        ("closed-loop.csv", closed.to_csv()),
+        ("closed-loop.json", closed.to_json()),
+    ] {
+        motion::write_atomic(&out.join(name), text.as_bytes())?;
+    }
+    for (c, case) in outcome.main.cases.iter().enumerate() {
+        let svg = closed.case_figure(c)?;
+        let path = figures_dir.join(format!("closed-loop-{}.svg", case.name));
+        motion::write_atomic(&path, svg.as_bytes())?;
+    }
+    let closed_s = started.elapsed().as_secs_f64();
+    println!("\nClosed loop, feedforward + PD (ideal sensors):\n");
+    println!("{}", closed.ideal_markdown());
+
+    let started = Instant::now();
+    let fixtures = bench_suite::load_fixtures(&config.fixtures_dir)?;
+    let raw: Vec<motion::Demonstration> = fixtures.into_iter().map(|f| f.demonstration).collect();
+    let tuned = tuned::tuned_table(&plant, config, &raw, &outcome.main, config.noisy_runs)?;
+    for (name, text) in [
+        ("tuned.md", tuned.to_markdown()),
+        ("tuned.csv", tuned.to_csv()),
+        ("tuned.json", tuned.to_json()),
+    ] {
+        motion::write_atomic(&out.join(name), text.as_bytes())?;
+    }
+    motion::write_atomic(&figures_dir.join("tuning.svg"), tuned.figure()?.as_bytes())?;
+    let tuned_s = started.elapsed().as_secs_f64();
+    println!(
+        "Wrote {0}/closed-loop.{{md,csv,json}}, {0}/tuned.{{md,csv,json}}, \
+         {0}/figures/closed-loop-*.svg and {0}/figures/tuning.svg",
+        out.display()
+    );
+    Ok((closed_s, tuned_s))
 }
 
 /// `cargo xtask refresh-docs-figures`: runs the benchmark on the fixtures (ideal sensors)

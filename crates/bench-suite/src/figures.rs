@@ -336,3 +336,192 @@ pub fn phases_figure(set: &SetResult) -> Result<String> {
     }
     Ok(svg)
 }
+
+fn closed_loop_colour(row: crate::closed_loop::ClosedLoopRow) -> RGBColor {
+    match row {
+        crate::closed_loop::ClosedLoopRow::PdOnly => RGBColor(140, 90, 30),
+        crate::closed_loop::ClosedLoopRow::WithPd(r) => colour(r),
+    }
+}
+
+/// One test case of the closed-loop table as SVG text: measured positions (top, the
+/// desired ones in black) and feedback forces (bottom) of every row against time, ideal
+/// sensors.
+pub fn closed_loop_figure(tr: &crate::closed_loop::CaseTraces) -> Result<String> {
+    let case = &tr.case;
+    let name = format!("closed-loop-{}.svg", case.name);
+    let err = plot_err(&name);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (1200, 800)).into_drawing_area();
+        root.fill(&WHITE).map_err(&err)?;
+        let title = format!(
+            "{}: feedforward + PD on the measured state (x_n = {}·x_n(3), x_p = {}·x_p(3), ideal sensors)",
+            case.name, case.scale_n, case.scale_p
+        );
+        let root = root.titled(&title, ("sans-serif", 20)).map_err(&err)?;
+        let panels = root.split_evenly((2, 2));
+        let t = &tr.t;
+        for (k, panel) in panels.iter().enumerate() {
+            let axis = k % 2;
+            let is_position = k < 2;
+            let axis_name = if axis == 0 { "n (depth)" } else { "p (stroke)" };
+            let mut series: Vec<(String, RGBColor, u32, Vec<f64>)> = Vec::new();
+            if is_position {
+                series.push((
+                    "desired".into(),
+                    BLACK,
+                    2,
+                    tr.desired[axis].iter().map(|x| 1e3 * x).collect(),
+                ));
+            }
+            for (row, x, fb) in &tr.rows {
+                let values = if is_position {
+                    x[axis].iter().map(|x| 1e3 * x).collect()
+                } else {
+                    fb[axis].clone()
+                };
+                series.push((row.name(), closed_loop_colour(*row), 1, values));
+            }
+            let refs: Vec<&[f64]> = series.iter().map(|s| s.3.as_slice()).collect();
+            let (lo, hi) = range(&refs);
+            let (t0, t1) = (t[0], t[t.len() - 1]);
+            let mut chart = ChartBuilder::on(panel)
+                .margin(8)
+                .x_label_area_size(36)
+                .y_label_area_size(56)
+                .caption(
+                    format!(
+                        "{} on axis {axis_name}",
+                        if is_position { "position" } else { "feedback force" }
+                    ),
+                    ("sans-serif", 15),
+                )
+                .build_cartesian_2d(t0..t1, lo..hi)
+                .map_err(&err)?;
+            chart
+                .configure_mesh()
+                .x_desc("t (s)")
+                .y_desc(if is_position { "x (mm)" } else { "f_fb (N)" })
+                .label_style(("sans-serif", 12))
+                .draw()
+                .map_err(&err)?;
+            for (label, c, width, values) in &series {
+                let points = t.iter().zip(values).step_by(STRIDE).map(|(a, b)| (*a, *b));
+                let c = *c;
+                chart
+                    .draw_series(LineSeries::new(points, c.stroke_width(*width)))
+                    .map_err(&err)?
+                    .label(label.as_str())
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 16, y)], c.stroke_width(2))
+                    });
+            }
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 11))
+                .position(SeriesLabelPosition::UpperLeft)
+                .draw()
+                .map_err(&err)?;
+        }
+        root.present().map_err(&err)?;
+    }
+    Ok(svg)
+}
+
+/// The validation curves of the tuned rows as SVG: the leave-one-demonstration-out score
+/// (mean force RMSE, N) against the bandwidth σ (log scale), one line per number of
+/// receptive fields M, one panel per tuned row.
+pub fn tuning_figure(table: &crate::tuned::TunedTable) -> Result<String> {
+    let name = "tuning.svg";
+    let err = plot_err(name);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (1200, 500)).into_drawing_area();
+        root.fill(&WHITE).map_err(&err)?;
+        let title = format!(
+            "Leave-one-demonstration-out validation on the fixtures (each fit sees {} demonstrations)",
+            table.demonstrations_per_fit
+        );
+        let root = root.titled(&title, ("sans-serif", 18)).map_err(&err)?;
+        let panels = root.split_evenly((1, table.rows.len().max(1)));
+        let palette = [
+            RGBColor(0, 110, 200),
+            RGBColor(220, 120, 0),
+            RGBColor(0, 150, 60),
+            RGBColor(180, 0, 160),
+            RGBColor(120, 120, 120),
+        ];
+        for (panel, row) in panels.iter().zip(&table.rows) {
+            // (fields, bandwidth, score) of every LWR-shaped candidate.
+            let points: Vec<(usize, f64, f64)> = row
+                .validation
+                .candidates
+                .iter()
+                .filter_map(|c| match &c.method {
+                    generalize::MethodParams::Lwr(o) | generalize::MethodParams::Dlwr(o) => {
+                        Some((o.fields, o.bandwidth, c.score))
+                    }
+                    _ => None,
+                })
+                .collect();
+            let mut fields: Vec<usize> = points.iter().map(|p| p.0).collect();
+            fields.sort_unstable();
+            fields.dedup();
+            let scores: Vec<f64> = points.iter().map(|p| p.2).collect();
+            let (lo, hi) = range(&[&scores]);
+            let (b0, b1) =
+                points.iter().fold((f64::INFINITY, 0.0f64), |(a, b), p| (a.min(p.1), b.max(p.1)));
+            let (b0, b1) =
+                if b0.is_finite() && b1 > b0 { (b0 / 1.2, b1 * 1.2) } else { (0.1, 10.0) };
+            let mut chart = ChartBuilder::on(panel)
+                .margin(10)
+                .x_label_area_size(40)
+                .y_label_area_size(60)
+                .caption(
+                    format!("{} (chosen: {})", row.row, {
+                        let c = generalize::method_options(&row.chosen);
+                        c.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(", ")
+                    }),
+                    ("sans-serif", 15),
+                )
+                .build_cartesian_2d((b0..b1).log_scale(), lo..hi)
+                .map_err(&err)?;
+            chart
+                .configure_mesh()
+                .x_desc("bandwidth σ (z-units)")
+                .y_desc("mean force RMSE (N)")
+                .label_style(("sans-serif", 12))
+                .draw()
+                .map_err(&err)?;
+            for (k, m) in fields.iter().enumerate() {
+                let c = palette[k % palette.len()];
+                let mut line: Vec<(f64, f64)> =
+                    points.iter().filter(|p| p.0 == *m).map(|p| (p.1, p.2)).collect();
+                line.sort_by(|a, b| a.0.total_cmp(&b.0));
+                chart
+                    .draw_series(LineSeries::new(line.clone(), c.stroke_width(2)))
+                    .map_err(&err)?
+                    .label(format!("M = {m}"))
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 16, y)], c.stroke_width(2))
+                    });
+                chart
+                    .draw_series(line.into_iter().map(|p| Circle::new(p, 3, c.filled())))
+                    .map_err(&err)?;
+            }
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 11))
+                .position(SeriesLabelPosition::UpperRight)
+                .draw()
+                .map_err(&err)?;
+        }
+        root.present().map_err(&err)?;
+    }
+    Ok(svg)
+}

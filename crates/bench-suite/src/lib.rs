@@ -14,6 +14,7 @@
 
 pub mod cases;
 pub mod claims;
+pub mod closed_loop;
 pub mod diagnostics;
 mod error;
 pub mod figures;
@@ -23,6 +24,7 @@ pub mod report;
 pub mod rows;
 pub mod run;
 pub mod score;
+pub mod tuned;
 
 pub use cases::{CASES, TestCase, case, desired_trajectory};
 pub use claims::{CLAIMS, Claim, ClaimResult, ClaimTable, ErrorTable, evaluate_claims};

@@ -33,6 +33,8 @@ enum Command {
     Plant(commands::plant::Args),
     /// Score an execution against a desired trajectory (Eq. 16).
     Score(commands::score::Args),
+    /// Choose a method's hyperparameters by leave-one-demonstration-out validation.
+    Tune(commands::tune::Args),
 }
 
 fn main() -> ExitCode {
@@ -46,6 +48,7 @@ fn main() -> ExitCode {
         Command::Relevance(a) => commands::relevance::run(a),
         Command::Plant(a) => commands::plant::run(a),
         Command::Score(a) => commands::score::run(a),
+        Command::Tune(a) => commands::tune::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

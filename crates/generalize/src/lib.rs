@@ -43,6 +43,7 @@ mod params;
 mod policy;
 mod relevance;
 mod training;
+mod tune;
 
 pub use eq12::{Eq12Weights, force_profile_eq12};
 pub use error::{Error, ModelFileError, Result};
@@ -61,3 +62,7 @@ pub use params::{
 pub use policy::{AxisOutput, AxisPolicy, Fitted, ForceProfile, Query, StepState, TaskPolicy};
 pub use relevance::{Relevance, RelevanceRow, pearson, relevance};
 pub use training::{AxisData, DT_TOLERANCE, TrainingSet, check_aligned};
+pub use tune::{
+    CandidateScore, LWPR_CUTOFF_GRID, LWPR_EPOCHS_GRID, LWR_BANDWIDTH_GRID, LWR_FIELDS_GRID,
+    LWR_RIDGE_GRID, TuneGrid, TuneReport, method_options, tune,
+};

@@ -364,9 +364,13 @@ impl Plant {
         let profile = ForceProfile::new(forces.dt, forces.f.clone())?;
         self.check_exec(&profile, opts)?;
         let f = &profile.f;
-        Ok(self.run(profile.len(), opts.ideal_sensors, opts.substeps, opts.seed, |k, _, _, _, _| {
-            [f[AXIS_N][k], f[AXIS_P][k]]
-        }))
+        Ok(self.run(
+            profile.len(),
+            opts.ideal_sensors,
+            opts.substeps,
+            opts.seed,
+            |k, _, _, _, _| [f[AXIS_N][k], f[AXIS_P][k]],
+        ))
     }
 
     /// Checks the options shared by open- and closed-loop execution: the profile's step,

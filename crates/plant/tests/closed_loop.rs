@@ -53,8 +53,9 @@ fn zero_gains_are_open_loop_bit_for_bit() {
     let desired = test_case_1();
     let oracle = p.oracle_discrete(&desired).unwrap();
     // A profile that does not track, so that a non-zero gain would act.
-    let ff = ForceProfile::new(1e-3, oracle.f.clone().map(|f| f.iter().map(|v| 1.03 * v).collect()))
-        .unwrap();
+    let ff =
+        ForceProfile::new(1e-3, oracle.f.clone().map(|f| f.iter().map(|v| 1.03 * v).collect()))
+            .unwrap();
     let reference = p.feedback_reference(&desired).unwrap();
     for opts in [ideal(), ExecOptions::default(), ExecOptions { seed: 30003, ..Default::default() }]
     {
@@ -91,15 +92,16 @@ fn pd_alone_tracks_worse_than_oracle_with_pd() {
     let p = plant();
     let desired = test_case_1();
     let oracle = p.oracle_discrete(&desired).unwrap();
-    let zero = ForceProfile::new(1e-3, [vec![0.0; desired.len()], vec![0.0; desired.len()]])
-        .unwrap();
+    let zero =
+        ForceProfile::new(1e-3, [vec![0.0; desired.len()], vec![0.0; desired.len()]]).unwrap();
     let reference = p.feedback_reference(&desired).unwrap();
     let g = standard(&p);
     for opts in [ideal(), ExecOptions::default()] {
         let with_ff = p.execute_closed_loop(&oracle, &reference, &g, &opts).unwrap();
         let alone = p.execute_closed_loop(&zero, &reference, &g, &opts).unwrap();
         for axis in [AXIS_N, AXIS_P] {
-            let (a, b) = (eq16(&desired, &alone.recording, axis), eq16(&desired, &with_ff.recording, axis));
+            let (a, b) =
+                (eq16(&desired, &alone.recording, axis), eq16(&desired, &with_ff.recording, axis));
             assert!(a > 10.0 * b, "axis {axis}, {opts:?}: PD alone {a}, ORACLE + PD {b}");
         }
         // PD alone makes the whole force by feedback.
@@ -127,8 +129,8 @@ fn feedback_corrects_the_noisy_sensors_drift() {
 fn the_total_force_saturates_as_the_plant_does() {
     let p = plant();
     let desired = test_case_1();
-    let zero = ForceProfile::new(1e-3, [vec![0.0; desired.len()], vec![0.0; desired.len()]])
-        .unwrap();
+    let zero =
+        ForceProfile::new(1e-3, [vec![0.0; desired.len()], vec![0.0; desired.len()]]).unwrap();
     // A reference 50 mm away from the start: K_p · 0.05 m is far above the limit.
     let n = desired.len();
     let reference =
@@ -150,8 +152,7 @@ fn mismatched_or_bad_inputs_are_errors() {
     let short = ForceProfile::new(1e-3, [vec![0.0; 10], vec![0.0; 10]]).unwrap();
     let e = p.execute_closed_loop(&short, &reference, &standard(&p), &ideal()).unwrap_err();
     assert!(e.to_string().contains("feedback reference"), "{e}");
-    let ff = ForceProfile::new(1e-3, [vec![0.0; desired.len()], vec![0.0; desired.len()]])
-        .unwrap();
+    let ff = ForceProfile::new(1e-3, [vec![0.0; desired.len()], vec![0.0; desired.len()]]).unwrap();
     let bad = PdGains { kp: [f64::INFINITY, 0.0], kd: [0.0; 2] };
     let e = p.execute_closed_loop(&ff, &reference, &bad, &ideal()).unwrap_err();
     assert!(e.to_string().contains("kp_n"), "{e}");

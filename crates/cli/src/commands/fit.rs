@@ -46,6 +46,9 @@ pub struct Args {
     /// ridge=1e-6; for lwpr epochs=10. A key the method does not use is an error.
     #[arg(long = "set", value_name = "key=value")]
     set: Vec<String>,
+    /// Fit options written by `forcegen tune --write-options`, applied before any `--set`.
+    #[arg(long, value_name = "opts.json")]
+    options: Option<PathBuf>,
     /// The demonstrations (at least two).
     #[arg(value_name = "demo.csv", required = true, num_args = 2..)]
     demos: Vec<PathBuf>,
@@ -67,6 +70,23 @@ fn reference(spec: &str, count: usize) -> Result<Reference, String> {
 pub fn run(args: Args) -> CmdResult {
     super::refuse_overwriting_inputs("--out", &args.out, args.demos.iter().map(PathBuf::as_path))?;
     let mut params = PolicyParams::new(args.method).derivatives(args.derivatives).band(args.band);
+    if let Some(path) = &args.options {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let file: super::tune::OptionsFile =
+            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+        if file.method != args.method.name() {
+            return Err(format!(
+                "{}: the options are for {}, not for --method {}",
+                path.display(),
+                file.method,
+                args.method
+            )
+            .into());
+        }
+        for (k, v) in &file.set {
+            params.set(k, v).map_err(|e| format!("{}: {e}", path.display()))?;
+        }
+    }
     for kv in &args.set {
         let (k, v) = kv.split_once('=').ok_or_else(|| format!("--set {kv}: expected key=value"))?;
         match k.trim() {

@@ -9,6 +9,7 @@ pub mod regress;
 pub mod regress_lwpr;
 pub mod relevance;
 pub mod score;
+pub mod tune;
 
 /// What a subcommand returns; the message is printed on one line to stderr.
 pub type CmdResult = Result<(), Box<dyn std::error::Error + Send + Sync>>;

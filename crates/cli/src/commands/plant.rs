@@ -1,9 +1,10 @@
-//! `forcegen plant`: demonstrate, execute a force profile, evaluate the medium, oracle.
+//! `forcegen plant`: demonstrate, execute a force profile (open loop or with PD feedback),
+//! evaluate the medium, oracle.
 
 use std::path::{Path, PathBuf};
 
 use clap::{Subcommand, ValueEnum};
-use plant::{AXIS_N, AXIS_P, ExecOptions, ForceProfile, Medium, Plant, PlantParams};
+use plant::{AXIS_N, AXIS_P, ExecOptions, ForceProfile, Medium, PdGains, Plant, PlantParams};
 
 use super::{CmdResult, emit_table, refuse_overwriting_inputs};
 
@@ -28,12 +29,28 @@ enum PlantCommand {
         #[arg(long, default_value = ".")]
         out_dir: PathBuf,
     },
-    /// Apply a force profile (columns t,f_n,f_p) open loop from rest; write what the
-    /// sensors measured (t,x_n,x_p,v_n,v_p,f_n,f_p), one row per force sample.
+    /// Apply a force profile (columns t,f_n,f_p) from rest, open loop or as the
+    /// feedforward of a PD loop on the measured state (`--feedback pd --desired D.csv`);
+    /// write what the sensors measured (t,x_n,x_p,v_n,v_p,f_n,f_p, and with feedback the
+    /// PD force fb_n,fb_p), one row per force sample.
     Execute {
-        /// Force profile CSV.
+        /// Force profile CSV (the feedforward with `--feedback pd`).
         #[arg(long)]
         forces: PathBuf,
+        /// The desired trajectory the feedback follows (demonstration schema, forces not
+        /// needed; as many samples as the force profile).
+        #[arg(long)]
+        desired: Option<PathBuf>,
+        /// none: open loop; pd: f = f_ff + K_p (x_d − x̃) + K_d (ẋ_d − ṽ) on the encoders.
+        #[arg(long, value_enum, default_value_t = Feedback::None)]
+        feedback: Feedback,
+        /// K_p in N/m, one value for both axes or `n,p` (default: the 2 Hz, ζ = 1 rule of
+        /// docs/plant.md, 6306.5).
+        #[arg(long, value_name = "KP|KP_N,KP_P", value_delimiter = ',', num_args = 1..=2)]
+        kp: Option<Vec<f64>>,
+        /// K_d in N·s/m, one value for both axes or `n,p` (default: the same rule, 975.3).
+        #[arg(long, value_name = "KD|KD_N,KD_P", value_delimiter = ',', num_args = 1..=2)]
+        kd: Option<Vec<f64>>,
         /// Seed of the sensor noise.
         #[arg(long, default_value_t = plant::EXECUTION_SEED_BASE, allow_negative_numbers = true)]
         seed: u64,
@@ -69,6 +86,12 @@ enum PlantCommand {
     },
 }
 
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Feedback {
+    None,
+    Pd,
+}
+
 #[derive(Clone, Copy, ValueEnum)]
 enum OracleKind {
     Discrete,
@@ -82,14 +105,39 @@ pub fn run(args: Args) -> CmdResult {
         PlantCommand::Demonstrate { demo, ideal_sensors, out_dir } => {
             demonstrate(&plant, &demo, ideal_sensors, &out_dir)
         }
-        PlantCommand::Execute { forces, seed, ideal_sensors, out } => {
+        PlantCommand::Execute { forces, desired, feedback, kp, kd, seed, ideal_sensors, out } => {
             if let Some(o) = &out {
-                refuse_overwriting_inputs("--out", o, [forces.as_path()])?;
+                let inputs = std::iter::once(forces.as_path()).chain(desired.as_deref());
+                refuse_overwriting_inputs("--out", o, inputs)?;
             }
-            let profile = read_forces(&forces, plant.params().device.dt)?;
             let opts = ExecOptions { seed, ideal_sensors, substeps: 1 };
-            let rec = plant.execute(&profile, &opts)?;
-            emit_table(out.as_deref(), &rec.to_csv_table())
+            if feedback == Feedback::None {
+                if desired.is_some() || kp.is_some() || kd.is_some() {
+                    return Err("--desired, --kp and --kd need --feedback pd".into());
+                }
+                let profile = read_forces(&forces, plant.params().device.dt)?;
+                let rec = plant.execute(&profile, &opts)?;
+                return emit_table(out.as_deref(), &rec.to_csv_table());
+            }
+            let desired = desired.ok_or("--feedback pd needs --desired D.csv")?;
+            let gains = gains(&plant, kp.as_deref(), kd.as_deref())?;
+            let profile = read_forces(&forces, plant.params().device.dt)?;
+            let traj = motion::read_trajectory(&desired, &Default::default())?;
+            if traj.len() != profile.len() {
+                return Err(format!(
+                    "{}: {} samples, the force profile {} has {}",
+                    desired.display(),
+                    traj.len(),
+                    forces.display(),
+                    profile.len()
+                )
+                .into());
+            }
+            let reference = plant
+                .feedback_reference(&traj)
+                .map_err(|e| format!("{}: {e}", desired.display()))?;
+            let run = plant.execute_closed_loop(&profile, &reference, &gains, &opts)?;
+            emit_table(out.as_deref(), &run.to_csv_table())
         }
         PlantCommand::Force { states, out } => {
             if let Some(o) = &out {
@@ -144,6 +192,31 @@ fn demonstrate(plant: &Plant, which: &str, ideal: bool, out_dir: &Path) -> CmdRe
         rec.to_csv_table().write(&path)?;
     }
     Ok(())
+}
+
+/// The PD gains: the standard rule, with `--kp`/`--kd` (one value, or n and p) in its
+/// place where given.
+fn gains(
+    plant: &Plant,
+    kp: Option<&[f64]>,
+    kd: Option<&[f64]>,
+) -> Result<PdGains, Box<dyn std::error::Error + Send + Sync>> {
+    let mut g = PdGains::standard(&plant.params().device)?;
+    let pair = |flag: &str, v: &[f64]| -> Result<[f64; 2], String> {
+        match v {
+            [a] => Ok([*a, *a]),
+            [a, b] => Ok([*a, *b]),
+            _ => Err(format!("{flag}: one value or two (n,p), got {}", v.len())),
+        }
+    };
+    if let Some(v) = kp {
+        g.kp = pair("--kp", v)?;
+    }
+    if let Some(v) = kd {
+        g.kd = pair("--kd", v)?;
+    }
+    g.check().map_err(|e| format!("--kp/--kd: {e}"))?;
+    Ok(g)
 }
 
 /// Reads a force profile (columns `t`, `f_n`, `f_p`; others ignored) sampled at `dt`.

@@ -1,0 +1,411 @@
+//! The closed-loop table: every learned row's force profile, and the ORACLE's, used as the
+//! feedforward of a PD loop on the measured state (`plant::Plant::execute_closed_loop`,
+//! the standard gains of `plant::PdGains::standard`), beside PD feedback alone. Per case
+//! and row: Eq. 16, the RMS and peak feedback force per axis and the feedforward's share
+//! of the total force, with ideal sensors and with the noisy runs of Table 1's seeds.
+
+use plant::{ExecOptions, FeedbackReference, ForceProfile, PdGains, Plant};
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::cases::TestCase;
+use crate::error::{Error, Result};
+use crate::report::Summary;
+use crate::rows::Row;
+use crate::run::SetResult;
+use crate::score::tracking_error;
+
+/// The feedforward rows of the closed-loop table, in order; PD alone comes first.
+pub const FEEDFORWARD_ROWS: [Row; 6] =
+    [Row::Lwr, Row::Dlwr, Row::Lwpr, Row::Gwdl, Row::Lr, Row::Oracle];
+
+/// A row of the closed-loop table: PD alone, or a Table 1 row's profile plus PD.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum ClosedLoopRow {
+    /// PD feedback with no feedforward.
+    PdOnly,
+    /// The row's open-loop profile as feedforward, plus PD.
+    WithPd(Row),
+}
+
+impl ClosedLoopRow {
+    /// The name in the tables (`PD`, `LWR + PD`, …).
+    pub fn name(self) -> String {
+        match self {
+            Self::PdOnly => "PD".into(),
+            Self::WithPd(r) => format!("{} + PD", r.name()),
+        }
+    }
+}
+
+/// Figures of one closed-loop execution.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ClosedLoopScores {
+    /// Eq. 16 on axis n (m²), on the measured positions.
+    pub e_n: f64,
+    /// Eq. 16 on axis p (m²).
+    pub e_p: f64,
+    /// RMS of the feedback force per axis (N).
+    pub feedback_rms: [f64; 2],
+    /// Peak |feedback force| per axis (N).
+    pub feedback_peak: [f64; 2],
+    /// The feedforward's share of the total force per axis,
+    /// `Σ|f_ff| / (Σ|f_ff| + Σ|f_fb|)`: 0 for PD alone, 1 when no feedback acted.
+    pub feedforward_share: [f64; 2],
+}
+
+/// Median, min and max over the noisy runs.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ClosedLoopNoisy {
+    /// Number of runs.
+    pub runs: usize,
+    /// E_n (m²).
+    pub e_n: Summary,
+    /// E_p (m²).
+    pub e_p: Summary,
+    /// RMS feedback force on n, p (N).
+    pub feedback_rms: [Summary; 2],
+    /// Peak feedback force on n, p (N).
+    pub feedback_peak: [Summary; 2],
+    /// Feedforward share on n, p.
+    pub feedforward_share: [Summary; 2],
+}
+
+impl ClosedLoopNoisy {
+    fn of(runs: &[ClosedLoopScores]) -> Option<Self> {
+        let pick = |f: &dyn Fn(&ClosedLoopScores) -> f64| {
+            Summary::of(&runs.iter().map(f).collect::<Vec<_>>())
+        };
+        let pair = |f: &dyn Fn(&ClosedLoopScores, usize) -> f64| -> Option<[Summary; 2]> {
+            Some([pick(&|s| f(s, 0))?, pick(&|s| f(s, 1))?])
+        };
+        Some(Self {
+            runs: runs.len(),
+            e_n: pick(&|s| s.e_n)?,
+            e_p: pick(&|s| s.e_p)?,
+            feedback_rms: pair(&|s, a| s.feedback_rms[a])?,
+            feedback_peak: pair(&|s, a| s.feedback_peak[a])?,
+            feedforward_share: pair(&|s, a| s.feedforward_share[a])?,
+        })
+    }
+}
+
+/// One case × row of the closed-loop table.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ClosedLoopRecord {
+    /// Test case name.
+    pub case: &'static str,
+    /// Row name.
+    pub row: String,
+    /// Ideal sensors.
+    pub ideal: ClosedLoopScores,
+    /// The noisy runs (seeds 30000 + r), when any were made.
+    pub noisy: Option<ClosedLoopNoisy>,
+    /// The same feedforward open loop with ideal sensors (Table 1's E_n, E_p); absent for
+    /// PD alone.
+    pub open_loop: Option<[f64; 2]>,
+}
+
+/// The closed-loop table.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ClosedLoopTable {
+    /// The gain rule's closed-loop bandwidth (Hz).
+    pub bandwidth_hz: f64,
+    /// The gain rule's damping ratio.
+    pub damping_ratio: f64,
+    /// The gains used on every row.
+    pub gains: PdGains,
+    /// Noisy runs per case and row.
+    pub noisy_runs: u32,
+    /// Every case × row, cases in Table 1's order, rows PD first.
+    pub records: Vec<ClosedLoopRecord>,
+    /// Per case the ideal executions, for the figures (not serialized).
+    #[serde(skip)]
+    pub traces: Vec<CaseTraces>,
+}
+
+/// The ideal-sensor executions of one case, for its figure.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CaseTraces {
+    /// The case.
+    pub case: TestCase,
+    /// Sample times (s).
+    pub t: Vec<f64>,
+    /// Desired positions per axis (m).
+    pub desired: [Vec<f64>; 2],
+    /// Per row: its name, measured positions (m) and feedback force (N) per axis.
+    pub rows: Vec<(ClosedLoopRow, [Vec<f64>; 2], [Vec<f64>; 2])>,
+}
+
+fn rms(f: &[f64]) -> f64 {
+    if f.is_empty() {
+        return 0.0;
+    }
+    (f.iter().map(|v| v * v).sum::<f64>() / f.len() as f64).sqrt()
+}
+
+fn share(ff: &[f64], fb: &[f64]) -> f64 {
+    let a: f64 = ff.iter().map(|v| v.abs()).sum();
+    let b: f64 = fb.iter().map(|v| v.abs()).sum();
+    if a + b == 0.0 { 1.0 } else { a / (a + b) }
+}
+
+/// Runs the closed-loop table on `set` (its desired trajectories and open-loop profiles):
+/// every case × [`ClosedLoopRow`] with ideal sensors and `noisy_runs` noisy runs, the
+/// gains [`PdGains::standard`] of the plant's device.
+pub fn closed_loop_table(
+    plant: &Plant,
+    set: &SetResult,
+    noisy_runs: u32,
+) -> Result<ClosedLoopTable> {
+    let device = &plant.params().device;
+    let gains = PdGains::standard(device)?;
+    let dt = device.dt;
+    let rows: Vec<ClosedLoopRow> = std::iter::once(ClosedLoopRow::PdOnly)
+        .chain(FEEDFORWARD_ROWS.iter().map(|r| ClosedLoopRow::WithPd(*r)))
+        .collect();
+    let references: Vec<FeedbackReference> =
+        set.desired.iter().map(|d| plant.feedback_reference(d)).collect::<Result<_, _>>()?;
+    let feedforward = |c: usize, row: ClosedLoopRow| -> Result<(ForceProfile, Option<[f64; 2]>)> {
+        let len = set.desired[c].len();
+        match row {
+            ClosedLoopRow::PdOnly => {
+                Ok((ForceProfile::new(dt, [vec![0.0; len], vec![0.0; len]])?, None))
+            }
+            ClosedLoopRow::WithPd(r) => {
+                let cell = set.cells[c].iter().find(|cell| cell.row == r).ok_or_else(|| {
+                    Error::Setup(format!("row {} is missing from the open-loop table", r.name()))
+                })?;
+                Ok((
+                    ForceProfile::new(dt, cell.profile.force.clone())?,
+                    Some([cell.ideal.e_n, cell.ideal.e_p]),
+                ))
+            }
+        }
+    };
+    let runs: Vec<Option<u32>> = std::iter::once(None).chain((0..noisy_runs).map(Some)).collect();
+    let mut jobs: Vec<(usize, ClosedLoopRow, Option<u32>)> = Vec::new();
+    for c in 0..set.desired.len() {
+        for &r in &rows {
+            for &run in &runs {
+                jobs.push((c, r, run));
+            }
+        }
+    }
+    type Done = (ClosedLoopScores, Option<([Vec<f64>; 2], [Vec<f64>; 2])>);
+    let done: Vec<Done> = jobs
+        .par_iter()
+        .map(|&(c, row, run)| -> Result<Done> {
+            let (ff, _) = feedforward(c, row)?;
+            let opts = match run {
+                None => ExecOptions { ideal_sensors: true, ..Default::default() },
+                Some(r) => ExecOptions {
+                    seed: plant::EXECUTION_SEED_BASE + u64::from(r),
+                    ..Default::default()
+                },
+            };
+            let out = plant.execute_closed_loop(&ff, &references[c], &gains, &opts)?;
+            let d = &set.desired[c];
+            let x = &out.recording.measured.x;
+            let fb = &out.feedback;
+            let scores = ClosedLoopScores {
+                e_n: tracking_error(d.position(0), &x[0])?,
+                e_p: tracking_error(d.position(1), &x[1])?,
+                feedback_rms: [rms(&fb[0]), rms(&fb[1])],
+                feedback_peak: std::array::from_fn(|a| {
+                    fb[a].iter().fold(0.0f64, |m, v| m.max(v.abs()))
+                }),
+                feedforward_share: std::array::from_fn(|a| share(&ff.f[a], &fb[a])),
+            };
+            let keep = run.is_none().then(|| (x.clone(), out.feedback));
+            Ok((scores, keep))
+        })
+        .collect::<Result<_>>()?;
+
+    let mut done = done.into_iter();
+    let mut records = Vec::with_capacity(set.desired.len() * rows.len());
+    let mut traces = Vec::with_capacity(set.desired.len());
+    for (c, case) in set.cases.iter().enumerate() {
+        let d = &set.desired[c];
+        let mut trace = CaseTraces {
+            case: case.clone(),
+            t: d.t().to_vec(),
+            desired: [d.position(0).to_vec(), d.position(1).to_vec()],
+            rows: Vec::with_capacity(rows.len()),
+        };
+        for &row in &rows {
+            let mut results: Vec<Done> = done.by_ref().take(runs.len()).collect();
+            if results.len() != runs.len() {
+                return Err(Error::Setup("missing closed-loop runs".into()));
+            }
+            let (ideal, kept) = results.remove(0);
+            let (x, fb) = kept
+                .ok_or_else(|| Error::Setup("the first closed-loop run is the ideal one".into()))?;
+            trace.rows.push((row, x, fb));
+            let noisy: Vec<ClosedLoopScores> = results.into_iter().map(|(s, _)| s).collect();
+            records.push(ClosedLoopRecord {
+                case: case.name,
+                row: row.name(),
+                ideal,
+                noisy: ClosedLoopNoisy::of(&noisy),
+                open_loop: feedforward(c, row)?.1,
+            });
+        }
+        traces.push(trace);
+    }
+    Ok(ClosedLoopTable {
+        bandwidth_hz: plant::FEEDBACK_BANDWIDTH_HZ,
+        damping_ratio: plant::FEEDBACK_DAMPING_RATIO,
+        gains,
+        noisy_runs,
+        records,
+        traces,
+    })
+}
+
+fn sci(v: f64) -> String {
+    if v.is_nan() { "–".into() } else { format!("{v:.3e}") }
+}
+
+impl ClosedLoopTable {
+    /// The JSON form (pretty-printed, fixed field order).
+    pub fn to_json(&self) -> String {
+        let mut s = serde_json::to_string_pretty(self)
+            .unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
+        s.push('\n');
+        s
+    }
+
+    /// The CSV form: one line per case × row, ideal figures then the noisy medians.
+    pub fn to_csv(&self) -> String {
+        let mut out = String::from(
+            "case,row,e_n,e_p,feedback_rms_n,feedback_rms_p,feedback_peak_n,feedback_peak_p,\
+             feedforward_share_n,feedforward_share_p,open_loop_e_n,open_loop_e_p,noisy_runs,\
+             noisy_e_n_median,noisy_e_p_median,noisy_feedback_rms_n_median,\
+             noisy_feedback_rms_p_median,noisy_feedback_peak_n_median,\
+             noisy_feedback_peak_p_median,noisy_feedforward_share_n_median,\
+             noisy_feedforward_share_p_median\n",
+        );
+        let num = |v: f64| if v.is_nan() { String::new() } else { format!("{v}") };
+        for r in &self.records {
+            let s = &r.ideal;
+            let (ol_n, ol_p) = r.open_loop.map_or((f64::NAN, f64::NAN), |e| (e[0], e[1]));
+            let noisy = match &r.noisy {
+                Some(n) => vec![
+                    n.e_n.median,
+                    n.e_p.median,
+                    n.feedback_rms[0].median,
+                    n.feedback_rms[1].median,
+                    n.feedback_peak[0].median,
+                    n.feedback_peak[1].median,
+                    n.feedforward_share[0].median,
+                    n.feedforward_share[1].median,
+                ],
+                None => vec![f64::NAN; 8],
+            };
+            let mut fields = vec![r.case.to_string(), r.row.clone()];
+            fields.extend(
+                [
+                    s.e_n,
+                    s.e_p,
+                    s.feedback_rms[0],
+                    s.feedback_rms[1],
+                    s.feedback_peak[0],
+                    s.feedback_peak[1],
+                    s.feedforward_share[0],
+                    s.feedforward_share[1],
+                    ol_n,
+                    ol_p,
+                ]
+                .map(num),
+            );
+            fields.push(r.noisy.as_ref().map_or(0, |n| n.runs).to_string());
+            fields.extend(noisy.into_iter().map(num));
+            out.push_str(&fields.join(","));
+            out.push('\n');
+        }
+        out
+    }
+
+    /// The Markdown form: the gains, then one table with ideal sensors and one with the
+    /// noisy runs' medians.
+    pub fn to_markdown(&self) -> String {
+        let g = &self.gains;
+        let mut out = format!(
+            "# Closed loop: feedforward + PD on the measured state\n\n\
+             Gains (the same for every row and axis): closed-loop bandwidth {} Hz, damping \
+             ratio {} on the device's mass: K_p = M·ω² − K = {:.1} N/m, K_d = 2ζ·M·ω − D = \
+             {:.1} N·s/m. E is Eq. 16 on the measured positions (m²); feedback RMS and peak \
+             in N; share = Σ|f_ff| / (Σ|f_ff| + Σ|f_fb|) per axis; open-loop E is Table 1's \
+             (the same feedforward without feedback, ideal sensors).\n\n",
+            self.bandwidth_hz, self.damping_ratio, g.kp[0], g.kd[0]
+        );
+        out.push_str("## Ideal sensors\n\n");
+        out.push_str(&self.ideal_markdown());
+        if self.noisy_runs > 0 {
+            out.push_str(&format!(
+                "\n## Sensors in the loop ({} runs, seeds 30000 + r; medians)\n\n",
+                self.noisy_runs
+            ));
+            out.push_str(
+                "| Case | Row | E_n | E_p | fb RMS n | fb RMS p | fb peak n | fb peak p | share n | share p |\n\
+                 |---|---|---|---|---|---|---|---|---|---|\n",
+            );
+            for r in &self.records {
+                if let Some(n) = &r.noisy {
+                    out.push_str(&format!(
+                        "| {} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |\n",
+                        r.case,
+                        r.row,
+                        sci(n.e_n.median),
+                        sci(n.e_p.median),
+                        n.feedback_rms[0].median,
+                        n.feedback_rms[1].median,
+                        n.feedback_peak[0].median,
+                        n.feedback_peak[1].median,
+                        n.feedforward_share[0].median,
+                        n.feedforward_share[1].median,
+                    ));
+                }
+            }
+        }
+        out
+    }
+
+    /// The ideal-sensor table alone (Markdown).
+    pub fn ideal_markdown(&self) -> String {
+        let mut out = String::from(
+            "| Case | Row | E_n | E_p | fb RMS n | fb RMS p | fb peak n | fb peak p | share n | share p | open-loop E_n | open-loop E_p |\n\
+             |---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        );
+        for r in &self.records {
+            let s = &r.ideal;
+            let (ol_n, ol_p) =
+                r.open_loop.map_or(("–".into(), "–".into()), |e| (sci(e[0]), sci(e[1])));
+            out.push_str(&format!(
+                "| {} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {ol_n} | {ol_p} |\n",
+                r.case,
+                r.row,
+                sci(s.e_n),
+                sci(s.e_p),
+                s.feedback_rms[0],
+                s.feedback_rms[1],
+                s.feedback_peak[0],
+                s.feedback_peak[1],
+                s.feedforward_share[0],
+                s.feedforward_share[1],
+            ));
+        }
+        out
+    }
+
+    /// The figure of case `case_index` (SVG): measured positions and feedback forces of
+    /// every row with ideal sensors.
+    pub fn case_figure(&self, case_index: usize) -> Result<String> {
+        let tr = self
+            .traces
+            .get(case_index)
+            .ok_or_else(|| Error::Setup(format!("no closed-loop case with index {case_index}")))?;
+        crate::figures::closed_loop_figure(tr)
+    }
+}

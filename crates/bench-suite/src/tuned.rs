@@ -1,0 +1,307 @@
+//! The tuned variant of Table 1: LWR's and DLWR's hyperparameters chosen by
+//! leave-one-demonstration-out validation on the fixtures (`generalize::tune`), refitted on
+//! all three demonstrations and scored on every test case beside the defaults, which stay
+//! the primary figures (fixed before any evaluation). LWPR, GWDL and LR are left at their
+//! defaults here: GWDL and LR have no hyperparameters, and LWPR's grid retrains it per
+//! candidate and fold, which costs more than the whole benchmark (`forcegen tune --method
+//! lwpr` runs it).
+
+use generalize::{Eq12Weights, MethodParams, TuneGrid, TuneReport};
+use motion::Demonstration;
+use plant::{ExecOptions, ForceProfile, Plant};
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+use crate::report::Summary;
+use crate::rows::Row;
+use crate::run::{REFERENCE_DEMO, SetResult, SuiteConfig};
+use crate::score::tracking_error;
+
+/// The rows tuned in the benchmark.
+pub const TUNED_ROWS: [Row; 2] = [Row::Lwr, Row::Dlwr];
+
+/// The benchmark's grid for LWR and DLWR: M ∈ {15, 30, 60} × σ ∈ {0.25, 0.5, 1, 2, 4}, the
+/// ridge at its default (`generalize::LWR_RIDGE_GRID` is the command line's wider grid).
+pub fn bench_grid(method: generalize::Method) -> TuneGrid {
+    let mut g = TuneGrid::default_for(method);
+    g.ridge = Vec::new();
+    g
+}
+
+/// One tuned row's validation and its chosen options.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TunedRow {
+    /// The row.
+    pub row: &'static str,
+    /// The defaults.
+    pub default: MethodParams,
+    /// What the validation chose.
+    pub chosen: MethodParams,
+    /// Every candidate's scores.
+    pub validation: TuneReport,
+}
+
+/// One case × tuned row.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TunedRecord {
+    /// Test case.
+    pub case: &'static str,
+    /// Row.
+    pub row: &'static str,
+    /// E_n, E_p with the defaults, ideal sensors (Table 1's).
+    pub default_e: [f64; 2],
+    /// E_n, E_p with the chosen options, ideal sensors.
+    pub tuned_e: [f64; 2],
+    /// Medians of E_n, E_p over the noisy runs with the chosen options.
+    pub tuned_noisy_e: Option<[Summary; 2]>,
+}
+
+/// The tuned table.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TunedTable {
+    /// Demonstrations per validation fit (every fit sees all but the held-out one).
+    pub demonstrations_per_fit: usize,
+    /// The tuned rows.
+    pub rows: Vec<TunedRow>,
+    /// Every case × tuned row.
+    pub records: Vec<TunedRecord>,
+}
+
+/// Tunes [`TUNED_ROWS`] on `raw` (the fixtures), refits them with the chosen options on
+/// all of `raw` aligned onto demonstration 3, and executes every case of `set` with ideal
+/// sensors and `noisy_runs` noisy runs.
+pub fn tuned_table(
+    plant: &Plant,
+    config: &SuiteConfig,
+    raw: &[Demonstration],
+    set: &SetResult,
+    noisy_runs: u32,
+) -> Result<TunedTable> {
+    let aligned = align::align_demonstrations(
+        raw,
+        align::Reference::Index(REFERENCE_DEMO),
+        &align::AlignOptions::default(),
+    )
+    .map_err(|e| Error::Setup(format!("aligning the demonstrations: {e}")))?;
+    let rows: Vec<(TunedRow, generalize::TaskPolicy)> = TUNED_ROWS
+        .par_iter()
+        .map(|&row| {
+            let training =
+                config.fits.iter().find(|(r, _)| *r == row).map(|(_, t)| t.clone()).ok_or_else(
+                    || Error::Setup(format!("no fit options for row {}", row.name())),
+                )?;
+            let method = training.method.method();
+            let params = generalize::PolicyParams::from(training.clone())
+                .reference(align::Reference::Index(REFERENCE_DEMO))
+                .check()?;
+            let validation = generalize::tune(&params, raw, &bench_grid(method), config.limits)?;
+            let chosen = validation.chosen().method.clone();
+            let mut policy = generalize::PolicyParams::from(training.clone())
+                .method(chosen.clone())
+                .check()?
+                .fit_aligned(&aligned.demonstrations)?;
+            policy.set_limits(config.limits)?;
+            Ok((TunedRow { row: row.name(), default: training.method, chosen, validation }, policy))
+        })
+        .collect::<Result<_>>()?;
+
+    let dt = plant.params().device.dt;
+    let runs: Vec<Option<u32>> = std::iter::once(None).chain((0..noisy_runs).map(Some)).collect();
+    let jobs: Vec<(usize, usize)> =
+        (0..set.desired.len()).flat_map(|c| (0..rows.len()).map(move |r| (c, r))).collect();
+    let profiles: Vec<ForceProfile> = jobs
+        .par_iter()
+        .map(|&(c, r)| {
+            let weights =
+                if TUNED_ROWS[r] == Row::Dlwr { config.eq12 } else { Eq12Weights::AtNearest };
+            let fp = generalize::force_profile_eq12(&rows[r].1, &set.desired[c], weights)?;
+            let mut f = fp.force.into_iter();
+            let f = [f.next().unwrap_or_default(), f.next().unwrap_or_default()];
+            Ok(ForceProfile::new(dt, f)?)
+        })
+        .collect::<Result<_>>()?;
+    let exec: Vec<(usize, Option<u32>)> =
+        (0..jobs.len()).flat_map(|j| runs.iter().map(move |r| (j, *r))).collect();
+    let scores: Vec<[f64; 2]> = exec
+        .par_iter()
+        .map(|&(j, run)| {
+            let opts = match run {
+                None => ExecOptions { ideal_sensors: true, ..Default::default() },
+                Some(r) => ExecOptions {
+                    seed: plant::EXECUTION_SEED_BASE + u64::from(r),
+                    ..Default::default()
+                },
+            };
+            let rec = plant.execute(&profiles[j], &opts)?;
+            let d = &set.desired[jobs[j].0];
+            Ok([
+                tracking_error(d.position(0), &rec.measured.x[0])?,
+                tracking_error(d.position(1), &rec.measured.x[1])?,
+            ])
+        })
+        .collect::<Result<_>>()?;
+
+    let mut records = Vec::with_capacity(jobs.len());
+    for (j, &(c, r)) in jobs.iter().enumerate() {
+        let mine = &scores[j * runs.len()..(j + 1) * runs.len()];
+        let row = TUNED_ROWS[r];
+        let cell = set.cells[c].iter().find(|cell| cell.row == row).ok_or_else(|| {
+            Error::Setup(format!("row {} is missing from the open-loop table", row.name()))
+        })?;
+        let noisy = &mine[1..];
+        let pick = |a: usize| Summary::of(&noisy.iter().map(|e| e[a]).collect::<Vec<_>>());
+        records.push(TunedRecord {
+            case: set.cases[c].name,
+            row: row.name(),
+            default_e: [cell.ideal.e_n, cell.ideal.e_p],
+            tuned_e: mine[0],
+            tuned_noisy_e: pick(0).zip(pick(1)).map(|(a, b)| [a, b]),
+        });
+    }
+    Ok(TunedTable {
+        demonstrations_per_fit: raw.len().saturating_sub(1),
+        rows: rows.into_iter().map(|(r, _)| r).collect(),
+        records,
+    })
+}
+
+fn sci(v: f64) -> String {
+    if v.is_nan() { "–".into() } else { format!("{v:.3e}") }
+}
+
+fn describe(m: &MethodParams) -> String {
+    let opts = generalize::method_options(m);
+    if opts.is_empty() {
+        return "no options".into();
+    }
+    opts.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>().join(", ")
+}
+
+impl TunedTable {
+    /// The JSON form (pretty-printed, fixed field order).
+    pub fn to_json(&self) -> String {
+        let mut s = serde_json::to_string_pretty(self)
+            .unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
+        s.push('\n');
+        s
+    }
+
+    /// The CSV form: one line per case × tuned row.
+    pub fn to_csv(&self) -> String {
+        let mut out = String::from(
+            "case,row,default_e_n,default_e_p,tuned_e_n,tuned_e_p,tuned_noisy_e_n_median,\
+             tuned_noisy_e_p_median\n",
+        );
+        let num = |v: f64| if v.is_nan() { String::new() } else { format!("{v}") };
+        for r in &self.records {
+            let (nn, np) = r
+                .tuned_noisy_e
+                .as_ref()
+                .map_or((f64::NAN, f64::NAN), |s| (s[0].median, s[1].median));
+            let fields = [
+                r.case.to_string(),
+                r.row.to_string(),
+                num(r.default_e[0]),
+                num(r.default_e[1]),
+                num(r.tuned_e[0]),
+                num(r.tuned_e[1]),
+                num(nn),
+                num(np),
+            ];
+            out.push_str(&fields.join(","));
+            out.push('\n');
+        }
+        out
+    }
+
+    /// The Markdown form: the chosen options with their validation scores, the table of
+    /// every candidate, and E beside the defaults' per case.
+    pub fn to_markdown(&self) -> String {
+        let mut out = format!(
+            "# Table 1, tuned variant (the defaults stay the primary figures)\n\n\
+             Hyperparameters chosen by leave-one-demonstration-out validation on the fixtures: \
+             each fit sees {} of the 3 demonstrations and is scored by the force RMSE along the \
+             held-out one (criterion: the mean over folds and axes, N). Holding out \
+             demonstration 1 or 3 scores extrapolation to a shallower or deeper cut.\n\n",
+            self.demonstrations_per_fit
+        );
+        out.push_str("| Row | defaults | chosen | score defaults (N) | score chosen (N) |\n|---|---|---|---|---|\n");
+        for r in &self.rows {
+            let default_score = r
+                .validation
+                .candidates
+                .iter()
+                .find(|c| c.method == r.default)
+                .map_or("not on the grid".to_string(), |c| format!("{:.4}", c.score));
+            out.push_str(&format!(
+                "| {} | {} | {} | {} | {:.4} |\n",
+                r.row,
+                describe(&r.default),
+                describe(&r.chosen),
+                default_score,
+                r.validation.chosen().score
+            ));
+        }
+        out.push_str("\n## E with ideal sensors (m²)\n\n| Case | Row | E_n defaults | E_n tuned | E_p defaults | E_p tuned | E_n tuned, noisy median | E_p tuned, noisy median |\n|---|---|---|---|---|---|---|---|\n");
+        for r in &self.records {
+            let (nn, np) = r
+                .tuned_noisy_e
+                .as_ref()
+                .map_or((f64::NAN, f64::NAN), |s| (s[0].median, s[1].median));
+            out.push_str(&format!(
+                "| {} | {} | {} | {} | {} | {} | {} | {} |\n",
+                r.case,
+                r.row,
+                sci(r.default_e[0]),
+                sci(r.tuned_e[0]),
+                sci(r.default_e[1]),
+                sci(r.tuned_e[1]),
+                sci(nn),
+                sci(np)
+            ));
+        }
+        for r in &self.rows {
+            out.push_str(&format!(
+                "\n## Validation of {} (force RMSE, N; folds = held-out demonstration 1, 2, 3)\n\n",
+                r.row
+            ));
+            let axes = &r.validation.axes;
+            let mut head = String::from("| options |");
+            for a in axes {
+                head.push_str(&format!(" mean RMSE {a} |"));
+            }
+            for k in 1..=r.validation.demonstrations {
+                head.push_str(&format!(" fold {k} |"));
+            }
+            head.push_str(" score |\n");
+            out.push_str(&head);
+            out.push_str(&format!(
+                "|{}\n",
+                "---|".repeat(2 + axes.len() + r.validation.demonstrations)
+            ));
+            for (i, c) in r.validation.candidates.iter().enumerate() {
+                let mut line = format!(
+                    "| {}{} |",
+                    describe(&c.method),
+                    if i == r.validation.best { " (chosen)" } else { "" }
+                );
+                for v in &c.mean_rmse {
+                    line.push_str(&format!(" {v:.4} |"));
+                }
+                for f in &c.rmse {
+                    let parts: Vec<String> = f.iter().map(|v| format!("{v:.3}")).collect();
+                    line.push_str(&format!(" {} |", parts.join(" / ")));
+                }
+                line.push_str(&format!(" {:.4} |\n", c.score));
+                out.push_str(&line);
+            }
+        }
+        out
+    }
+
+    /// The validation curves as SVG: score against σ, one line per M, per tuned row.
+    pub fn figure(&self) -> Result<String> {
+        crate::figures::tuning_figure(self)
+    }
+}

@@ -1,0 +1,186 @@
+//! `forcegen tune`: a method's hyperparameters by leave-one-demonstration-out validation.
+
+use std::path::PathBuf;
+
+use generalize::{Method, PolicyParams, TuneGrid};
+use motion::DerivativeMode;
+use serde::{Deserialize, Serialize};
+
+use super::CmdResult;
+
+/// Arguments of `forcegen tune`.
+///
+/// Holds each demonstration out in turn, fits the method on the others (aligned by DTW
+/// onto `--reference`; a held-out reference becomes the medoid of the rest) for every
+/// candidate of the grid, and scores the force predicted along the held-out
+/// demonstration's motion against its recorded force (RMSE per axis). Prints every
+/// candidate's scores, the chosen options (lowest mean RMSE over folds and axes) and the
+/// `forcegen fit` options that use them. With K demonstrations every fit sees K − 1.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The method: lwr, dlwr or lwpr (gwdl and lr have no hyperparameters).
+    #[arg(long, value_name = "lwr|dlwr|lwpr")]
+    method: Method,
+    /// The alignment reference: a 1-based position in the file list, or `medoid`.
+    #[arg(long, value_name = "K|medoid", default_value = "medoid")]
+    reference: String,
+    /// Where velocities and accelerations come from: recompute or logged.
+    #[arg(long, value_name = "recompute|logged", default_value = "recompute")]
+    derivatives: DerivativeMode,
+    /// The axes to read, comma-separated (default: every `x_<axis>` column).
+    #[arg(long, value_name = "n,p", value_delimiter = ',')]
+    axes: Option<Vec<String>>,
+    /// A fixed fit option, `key=value`, as `forcegen fit --set` (repeatable).
+    #[arg(long = "set", value_name = "key=value")]
+    set: Vec<String>,
+    /// A grid in place of the documented one, `key=v1,v2,…` (repeatable): fields,
+    /// bandwidth, ridge (lwr, dlwr); epochs, cutoff (lwpr).
+    #[arg(long = "grid", value_name = "key=v1,v2,…")]
+    grid: Vec<String>,
+    /// Print the report as JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// Write the chosen options as a JSON file that `forcegen fit --options` reads.
+    #[arg(long, value_name = "opts.json")]
+    write_options: Option<PathBuf>,
+    /// The demonstrations (at least three: each fit needs two).
+    #[arg(value_name = "demo.csv", required = true, num_args = 3..)]
+    demos: Vec<PathBuf>,
+}
+
+/// The file `--write-options` writes and `forcegen fit --options` reads.
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OptionsFile {
+    /// The method the options belong to (`lwr`, …).
+    pub method: String,
+    /// `key=value` pairs, applied as `--set` in order.
+    pub set: Vec<(String, String)>,
+}
+
+fn parse_grid(grid: &mut TuneGrid, spec: &str) -> Result<(), String> {
+    let (key, values) =
+        spec.split_once('=').ok_or_else(|| format!("--grid {spec}: expected key=v1,v2,…"))?;
+    let list = values.split(',').map(str::trim);
+    let bad = |v: &str| format!("--grid {spec}: `{v}` is not a number");
+    match key.trim() {
+        "fields" => {
+            grid.fields = list.map(|v| v.parse().map_err(|_| bad(v))).collect::<Result<_, _>>()?
+        }
+        "epochs" => {
+            grid.epochs = list.map(|v| v.parse().map_err(|_| bad(v))).collect::<Result<_, _>>()?
+        }
+        "bandwidth" => {
+            grid.bandwidth =
+                list.map(|v| v.parse().map_err(|_| bad(v))).collect::<Result<_, _>>()?
+        }
+        "ridge" => {
+            grid.ridge = list.map(|v| v.parse().map_err(|_| bad(v))).collect::<Result<_, _>>()?
+        }
+        "cutoff" => {
+            grid.cutoff = list.map(|v| v.parse().map_err(|_| bad(v))).collect::<Result<_, _>>()?
+        }
+        other => {
+            return Err(format!(
+                "--grid {spec}: unknown key `{other}` (keys: fields, bandwidth, ridge, epochs, cutoff)"
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn describe(m: &generalize::MethodParams) -> String {
+    generalize::method_options(m)
+        .iter()
+        .map(|(k, v)| format!("{k}={v}"))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// Runs `forcegen tune`.
+pub fn run(args: Args) -> CmdResult {
+    if let Some(o) = &args.write_options {
+        super::refuse_overwriting_inputs(
+            "--write-options",
+            o,
+            args.demos.iter().map(PathBuf::as_path),
+        )?;
+    }
+    if matches!(args.method, Method::Lr | Method::Gwdl) {
+        return Err(format!("{} has no hyperparameters to tune", args.method).into());
+    }
+    let mut params = PolicyParams::new(args.method).derivatives(args.derivatives);
+    for kv in &args.set {
+        let (k, v) = kv.split_once('=').ok_or_else(|| format!("--set {kv}: expected key=value"))?;
+        params.set(k.trim(), v.trim())?;
+    }
+    let mut grid = TuneGrid::default_for(args.method);
+    for g in &args.grid {
+        parse_grid(&mut grid, g)?;
+    }
+    let demos = super::read_demonstrations(&args.demos, args.derivatives, args.axes.as_deref())?;
+    let _ = super::warn_suspicious(&demos, &args.demos);
+    let reference = match args.reference.as_str() {
+        "medoid" => align::Reference::Medoid,
+        k => match k.parse::<usize>() {
+            Ok(k) if (1..=demos.len()).contains(&k) => align::Reference::Index(k - 1),
+            _ => {
+                return Err(format!(
+                    "--reference {k}: expected a position 1..={} in the file list or medoid",
+                    demos.len()
+                )
+                .into());
+            }
+        },
+    };
+    let params = params.reference(reference).check()?;
+    let report = generalize::tune(&params, &demos, &grid, generalize::Limits::default()).map_err(
+        |e| match e.demonstration().and_then(|k| args.demos.get(k)) {
+            Some(path) => format!("{}: {e}", path.display()),
+            None => e.to_string(),
+        },
+    )?;
+    let chosen = report.chosen();
+    let set = generalize::method_options(&chosen.method);
+    if let Some(path) = &args.write_options {
+        let file = OptionsFile { method: args.method.to_string(), set: set.clone() };
+        let mut text = serde_json::to_string_pretty(&file)?;
+        text.push('\n');
+        motion::write_atomic(path, text.as_bytes())?;
+    }
+    if args.json {
+        let mut s = serde_json::to_string_pretty(&report)?;
+        s.push('\n');
+        return super::print_stdout(&s);
+    }
+    let mut out = format!(
+        "{}: leave-one-demonstration-out over {} demonstrations (each fit sees {}), {} candidates\n",
+        args.method,
+        report.demonstrations,
+        report.demonstrations - 1,
+        report.candidates.len()
+    );
+    let mut head = String::from("options");
+    for a in &report.axes {
+        head.push_str(&format!("\trmse_{a}"));
+    }
+    head.push_str("\tscore\n");
+    out.push_str(&head);
+    for (i, c) in report.candidates.iter().enumerate() {
+        let mut line = describe(&c.method);
+        for v in &c.mean_rmse {
+            line.push_str(&format!("\t{v:.4}"));
+        }
+        line.push_str(&format!("\t{:.4}{}\n", c.score, if i == report.best { "\t*" } else { "" }));
+        out.push_str(&line);
+    }
+    let flags: Vec<String> = set.iter().map(|(k, v)| format!("--set {k}={v}")).collect();
+    out.push_str(&format!(
+        "chosen: {} (score {:.4} N)\nfit with: forcegen fit --method {} {}\n",
+        describe(&chosen.method),
+        chosen.score,
+        args.method,
+        flags.join(" ")
+    ));
+    super::print_stdout(&out)
+}

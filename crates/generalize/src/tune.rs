@@ -1,0 +1,317 @@
+//! Hyperparameters by leave-one-demonstration-out validation: for every candidate of a
+//! grid, hold each demonstration out in turn, fit on the others, predict the force along
+//! the held-out demonstration's own motion and score it against the force it recorded
+//! (RMSE per axis). With K demonstrations every fit sees K − 1 of them; a held-out
+//! demonstration at either end of the set (the shallowest or the deepest) is scored by
+//! extrapolation.
+
+use align::Reference;
+use motion::{Demonstration, SavitzkyGolay};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::limits::Limits;
+use crate::methods::Method;
+use crate::params::{CheckedPolicyParams, LwprOptions, LwrOptions, MethodParams, PolicyParams};
+use crate::training::TrainingSet;
+
+/// The grid of a method's hyperparameters; a list left empty keeps the base value.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TuneGrid {
+    /// LWR and DLWR: receptive fields M.
+    pub fields: Vec<usize>,
+    /// LWR and DLWR: kernel bandwidth σ in z-units (DLWR's σ_Δ is the same σ).
+    pub bandwidth: Vec<f64>,
+    /// LWR and DLWR: relative ridge of the local solves.
+    pub ridge: Vec<f64>,
+    /// LWPR: training epochs.
+    pub epochs: Vec<usize>,
+    /// LWPR: prediction cutoff.
+    pub cutoff: Vec<f64>,
+}
+
+/// The documented grid of LWR and DLWR: M ∈ {15, 30, 60}, σ ∈ {0.25, 0.5, 1, 2, 4},
+/// ridge ∈ {1e-6, 1e-3}.
+pub const LWR_FIELDS_GRID: [usize; 3] = [15, 30, 60];
+/// See [`LWR_FIELDS_GRID`].
+pub const LWR_BANDWIDTH_GRID: [f64; 5] = [0.25, 0.5, 1.0, 2.0, 4.0];
+/// See [`LWR_FIELDS_GRID`].
+pub const LWR_RIDGE_GRID: [f64; 2] = [1e-6, 1e-3];
+/// The documented grid of LWPR: epochs ∈ {5, 10, 20}, cutoff ∈ {0, 0.001}.
+pub const LWPR_EPOCHS_GRID: [usize; 3] = [5, 10, 20];
+/// See [`LWPR_EPOCHS_GRID`].
+pub const LWPR_CUTOFF_GRID: [f64; 2] = [0.0, 0.001];
+
+impl TuneGrid {
+    /// The documented grid of `method` (empty for LR and GWDL, which have no
+    /// hyperparameters).
+    pub fn default_for(method: Method) -> Self {
+        let empty = Self {
+            fields: Vec::new(),
+            bandwidth: Vec::new(),
+            ridge: Vec::new(),
+            epochs: Vec::new(),
+            cutoff: Vec::new(),
+        };
+        match method {
+            Method::Lwr | Method::Dlwr => Self {
+                fields: LWR_FIELDS_GRID.to_vec(),
+                bandwidth: LWR_BANDWIDTH_GRID.to_vec(),
+                ridge: LWR_RIDGE_GRID.to_vec(),
+                ..empty
+            },
+            Method::Lwpr => Self {
+                epochs: LWPR_EPOCHS_GRID.to_vec(),
+                cutoff: LWPR_CUTOFF_GRID.to_vec(),
+                ..empty
+            },
+            Method::Lr | Method::Gwdl => empty,
+        }
+    }
+
+    /// Every candidate of the grid around `base` (the base itself when the method has no
+    /// hyperparameters or every list is empty), in a fixed order: fields, then bandwidth,
+    /// then ridge (LWR, DLWR); epochs, then cutoff (LWPR).
+    pub fn candidates(&self, base: &MethodParams) -> Vec<MethodParams> {
+        fn or<T: Copy>(v: &[T], base: T) -> Vec<T> {
+            if v.is_empty() { vec![base] } else { v.to_vec() }
+        }
+        match base {
+            MethodParams::Lwr(o) | MethodParams::Dlwr(o) => {
+                let mut out = Vec::new();
+                for &fields in &or(&self.fields, o.fields) {
+                    for &bandwidth in &or(&self.bandwidth, o.bandwidth) {
+                        for &ridge in &or(&self.ridge, o.ridge) {
+                            let opts = LwrOptions { fields, bandwidth, ridge };
+                            out.push(match base {
+                                MethodParams::Lwr(_) => MethodParams::Lwr(opts),
+                                _ => MethodParams::Dlwr(opts),
+                            });
+                        }
+                    }
+                }
+                out
+            }
+            MethodParams::Lwpr(o) => {
+                let mut out = Vec::new();
+                for &epochs in &or(&self.epochs, o.epochs) {
+                    for &cutoff in &or(&self.cutoff, o.cutoff) {
+                        out.push(MethodParams::Lwpr(LwprOptions { epochs, cutoff }));
+                    }
+                }
+                out
+            }
+            MethodParams::Lr | MethodParams::Gwdl => vec![base.clone()],
+        }
+    }
+}
+
+/// The `--set key=value` options of a method's hyperparameters (the keys
+/// [`PolicyParams::set`] reads), in a fixed order.
+pub fn method_options(method: &MethodParams) -> Vec<(String, String)> {
+    match method {
+        MethodParams::Lwr(o) | MethodParams::Dlwr(o) => vec![
+            ("fields".into(), o.fields.to_string()),
+            ("bandwidth".into(), o.bandwidth.to_string()),
+            ("ridge".into(), o.ridge.to_string()),
+        ],
+        MethodParams::Lwpr(o) => {
+            vec![("epochs".into(), o.epochs.to_string()), ("cutoff".into(), o.cutoff.to_string())]
+        }
+        MethodParams::Lr | MethodParams::Gwdl => Vec::new(),
+    }
+}
+
+/// One candidate's validation scores.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CandidateScore {
+    /// The method with this candidate's options.
+    pub method: MethodParams,
+    /// `rmse[fold][axis]`: force RMSE (N) on held-out demonstration `fold`.
+    pub rmse: Vec<Vec<f64>>,
+    /// Mean over folds, per axis (N).
+    pub mean_rmse: Vec<f64>,
+    /// The criterion: the mean over folds and axes of the RMSE (N); lower is better.
+    pub score: f64,
+}
+
+/// What [`tune`] found.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TuneReport {
+    /// Axis names.
+    pub axes: Vec<String>,
+    /// Demonstrations (= folds); every fit saw all but one.
+    pub demonstrations: usize,
+    /// Every candidate, in grid order.
+    pub candidates: Vec<CandidateScore>,
+    /// Index of the chosen candidate: the lowest score, the first in grid order on a tie.
+    pub best: usize,
+}
+
+impl TuneReport {
+    /// The chosen candidate.
+    pub fn chosen(&self) -> &CandidateScore {
+        &self.candidates[self.best]
+    }
+}
+
+/// The alignment reference of the fold that holds out `held`: the caller's index mapped
+/// into the remaining list, or the medoid when the caller's reference is the one held out.
+fn fold_reference(reference: &Reference, held: usize) -> Reference {
+    match reference {
+        Reference::Index(r) if *r == held => Reference::Medoid,
+        Reference::Index(r) if *r > held => Reference::Index(r - 1),
+        other => other.clone(),
+    }
+}
+
+/// Leave-one-demonstration-out validation of every candidate of `grid` around `params`'
+/// method: for fold i, demonstration i is held out, the others are given derivatives as
+/// `params` says and aligned as `params` says (a reference index that is held out becomes
+/// the medoid of the rest), a policy is fitted with each candidate (limits `limits`) and
+/// its force profile along demonstration i's own motion is compared with demonstration
+/// i's recorded force. Needs at least three demonstrations (each fit needs two).
+/// Deterministic: folds and candidates run in parallel, results in grid order.
+pub fn tune(
+    params: &CheckedPolicyParams,
+    demos: &[Demonstration],
+    grid: &TuneGrid,
+    limits: Limits,
+) -> Result<TuneReport> {
+    if demos.len() < 3 {
+        return Err(Error::TooFewDemonstrations { found: demos.len(), required: 3 });
+    }
+    crate::training::check_same_axes(demos)?;
+    let sg = SavitzkyGolay::default();
+    let training = params.training();
+    let prepared: Vec<Demonstration> = demos
+        .iter()
+        .enumerate()
+        .map(|(index, d)| {
+            d.clone()
+                .with_derivatives(training.derivatives, &sg)
+                .map_err(|source| Error::Demonstration { index, source })
+        })
+        .collect::<Result<_>>()?;
+    let alignment = params.alignment();
+    let sets: Vec<TrainingSet> = (0..prepared.len())
+        .into_par_iter()
+        .map(|held| {
+            let rest: Vec<Demonstration> = prepared
+                .iter()
+                .enumerate()
+                .filter(|(k, _)| *k != held)
+                .map(|(_, d)| d.clone())
+                .collect();
+            let aligned = align::align_demonstrations(
+                &rest,
+                fold_reference(&alignment.reference, held),
+                &alignment.options,
+            )?;
+            TrainingSet::new(&aligned.demonstrations, &training.coupling)
+        })
+        .collect::<Result<_>>()?;
+    let candidates = grid.candidates(&training.method);
+    let jobs: Vec<(usize, usize)> =
+        (0..candidates.len()).flat_map(|c| (0..prepared.len()).map(move |f| (c, f))).collect();
+    let rmse: Vec<Vec<f64>> = jobs
+        .par_iter()
+        .map(|&(c, fold)| {
+            let candidate = PolicyParams::from(training.clone())
+                .method(candidates[c].clone())
+                .alignment(alignment.clone())
+                .check()?;
+            let mut policy = candidate.fit_set(&sets[fold])?;
+            policy.set_limits(limits)?;
+            let held = &prepared[fold];
+            let profile = policy.force_profile(held.trajectory())?;
+            Ok(profile
+                .force
+                .iter()
+                .enumerate()
+                .map(|(axis, f)| {
+                    let g = held.force(axis);
+                    let s: f64 = f.iter().zip(g).map(|(a, b)| (a - b) * (a - b)).sum();
+                    (s / f.len() as f64).sqrt()
+                })
+                .collect())
+        })
+        .collect::<Result<_>>()?;
+    let folds = prepared.len();
+    let scores: Vec<CandidateScore> = candidates
+        .into_iter()
+        .enumerate()
+        .map(|(c, method)| {
+            let per_fold = rmse[c * folds..(c + 1) * folds].to_vec();
+            let axes = per_fold.first().map_or(0, Vec::len);
+            let mean_rmse: Vec<f64> = (0..axes)
+                .map(|a| per_fold.iter().map(|r| r[a]).sum::<f64>() / folds as f64)
+                .collect();
+            let score = mean_rmse.iter().sum::<f64>() / axes.max(1) as f64;
+            CandidateScore { method, rmse: per_fold, mean_rmse, score }
+        })
+        .collect();
+    let best = scores
+        .iter()
+        .enumerate()
+        .fold(None::<(usize, f64)>, |best, (i, s)| match best {
+            Some((_, b)) if !(s.score < b) => best,
+            _ if s.score.is_nan() => best,
+            _ => Some((i, s.score)),
+        })
+        .map(|(i, _)| i)
+        .ok_or_else(|| Error::InvalidParameter {
+            name: "grid".into(),
+            value: format!("{} candidates", scores.len()),
+            reason: "no candidate gave a finite validation score".into(),
+        })?;
+    Ok(TuneReport {
+        axes: prepared[0].axes().to_vec(),
+        demonstrations: folds,
+        candidates: scores,
+        best,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grid_orders_candidates_and_keeps_unlisted_values() {
+        let g = TuneGrid {
+            fields: vec![10, 20],
+            bandwidth: vec![0.5, 1.0],
+            ridge: Vec::new(),
+            epochs: Vec::new(),
+            cutoff: Vec::new(),
+        };
+        let c = g.candidates(&MethodParams::Dlwr(LwrOptions::default().ridge(1e-4)));
+        assert_eq!(c.len(), 4);
+        assert_eq!(
+            c[1],
+            MethodParams::Dlwr(LwrOptions { fields: 10, bandwidth: 1.0, ridge: 1e-4 })
+        );
+        assert_eq!(g.candidates(&MethodParams::Gwdl), vec![MethodParams::Gwdl]);
+        assert_eq!(TuneGrid::default_for(Method::Lwr).candidates(&Method::Lwr.into()).len(), 30);
+        assert_eq!(TuneGrid::default_for(Method::Lwpr).candidates(&Method::Lwpr.into()).len(), 6);
+    }
+
+    #[test]
+    fn options_round_trip_through_set() {
+        let m = MethodParams::Lwr(LwrOptions { fields: 15, bandwidth: 0.25, ridge: 1e-3 });
+        let mut p = PolicyParams::new(Method::Lwr);
+        for (k, v) in method_options(&m) {
+            p.set(&k, &v).unwrap();
+        }
+        assert_eq!(p.training().method, m);
+    }
+
+    #[test]
+    fn fold_reference_maps_the_index() {
+        assert_eq!(fold_reference(&Reference::Index(2), 2), Reference::Medoid);
+        assert_eq!(fold_reference(&Reference::Index(2), 0), Reference::Index(1));
+        assert_eq!(fold_reference(&Reference::Index(0), 2), Reference::Index(0));
+    }
+}

@@ -1,0 +1,84 @@
+//! Leave-one-demonstration-out validation picks a known best bandwidth.
+
+use forcegen_generalize::{
+    Coupling, Limits, LwrOptions, Method, MethodParams, PolicyParams, TuneGrid, tune,
+};
+use motion::{Demonstration, Trajectory};
+
+/// A plunge to depth `scale`·8 mm and a stroke, with a force that depends on the depth
+/// through a sine with three periods over the demonstrated depths: a model needs a kernel
+/// narrow enough to follow it and wide enough to bridge the gap between demonstrations.
+fn demo(scale: f64) -> Demonstration {
+    let n = 900;
+    let dt = 1e-3;
+    let t: Vec<f64> = (0..n).map(|k| k as f64 * dt).collect();
+    let tt = n as f64 * dt;
+    let xn: Vec<f64> = t
+        .iter()
+        .map(|&t| scale * 8e-3 * 0.5 * (1.0 - (std::f64::consts::PI * t / tt).cos()))
+        .collect();
+    let xp: Vec<f64> = t.iter().map(|&t| 0.05 * (t / tt).powi(2)).collect();
+    let zeros = vec![0.0; n];
+    let f = vec![
+        xn.iter()
+            .map(|x| 5.0 * (2.0 * std::f64::consts::PI * x / 3e-3).sin() + 400.0 * x)
+            .collect(),
+        xp.iter()
+            .zip(&xn)
+            .map(|(p, x)| 100.0 * p + 2.0 * (2.0 * std::f64::consts::PI * x / 3e-3).cos())
+            .collect(),
+    ];
+    let traj = Trajectory::new(
+        vec!["n".into(), "p".into()],
+        t,
+        vec![xn, xp],
+        vec![zeros.clone(), zeros.clone()],
+        vec![zeros.clone(), zeros],
+    )
+    .unwrap();
+    Demonstration::new(traj, f).unwrap()
+}
+
+#[test]
+fn the_grid_picks_the_bandwidth_that_fits() {
+    let demos = [demo(0.9), demo(1.0), demo(1.1), demo(1.2)];
+    let params = PolicyParams::new(MethodParams::Lwr(LwrOptions::default().fields(40)))
+        .coupling(Coupling::None)
+        .check()
+        .unwrap();
+    let grid = TuneGrid {
+        fields: Vec::new(),
+        bandwidth: vec![0.02, 0.3, 30.0],
+        ridge: Vec::new(),
+        epochs: Vec::new(),
+        cutoff: Vec::new(),
+    };
+    let report = tune(&params, &demos, &grid, Limits::default()).unwrap();
+    for c in &report.candidates {
+        eprintln!("{:?} {:?} {}", c.method, c.mean_rmse, c.score);
+    }
+    assert_eq!(report.demonstrations, 4);
+    assert_eq!(report.candidates.len(), 3);
+    assert_eq!(
+        report.chosen().method,
+        MethodParams::Lwr(LwrOptions { fields: 40, bandwidth: 0.3, ridge: 1e-6 })
+    );
+    // Clearly, not by a hair.
+    let s: Vec<f64> = report.candidates.iter().map(|c| c.score).collect();
+    assert!(s[1] * 2.0 < s[0] && s[1] * 2.0 < s[2], "{s:?}");
+    // The same inputs give the same report.
+    assert_eq!(tune(&params, &demos, &grid, Limits::default()).unwrap(), report);
+}
+
+#[test]
+fn too_few_demonstrations_is_an_error() {
+    let params = PolicyParams::new(Method::Lwr).check().unwrap();
+    let e = tune(
+        &params,
+        &[demo(1.0), demo(1.1)],
+        &TuneGrid::default_for(Method::Lwr),
+        Limits::default(),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains('3'), "{e}");
+}
