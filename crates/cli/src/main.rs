@@ -39,6 +39,8 @@ enum Command {
     Import(commands::import::Args),
     /// A demonstration or trajectory CSV onto a uniform grid at a given rate.
     Resample(commands::resample::Args),
+    /// Choose a method's hyperparameters by leave-one-demonstration-out validation.
+    Tune(commands::tune::Args),
 }
 
 fn main() -> ExitCode {
@@ -55,6 +57,7 @@ fn main() -> ExitCode {
         Command::Score(a) => commands::score::run(a),
         Command::Import(a) => commands::import::run(a),
         Command::Resample(a) => commands::resample::run(a),
+        Command::Tune(a) => commands::tune::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

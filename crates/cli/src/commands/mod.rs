@@ -14,6 +14,7 @@ pub mod regress_rfwr;
 pub mod relevance;
 pub mod resample;
 pub mod score;
+pub mod tune;
 
 /// What a subcommand returns; the message is printed on one line to stderr.
 pub type CmdResult = Result<(), Box<dyn std::error::Error + Send + Sync>>;
