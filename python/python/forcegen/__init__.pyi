@@ -1,0 +1,299 @@
+# Type stubs of the forcegen Python package (the native module and its wrappers).
+import os
+from typing import Any, NamedTuple, Optional, Sequence, Union, overload, Literal
+
+import numpy as np
+import numpy.typing as npt
+
+from . import plant as plant
+
+__version__: str
+
+_Path = Union[str, "os.PathLike[str]"]
+_F64 = npt.NDArray[np.float64]
+
+STATUS_FAR: int
+STATUS_CLAMPED: int
+STATUS_NO_SUPPORT: int
+STATUS_OUT_OF_RANGE: int
+
+class ForcegenError(ValueError): ...
+class InvalidInput(ForcegenError): ...
+class ModelFileError(ForcegenError): ...
+class OutsideData(ForcegenError): ...
+class TooLarge(ForcegenError): ...
+class NotFittedError(ForcegenError): ...
+class DataWarning(UserWarning): ...
+
+@overload
+def dtw(
+    a: _F64,
+    b: _F64,
+    *,
+    band: Optional[int] = ...,
+    weights: Optional[_F64] = ...,
+    path: Literal[False] = ...,
+    normalize: str = ...,
+    max_cells: Optional[int] = ...,
+    max_path_bytes: Optional[int] = ...,
+) -> float: ...
+@overload
+def dtw(
+    a: _F64,
+    b: _F64,
+    *,
+    band: Optional[int] = ...,
+    weights: Optional[_F64] = ...,
+    path: Literal[True],
+    normalize: str = ...,
+    max_cells: Optional[int] = ...,
+    max_path_bytes: Optional[int] = ...,
+) -> tuple[float, npt.NDArray[np.int64]]: ...
+
+class Trajectory:
+    def __init__(
+        self,
+        t: _F64,
+        x: _F64,
+        *,
+        v: Optional[_F64] = ...,
+        a: Optional[_F64] = ...,
+        axes: Optional[Sequence[str]] = ...,
+        savgol_window: float = ...,
+        savgol_order: int = ...,
+    ) -> None: ...
+    @property
+    def axes(self) -> list[str]: ...
+    @property
+    def t(self) -> _F64: ...
+    @property
+    def x(self) -> _F64: ...
+    @property
+    def v(self) -> _F64: ...
+    @property
+    def a(self) -> _F64: ...
+    @property
+    def dt(self) -> float: ...
+    def __len__(self) -> int: ...
+    def write_csv(self, path: _Path) -> None: ...
+
+class Demonstration:
+    def __init__(
+        self,
+        t: _F64,
+        x: _F64,
+        f: _F64,
+        *,
+        v: Optional[_F64] = ...,
+        a: Optional[_F64] = ...,
+        axes: Optional[Sequence[str]] = ...,
+        savgol_window: float = ...,
+        savgol_order: int = ...,
+    ) -> None: ...
+    @property
+    def trajectory(self) -> Trajectory: ...
+    @property
+    def axes(self) -> list[str]: ...
+    @property
+    def t(self) -> _F64: ...
+    @property
+    def x(self) -> _F64: ...
+    @property
+    def v(self) -> _F64: ...
+    @property
+    def a(self) -> _F64: ...
+    @property
+    def f(self) -> _F64: ...
+    @property
+    def dt(self) -> float: ...
+    def __len__(self) -> int: ...
+    def write_csv(self, path: _Path) -> None: ...
+
+def read_demonstration(
+    path: _Path,
+    *,
+    derivatives: str = ...,
+    axes: Optional[Sequence[str]] = ...,
+    savgol_window: float = ...,
+    savgol_order: int = ...,
+) -> Demonstration: ...
+def read_trajectory(
+    path: _Path,
+    *,
+    derivatives: str = ...,
+    axes: Optional[Sequence[str]] = ...,
+    savgol_window: float = ...,
+    savgol_order: int = ...,
+) -> Trajectory: ...
+
+class ForceProfile(NamedTuple):
+    t: _F64
+    force: _F64
+    distance: _F64
+    status: npt.NDArray[np.uint8]
+    axes: list[str]
+
+class StepOutput(NamedTuple):
+    force: _F64
+    model_force: _F64
+    distance: _F64
+    nearest: npt.NDArray[np.int64]
+    status: npt.NDArray[np.uint8]
+
+class Policy:
+    @overload
+    def force_profile(self, t: Union[Trajectory, Demonstration]) -> ForceProfile: ...
+    @overload
+    def force_profile(
+        self,
+        t: _F64,
+        x: _F64,
+        v: Optional[_F64] = ...,
+        a: Optional[_F64] = ...,
+        *,
+        axes: Optional[Sequence[str]] = ...,
+    ) -> ForceProfile: ...
+    def step(self, x: _F64, v: _F64, a: _F64) -> StepOutput: ...
+    def reset(self) -> None: ...
+    def save(self, path: _Path) -> None: ...
+    def to_bytes(self) -> bytes: ...
+    @staticmethod
+    def from_bytes(data: bytes) -> Policy: ...
+    def set_limits(
+        self,
+        *,
+        clamp: Optional[float] = ...,
+        force_margin: Optional[float] = ...,
+        distance_threshold: Optional[float] = ...,
+        strict: Optional[bool] = ...,
+    ) -> None: ...
+    @property
+    def limits(self) -> dict[str, Any]: ...
+    @property
+    def method(self) -> str: ...
+    @property
+    def axes(self) -> list[str]: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def derivatives(self) -> str: ...
+    @property
+    def training_size(self) -> tuple[int, int]: ...
+    @property
+    def force_ranges(self) -> _F64: ...
+    @property
+    def force_bounds(self) -> _F64: ...
+
+def fit_policy(
+    demos: Sequence[Demonstration],
+    method: str = ...,
+    *,
+    reference: Union[int, str] = ...,
+    aligned: bool = ...,
+    derivatives: str = ...,
+    band: Optional[int] = ...,
+    **options: Any,
+) -> Policy: ...
+def load_policy(path: _Path) -> Policy: ...
+def reproduce_table1(
+    out: Optional[_Path] = ...,
+    *,
+    fixtures: Optional[_Path] = ...,
+    seeds: int = ...,
+    demo_sets: int = ...,
+) -> dict[str, Any]: ...
+
+class _Estimator:
+    def get_params(self, deep: bool = ...) -> dict[str, Any]: ...
+    def set_params(self, **params: Any) -> Any: ...
+    @property
+    def n_features_in_(self) -> int: ...
+
+class LinearRegression(_Estimator):
+    def __init__(self) -> None: ...
+    def fit(self, X: _F64, y: _F64) -> LinearRegression: ...
+    def predict(self, X: _F64) -> _F64: ...
+    @property
+    def coef_(self) -> _F64: ...
+    @property
+    def intercept_(self) -> float: ...
+
+class LWR(_Estimator):
+    fields: int
+    bandwidth: float
+    ridge: float
+    seed: int
+    odd: bool
+    centres: Optional[_F64]
+    def __init__(
+        self,
+        fields: int = ...,
+        bandwidth: float = ...,
+        ridge: float = ...,
+        seed: int = ...,
+        odd: bool = ...,
+        centres: Optional[_F64] = ...,
+    ) -> None: ...
+    def fit(self, X: _F64, y: _F64) -> LWR: ...
+    @overload
+    def predict(self, X: _F64, return_support: Literal[False] = ...) -> _F64: ...
+    @overload
+    def predict(self, X: _F64, return_support: Literal[True]) -> tuple[_F64, npt.NDArray[np.bool_]]: ...
+    @property
+    def n_receptive_fields_(self) -> int: ...
+
+class LWPR(_Estimator):
+    init_d: float
+    init_alpha: float
+    w_gen: float
+    w_prune: float
+    penalty: float
+    diag_only: bool
+    update_d: bool
+    meta: bool
+    meta_rate: float
+    init_lambda: float
+    final_lambda: float
+    tau_lambda: float
+    init_s2: float
+    add_threshold: float
+    norm_in: Optional[Union[float, Sequence[float]]]
+    cutoff: float
+    max_fields: int
+    epochs: int
+    shuffle: bool
+    seed: int
+    def __init__(
+        self,
+        init_d: float = ...,
+        init_alpha: float = ...,
+        w_gen: float = ...,
+        w_prune: float = ...,
+        penalty: float = ...,
+        diag_only: bool = ...,
+        update_d: bool = ...,
+        meta: bool = ...,
+        meta_rate: float = ...,
+        init_lambda: float = ...,
+        final_lambda: float = ...,
+        tau_lambda: float = ...,
+        init_s2: float = ...,
+        add_threshold: float = ...,
+        norm_in: Optional[Union[float, Sequence[float]]] = ...,
+        cutoff: float = ...,
+        max_fields: int = ...,
+        epochs: int = ...,
+        shuffle: bool = ...,
+        seed: int = ...,
+    ) -> None: ...
+    def fit(self, X: _F64, y: _F64) -> LWPR: ...
+    def partial_fit(self, X: _F64, y: _F64) -> LWPR: ...
+    def update(self, x: _F64, y: float) -> LWPR: ...
+    @overload
+    def predict(self, X: _F64, return_confidence: Literal[False] = ...) -> _F64: ...
+    @overload
+    def predict(self, X: _F64, return_confidence: Literal[True]) -> tuple[_F64, _F64]: ...
+    @property
+    def n_receptive_fields_(self) -> int: ...
+    @property
+    def n_updates_(self) -> int: ...

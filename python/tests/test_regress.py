@@ -1,0 +1,137 @@
+import copy
+
+import numpy as np
+import pytest
+
+import forcegen
+from forcegen import _forcegen
+from conftest import read_csv, run_cli, write_csv
+
+
+def data(n=300, seed=0):
+    rng = np.random.default_rng(seed)
+    X = rng.uniform(-2, 2, size=(n, 2))
+    y = np.sin(2 * X[:, 0]) + 0.5 * X[:, 1] ** 2 + 0.01 * rng.normal(size=n)
+    return X, y
+
+
+def cli_predict(cli, tmp_path, X, y, Q, method, *flags):
+    write_csv(tmp_path / "train.csv", ["a", "b", "y"], [X[:, 0], X[:, 1], y])
+    write_csv(tmp_path / "query.csv", ["a", "b"], [Q[:, 0], Q[:, 1]])
+    run_cli(cli, "regress", "--method", method, "--train", tmp_path / "train.csv",
+            "--query", tmp_path / "query.csv", "--out", tmp_path / "pred.csv", *flags)
+    header, rows = read_csv(tmp_path / "pred.csv")
+    return {h: rows[:, k] for k, h in enumerate(header)}
+
+
+def test_linear_regression_recovers_a_plane_and_equals_the_cli(tmp_path, cli):
+    rng = np.random.default_rng(4)
+    X = rng.normal(size=(50, 2))
+    y = 3.0 * X[:, 0] - 2.0 * X[:, 1] + 0.5
+    model = forcegen.LinearRegression().fit(X, y)
+    np.testing.assert_allclose(model.coef_, [3.0, -2.0], atol=1e-12)
+    assert model.intercept_ == pytest.approx(0.5, abs=1e-12)
+    Q = rng.normal(size=(20, 2))
+    want = cli_predict(cli, tmp_path, X, y, Q, "lr")["y_pred"]
+    np.testing.assert_allclose(model.predict(Q), want, rtol=0, atol=1e-12)
+    assert model.n_features_in_ == 2
+
+
+def test_lwr_equals_the_cli(tmp_path, cli):
+    X, y = data()
+    Q = np.ascontiguousarray(data(40, seed=9)[0])
+    model = forcegen.LWR(fields=12, bandwidth=0.5, ridge=1e-6, seed=3).fit(X, y)
+    want = cli_predict(cli, tmp_path, X, y, Q, "lwr", "--set", "fields=12", "--set",
+                       "bandwidth=0.5", "--set", "seed=3")["y_pred"]
+    got = model.predict(Q)
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
+    assert np.max(np.abs(got - (np.sin(2 * Q[:, 0]) + 0.5 * Q[:, 1] ** 2))) < 0.3
+    values, supported = model.predict(np.array([[0.0, 0.0], [1e3, 1e3]]), return_support=True)
+    assert supported.tolist() == [True, False]
+    assert model.n_receptive_fields_ <= 12
+
+
+def test_lwpr_equals_the_cli(tmp_path, cli):
+    X, y = data()
+    Q = np.array([[0.1, 0.2], [-1.0, 1.0], [1.5, -0.5]])
+    model = forcegen.LWPR().fit(X, y)
+    # The library's defaults: 10 epochs, shuffled with seed 0.
+    want = cli_predict(cli, tmp_path, X, y, Q, "lwpr", "--epochs", "10", "--order", "shuffle",
+                       "--seed", "0")
+    values, conf = model.predict(Q, return_confidence=True)
+    np.testing.assert_allclose(values, want["y_pred"], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(conf, want["confidence"], rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(model.predict(Q), values)
+    assert model.n_updates_ == 10 * len(y)
+    # Far from every receptive field: no support, 0 and an infinite bound.
+    v, c = model.predict(np.array([[100.0, 100.0]]), return_confidence=True)
+    assert v[0] == 0.0 and np.isinf(c[0])
+
+
+def test_lwpr_incremental_learning_is_the_batch_fit():
+    X, y = data(120)
+    batch = forcegen.LWPR(epochs=2, shuffle=False).fit(X, y)
+    parts = forcegen.LWPR().partial_fit(X[:50], y[:50]).partial_fit(X[50:], y[50:])
+    parts.partial_fit(X, y)
+    one = forcegen.LWPR()
+    for _ in range(2):
+        for xi, yi in zip(X, y):
+            one.update(xi, yi)
+    Q = data(30, seed=7)[0]
+    np.testing.assert_array_equal(parts.predict(Q), batch.predict(Q))
+    np.testing.assert_array_equal(one.predict(Q), batch.predict(Q))
+    assert one.n_updates_ == 2 * len(y)
+
+
+def test_defaults_are_the_librarys():
+    lwr = forcegen.LWR().get_params()
+    assert {k: v for k, v in lwr.items() if k != "centres"} == _forcegen.lwr_defaults()
+    lwpr = forcegen.LWPR().get_params()
+    native = _forcegen.lwpr_defaults()
+    assert {k: v for k, v in lwpr.items() if k != "norm_in"} == native
+    assert lwpr["norm_in"] is None
+
+
+def test_get_set_params_and_clone():
+    est = forcegen.LWR(fields=7)
+    assert est.get_params()["fields"] == 7
+    assert est.set_params(bandwidth=0.3) is est and est.bandwidth == 0.3
+    with pytest.raises(forcegen.InvalidInput, match="expected one of"):
+        est.set_params(width=1.0)
+    X, y = data(80)
+    fitted = forcegen.LWPR(epochs=3).fit(X, y)
+    twin = copy.deepcopy(fitted)
+    twin.partial_fit(X, y)
+    assert twin.n_updates_ == fitted.n_updates_ + len(y)
+    assert "LWPR(" in repr(fitted) and "epochs=3" in repr(fitted)
+    sklearn_base = pytest.importorskip("sklearn.base")
+    clone = sklearn_base.clone(est)
+    assert clone.get_params() == est.get_params()
+
+
+def test_errors():
+    X, y = data(40)
+    for est in (forcegen.LinearRegression(), forcegen.LWR(), forcegen.LWPR()):
+        with pytest.raises(forcegen.NotFittedError, match="not fitted"):
+            est.predict(X)
+        with pytest.raises(forcegen.InvalidInput, match="2-D"):
+            est.fit(X[:, 0].copy(), y)
+        with pytest.raises(forcegen.InvalidInput, match="rows of inputs vs targets"):
+            est.fit(X, y[:-1].copy())
+        bad = X.copy()
+        bad[3, 1] = np.inf
+        with pytest.raises(forcegen.InvalidInput, match="row 3, column 1"):
+            est.fit(bad, y)
+        with pytest.raises(forcegen.InvalidInput, match="not C-contiguous"):
+            est.fit(np.asfortranarray(X), y)
+        with pytest.raises(forcegen.InvalidInput, match="dtype"):
+            est.fit(X.astype(np.float32), y)
+        est.fit(X, y)
+        with pytest.raises(forcegen.InvalidInput, match="3 features"):
+            est.predict(np.zeros((2, 3)))
+    with pytest.raises(forcegen.InvalidInput, match="bandwidth"):
+        forcegen.LWR(bandwidth=-1.0).fit(X, y)
+    with pytest.raises(forcegen.InvalidInput, match="w_gen"):
+        forcegen.LWPR(w_gen=2.0).fit(X, y)
+    with pytest.raises(forcegen.InvalidInput, match="constant"):
+        forcegen.LinearRegression().fit(np.ones((10, 1)), np.arange(10.0))
