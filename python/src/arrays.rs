@@ -6,8 +6,8 @@
 
 use numpy::ndarray::Array2;
 use numpy::{
-    IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn,
-    PyUntypedArray, PyUntypedArrayMethods,
+    IntoPyArray, PyArray1, PyArray2, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods,
+    PyReadonlyArrayDyn, PyUntypedArray, PyUntypedArrayMethods,
 };
 use pyo3::prelude::*;
 
@@ -108,8 +108,8 @@ impl<'py> Input<'py> {
         }
     }
 
-    /// Per-axis columns of a 1-D (one axis) or 2-D (n × A) array with `n` rows; `what`
-    /// names the channel in messages.
+    /// Per-axis columns of a 1-D (one axis) or 2-D (n × A) array, checked to have `n`
+    /// rows when given.
     pub(crate) fn columns(&self, n: Option<usize>) -> PyResult<Vec<Vec<f64>>> {
         let (data, rows, cols) = self.series()?;
         if let Some(n) = n

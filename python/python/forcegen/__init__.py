@@ -195,7 +195,8 @@ def fit_policy(
     Parameters
     ----------
     demos:
-        The demonstrations (same axes, same sample step).
+        The demonstrations (same axes, same sample step); a ``plant.Recording`` is
+        taken as its measured demonstration.
     method:
         ``"gwdl"``, ``"dlwr"``, ``"lwr"``, ``"lwpr"`` or ``"lr"``.
     reference:
@@ -213,9 +214,15 @@ def fit_policy(
     Suspicious demonstrations (copies, no motion, constant forces) give a
     :class:`DataWarning`. The GIL is released while fitting.
     """
+    demos = [d.to_demonstration() if isinstance(d, plant.Recording) else d for d in demos]
+    for k, d in enumerate(demos):
+        if not isinstance(d, Demonstration):
+            raise InvalidInput(
+                f"demonstration {k + 1} is a {type(d).__name__}, not a forcegen.Demonstration"
+            )
     pairs = [(k, _option_text(k, v)) for k, v in options.items()]
     policy, notes = _forcegen.fit_policy(
-        list(demos), method, reference, aligned, derivatives, band, pairs
+        demos, method, reference, aligned, derivatives, band, pairs
     )
     for note in notes:
         warnings.warn(note, DataWarning, stacklevel=2)
