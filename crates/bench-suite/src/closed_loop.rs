@@ -124,6 +124,10 @@ pub struct ClosedLoopTable {
     pub traces: Vec<CaseTraces>,
 }
 
+/// One row's ideal execution: the row, measured positions (m) and feedback force (N) per
+/// axis.
+pub type RowTrace = (ClosedLoopRow, [Vec<f64>; 2], [Vec<f64>; 2]);
+
 /// The ideal-sensor executions of one case, for its figure.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CaseTraces {
@@ -134,7 +138,7 @@ pub struct CaseTraces {
     /// Desired positions per axis (m).
     pub desired: [Vec<f64>; 2],
     /// Per row: its name, measured positions (m) and feedback force (N) per axis.
-    pub rows: Vec<(ClosedLoopRow, [Vec<f64>; 2], [Vec<f64>; 2])>,
+    pub rows: Vec<RowTrace>,
 }
 
 fn rms(f: &[f64]) -> f64 {

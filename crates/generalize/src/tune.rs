@@ -255,10 +255,14 @@ pub fn tune(
     let best = scores
         .iter()
         .enumerate()
-        .fold(None::<(usize, f64)>, |best, (i, s)| match best {
-            Some((_, b)) if !(s.score < b) => best,
-            _ if s.score.is_nan() => best,
-            _ => Some((i, s.score)),
+        .fold(None::<(usize, f64)>, |best, (i, s)| {
+            if s.score.is_nan() {
+                return best;
+            }
+            match best {
+                Some((_, b)) if s.score >= b => best,
+                _ => Some((i, s.score)),
+            }
         })
         .map(|(i, _)| i)
         .ok_or_else(|| Error::InvalidParameter {
