@@ -218,8 +218,7 @@ fn constant_channel_rule_is_the_standardizers() {
     // A channel whose spread is just under, and one just over, the threshold.
     for (spread_rel, constant) in [(0.5e-12, true), (4e-12, false)] {
         let x = [1e3 * (1.0 - spread_rel), 1e3 * (1.0 + spread_rel)];
-        let s =
-            regress::Standardizer::fit(Mat::from_fn(2, 1, |i, _| x[i]).as_ref()).unwrap();
+        let s = regress::Standardizer::fit(Mat::from_fn(2, 1, |i, _| x[i]).as_ref()).unwrap();
         assert_eq!(s.scale()[0] == 1.0, constant, "standardizer at {spread_rel}");
         let opts = forcegen_align::DtwOptions {
             normalization: forcegen_align::Normalization::PerSeries,

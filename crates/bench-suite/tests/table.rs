@@ -194,7 +194,9 @@ fn every_claim_is_judged_on_the_papers_table_and_ours_with_its_quotation() {
     for c in &report.claims {
         assert!(!c.quote.is_empty() && !c.section.is_empty(), "{}", c.id);
         assert!(text.contains(c.id), "{} missing from the Markdown", c.id);
-        assert_eq!(c.sensitivity.len(), 2, "{}", c.id);
+        // One verdict per sensitivity row: LWPR at cutoff 0.001, DLWR with Eq. 12 at the
+        // query, RFWR in LWPR's place.
+        assert_eq!(c.sensitivity.len(), 3, "{}", c.id);
         for v in &c.sensitivity {
             assert_eq!(v.flips, v.holds != c.ours, "{} {}", c.id, v.row);
         }

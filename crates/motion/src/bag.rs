@@ -281,12 +281,10 @@ fn for_each_message(
     let options = mcap::read::Options::ValidateChunkCrcs.into();
     let messages = mcap::MessageStream::new_with_options(&bytes, options)
         .map_err(|e| mcap_err(path, &bytes, 0, &e))?;
-    let mut read = 0u64;
-    for m in messages {
+    for (read, m) in (0u64..).zip(messages) {
         let m = m.map_err(|e| mcap_err(path, &bytes, read, &e))?;
         let ty = m.channel.schema.as_ref().map_or("", |s| s.name.as_str());
         each(&m.channel.topic, ty, &m.channel.message_encoding, m.log_time, &m.data)?;
-        read += 1;
     }
     Ok(())
 }
@@ -303,12 +301,12 @@ pub fn list_bag_topics(path: &Path) -> Result<Vec<TopicInfo>> {
         e.4 = e.4.max(log);
         Ok(())
     })?;
-    if let Ok(bytes) = read_bytes(path) {
-        if let Ok(Some(summary)) = mcap::Summary::read(&bytes) {
-            for c in summary.channels.values() {
-                let ty = c.schema.as_ref().map_or(String::new(), |s| s.name.clone());
-                seen.entry(c.topic.clone()).or_insert((ty, c.message_encoding.clone(), 0, 0, 0));
-            }
+    if let Ok(bytes) = read_bytes(path)
+        && let Ok(Some(summary)) = mcap::Summary::read(&bytes)
+    {
+        for c in summary.channels.values() {
+            let ty = c.schema.as_ref().map_or(String::new(), |s| s.name.clone());
+            seen.entry(c.topic.clone()).or_insert((ty, c.message_encoding.clone(), 0, 0, 0));
         }
     }
     Ok(seen
@@ -345,7 +343,7 @@ pub fn import_bag(path: &Path, opts: &BagOptions) -> Result<BagImport> {
             reason: "must be a positive number of Hz",
         });
     }
-    if !(opts.max_gap_steps >= 1.0) {
+    if opts.max_gap_steps.is_nan() || opts.max_gap_steps < 1.0 {
         return Err(Error::InvalidParameter {
             name: "max_gap_steps",
             value: opts.max_gap_steps.to_string(),
@@ -525,7 +523,7 @@ pub fn import_bag(path: &Path, opts: &BagOptions) -> Result<BagImport> {
         });
         // Times relative to the grid's start, exact in integer nanoseconds first.
         let times: Vec<f64> = s.stamps.iter().map(|&ns| (ns - start) as f64 / 1e9).collect();
-        let mut out = vec![Vec::with_capacity(count); 3];
+        let mut out: Vec<Vec<f64>> = (0..3).map(|_| Vec::with_capacity(count)).collect();
         let mut seg = 0;
         for &tq in &grid {
             while seg + 2 < times.len() && times[seg + 1] < tq {

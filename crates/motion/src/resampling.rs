@@ -108,7 +108,7 @@ fn check(opts: &Resampling) -> Result<()> {
             reason: "must be a positive number of Hz",
         });
     }
-    if !(opts.max_gap_steps >= 1.0) {
+    if opts.max_gap_steps.is_nan() || opts.max_gap_steps < 1.0 {
         return Err(Error::InvalidParameter {
             name: "max_gap_steps",
             value: opts.max_gap_steps.to_string(),

@@ -69,7 +69,7 @@ pub struct Demonstration {
 pub const MAX_MAGNITUDE: f64 = 1e100;
 
 fn check_finite(channel: &str, values: &[f64]) -> Result<()> {
-    match values.iter().position(|v| !(v.abs() <= MAX_MAGNITUDE)) {
+    match values.iter().position(|v| v.is_nan() || v.abs() > MAX_MAGNITUDE) {
         Some(index) if values[index].is_finite() => {
             Err(Error::TooLarge { channel: channel.to_string(), index, value: values[index] })
         }

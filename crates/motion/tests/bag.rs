@@ -77,7 +77,7 @@ fn two_rates_with_jitter_onto_one_grid() {
         let d = &import.demonstration;
         assert_eq!(d.axes(), ["x", "y", "z"]);
         // The common span starts at the latest first stamp (the twist's, 2 ms in).
-        let start = topics.iter().map(|t| first_stamp(t)).max().unwrap();
+        let start = topics.iter().map(first_stamp).max().unwrap();
         assert_eq!(import.start_stamp_ns, start);
         assert_eq!(d.t()[0], 0.0);
         assert!((d.dt() - 2e-3).abs() < 1e-12);

@@ -191,7 +191,7 @@ fn onto_times(table: &Table, times: &[f64]) -> Result<(Table, usize), motion::Er
         }
         columns.push(out);
     }
-    Table::new(table.headers().to_vec(), columns)
+    Ok((Table::new(table.headers().to_vec(), columns)?, dropped))
 }
 
 /// A force or distance that is not finite comes from a desired trajectory with values far

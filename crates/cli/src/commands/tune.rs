@@ -27,9 +27,8 @@ pub struct Args {
     /// Where velocities and accelerations come from: recompute or logged.
     #[arg(long, value_name = "recompute|logged", default_value = "recompute")]
     derivatives: DerivativeMode,
-    /// The axes to read, comma-separated (default: every `x_<axis>` column).
-    #[arg(long, value_name = "n,p", value_delimiter = ',')]
-    axes: Option<Vec<String>>,
+    #[command(flatten)]
+    read: super::read_args::ReadArgs,
     /// A fixed fit option, `key=value`, as `forcegen fit --set` (repeatable).
     #[arg(long = "set", value_name = "key=value")]
     set: Vec<String>,
@@ -118,7 +117,7 @@ pub fn run(args: Args) -> CmdResult {
     for g in &args.grid {
         parse_grid(&mut grid, g)?;
     }
-    let demos = super::read_demonstrations(&args.demos, args.derivatives, args.axes.as_deref())?;
+    let demos = super::read_args::read_demonstrations(&args.demos, args.derivatives, &args.read)?;
     let _ = super::warn_suspicious(&demos, &args.demos);
     let reference = match args.reference.as_str() {
         "medoid" => align::Reference::Medoid,

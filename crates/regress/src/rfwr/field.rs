@@ -117,8 +117,8 @@ impl Field {
     pub(super) fn local_prediction(&self, xn: &[f64]) -> f64 {
         let n = self.c.len();
         let mut y = self.beta[n];
-        for j in 0..n {
-            y += self.beta[j] * (xn[j] - self.c[j]);
+        for ((b, x), c) in self.beta[..n].iter().zip(&xn[..n]).zip(&self.c) {
+            y += b * (x - c);
         }
         y
     }
