@@ -116,7 +116,7 @@ pub fn run(args: Args) -> crate::TaskResult {
 
 /// The closed-loop table and the tuned variant of Table 1, written beside Table 1
 /// (closed-loop.{md,csv,json}, tuned.{md,csv,json}, figures/closed-loop-<case>.svg,
-/// figures/tuning.svg); returns the wall time of each stage in seconds.
+/// and the figure tuning.svg); returns the wall time of each stage in seconds.
 fn beyond_table1(
     config: &SuiteConfig,
     outcome: &Outcome,

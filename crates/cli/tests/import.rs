@@ -148,8 +148,9 @@ fn bad_bags_and_flags_fail_with_file_topic_and_time() {
     );
     let err = run(import(&["--wrench-topic", "/tool/pose", "--pose-topic", "/ft_sensor/wrench"]));
     assert!(
-        err.contains("topic `/tool/pose`")
-            && err.contains("expected `geometry_msgs/msg/WrenchStamped`"),
+        // Both topics are of the wrong type; the pose topic is checked first.
+        err.contains("topic `/ft_sensor/wrench`")
+            && err.contains("expected `geometry_msgs/msg/PoseStamped`"),
         "{err}"
     );
     let ok_topics = ["--wrench-topic", "/ft_sensor/wrench", "--pose-topic", "/tool/pose"];
