@@ -115,7 +115,7 @@ pub fn run(args: Args) -> crate::TaskResult {
 }
 
 /// The closed-loop table and the tuned variant of Table 1, written beside Table 1
-/// (closed-loop.{md,csv,json}, tuned.{md,csv,json}, figures/closed-loop-<case>.svg,
+/// (closed-loop.{md,csv,json}, tuned.{md,csv,json}, `figures/closed-loop-<case>.svg`,
 /// and the figure tuning.svg); returns the wall time of each stage in seconds.
 fn beyond_table1(
     config: &SuiteConfig,
