@@ -459,11 +459,12 @@ pub fn tuning_figure(table: &crate::tuned::TunedTable) -> Result<String> {
             RGBColor(120, 120, 120),
         ];
         for (panel, row) in panels.iter().zip(&table.rows) {
-            // (fields, bandwidth, score) of every LWR-shaped candidate.
+            // (fields, bandwidth, score) of every LWR-shaped candidate that was scored.
             let points: Vec<(usize, f64, f64)> = row
                 .validation
                 .candidates
                 .iter()
+                .filter(|c| c.failure.is_none())
                 .filter_map(|c| match &c.method {
                     generalize::MethodParams::Lwr(o) | generalize::MethodParams::Dlwr(o) => {
                         Some((o.fields, o.bandwidth, c.score))

@@ -286,6 +286,12 @@ impl TunedTable {
                     describe(&c.method),
                     if i == r.validation.best { " (chosen)" } else { "" }
                 );
+                if let Some(why) = &c.failure {
+                    let cells = axes.len() + r.validation.demonstrations;
+                    line.push_str(&format!(" not scored: {why} |{}\n", " |".repeat(cells)));
+                    out.push_str(&line);
+                    continue;
+                }
                 for v in &c.mean_rmse {
                     line.push_str(&format!(" {v:.4} |"));
                 }

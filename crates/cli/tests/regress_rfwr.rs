@@ -25,14 +25,28 @@ fn write_inputs(dir: &Path) -> (String, String) {
 }
 
 #[test]
-#[ignore = "fails: the first query predicts 0.533 against the truth 0.665, outside the 0.1 \
-            bound, with init_d = 4 and 30 epochs"]
 fn rfwr_predicts_with_confidence_and_is_deterministic() {
     let dir = tempfile::tempdir().unwrap();
     let (t, q) = write_inputs(dir.path());
+    // RFWR's metric stays at init_d (it does not adapt like LWPR's), so init_d sets the
+    // resolution: init_d = 4 (kernel σ = 0.5) smooths sin(2a) by about 0.13 at a = 0.3;
+    // init_d = 25 (σ = 0.2) follows it.
     let args = [
-        "regress", "--method", "rfwr", "--train", &t, "--query", &q, "--epochs", "30", "--order",
-        "shuffle", "--seed", "3", "--set", "init_d=4",
+        "regress",
+        "--method",
+        "rfwr",
+        "--train",
+        &t,
+        "--query",
+        &q,
+        "--epochs",
+        "30",
+        "--order",
+        "shuffle",
+        "--seed",
+        "3",
+        "--set",
+        "init_d=25",
     ];
     let out = forcegen(&args);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));

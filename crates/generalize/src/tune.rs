@@ -124,6 +124,11 @@ pub fn method_options(method: &MethodParams) -> Vec<(String, String)> {
 }
 
 /// One candidate's validation scores.
+///
+/// A candidate whose options cannot be fitted or predicted with on some fold (receptive
+/// fields so narrow that none has enough data, say) is not scored: `failure` says why,
+/// `rmse` and `mean_rmse` are empty and `score` is +∞ (`null` in JSON). The other
+/// candidates are still compared.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct CandidateScore {
     /// The method with this candidate's options.
@@ -134,6 +139,8 @@ pub struct CandidateScore {
     pub mean_rmse: Vec<f64>,
     /// The criterion: the mean over folds and axes of the RMSE (N); lower is better.
     pub score: f64,
+    /// Why this candidate was not scored: the error of the first fold that failed.
+    pub failure: Option<String>,
 }
 
 /// What [`tune`] found.
@@ -215,9 +222,11 @@ pub fn tune(
     let candidates = grid.candidates(&training.method);
     let jobs: Vec<(usize, usize)> =
         (0..candidates.len()).flat_map(|c| (0..prepared.len()).map(move |f| (c, f))).collect();
-    let rmse: Vec<Vec<f64>> = jobs
+    // A candidate's own failure (its options do not fit this data) is recorded, not
+    // returned: one bad corner of the grid must not hide the scores of the rest.
+    let rmse: Vec<Result<Vec<f64>>> = jobs
         .par_iter()
-        .map(|&(c, fold)| {
+        .map(|&(c, fold)| -> Result<Vec<f64>> {
             let candidate = PolicyParams::from(training.clone())
                 .method(candidates[c].clone())
                 .alignment(alignment.clone())
@@ -237,26 +246,39 @@ pub fn tune(
                 })
                 .collect())
         })
-        .collect::<Result<_>>()?;
+        .collect();
     let folds = prepared.len();
     let scores: Vec<CandidateScore> = candidates
         .into_iter()
         .enumerate()
         .map(|(c, method)| {
-            let per_fold = rmse[c * folds..(c + 1) * folds].to_vec();
+            let per_fold: std::result::Result<Vec<Vec<f64>>, &Error> =
+                rmse[c * folds..(c + 1) * folds].iter().map(|r| r.as_ref().cloned()).collect();
+            let per_fold = match per_fold {
+                Ok(per_fold) => per_fold,
+                Err(e) => {
+                    return CandidateScore {
+                        method,
+                        rmse: Vec::new(),
+                        mean_rmse: Vec::new(),
+                        score: f64::INFINITY,
+                        failure: Some(e.to_string()),
+                    };
+                }
+            };
             let axes = per_fold.first().map_or(0, Vec::len);
             let mean_rmse: Vec<f64> = (0..axes)
                 .map(|a| per_fold.iter().map(|r| r[a]).sum::<f64>() / folds as f64)
                 .collect();
             let score = mean_rmse.iter().sum::<f64>() / axes.max(1) as f64;
-            CandidateScore { method, rmse: per_fold, mean_rmse, score }
+            CandidateScore { method, rmse: per_fold, mean_rmse, score, failure: None }
         })
         .collect();
     let best = scores
         .iter()
         .enumerate()
         .fold(None::<(usize, f64)>, |best, (i, s)| {
-            if s.score.is_nan() {
+            if !s.score.is_finite() {
                 return best;
             }
             match best {
@@ -268,7 +290,12 @@ pub fn tune(
         .ok_or_else(|| Error::InvalidParameter {
             name: "grid".into(),
             value: format!("{} candidates", scores.len()),
-            reason: "no candidate gave a finite validation score".into(),
+            reason: match scores.iter().find_map(|s| s.failure.as_deref()) {
+                Some(first) => {
+                    format!("no candidate could be scored; the first failed with: {first}")
+                }
+                None => "no candidate gave a finite validation score".into(),
+            },
         })?;
     Ok(TuneReport {
         axes: prepared[0].axes().to_vec(),

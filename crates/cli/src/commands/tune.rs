@@ -167,6 +167,11 @@ pub fn run(args: Args) -> CmdResult {
     out.push_str(&head);
     for (i, c) in report.candidates.iter().enumerate() {
         let mut line = describe(&c.method);
+        if let Some(why) = &c.failure {
+            line.push_str(&format!("\tnot scored: {why}\n"));
+            out.push_str(&line);
+            continue;
+        }
         for v in &c.mean_rmse {
             line.push_str(&format!("\t{v:.4}"));
         }
