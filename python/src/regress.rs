@@ -14,6 +14,12 @@ use pyo3::types::{PyDict, PyDictMethods};
 use crate::arrays::{Input, vector_out};
 use crate::errors::{OrRaise, invalid};
 
+/// Predictions and, per row, whether a receptive field supports it.
+type PredictionsWithSupport<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<bool>>);
+/// Predictions and, when asked for, their confidence bounds.
+type PredictionsWithConfidence<'py> =
+    (Bound<'py, PyArray1<f64>>, Option<Bound<'py, PyArray1<f64>>>);
+
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<NativeLinear>()?;
     m.add_class::<NativeLwr>()?;
@@ -164,7 +170,7 @@ impl NativeLwr {
         &self,
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<bool>>)> {
+    ) -> PyResult<PredictionsWithSupport<'py>> {
         let ix = Input::new(x, "X")?;
         let q = query(&ix, self.model.n_inputs())?;
         forcegen::regress::check_matrix("inputs", q).or_raise()?;
@@ -334,7 +340,7 @@ impl NativeLwpr {
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
         confidence: bool,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Option<Bound<'py, PyArray1<f64>>>)> {
+    ) -> PyResult<PredictionsWithConfidence<'py>> {
         let ix = Input::new(x, "X")?;
         let q = query(&ix, self.model.n_inputs())?;
         forcegen::regress::check_matrix("inputs", q).or_raise()?;

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import forcegen
-from conftest import read_csv, run_cli
+from conftest import read_csv, run_cli, write_csv
 
 DEMOS = ["demo1.csv", "demo2.csv", "demo3.csv"]
 
@@ -26,6 +26,41 @@ def test_read_demonstration(fixtures, demos):
     logged = forcegen.read_demonstration(fixtures / "demo1.csv", derivatives="logged", axes=["p"])
     assert logged.axes == ["p"]
     np.testing.assert_array_equal(logged.v[:, 0], rows[:, header.index("v_p")])
+
+
+def test_read_with_a_schema_is_the_clis(tmp_path, cli, fixtures):
+    """A log with its own column names, in ms and mm, read through `columns` and `units`,
+    equals the CLI's reading with --column and --unit; `rate` resamples as --rate."""
+    header, rows = read_csv(fixtures / "demo1.csv")
+    col = {h: rows[:, k] for k, h in enumerate(header)}
+    write_csv(tmp_path / "log.csv", ["stamp_ms", "tool_n_mm", "tool_p_mm", "fz", "fx", "x_cmd"],
+              [col["t"] * 1e3, col["x_n"] * 1e3, col["x_p"] * 1e3, col["f_n"], col["f_p"],
+               np.zeros(len(rows))])
+    schema = dict(
+        axes=["n", "p"],
+        columns={"t": "stamp_ms", "x_n": "tool_n_mm", "x_p": "tool_p_mm", "f_n": "fz", "f_p": "fx"},
+        units={"t": "ms", "x": "mm"},
+    )
+    d = forcegen.read_demonstration(tmp_path / "log.csv", **schema)
+    np.testing.assert_allclose(d.x[:, 0], col["x_n"], rtol=1e-15, atol=0)
+    np.testing.assert_array_equal(d.f[:, 1], col["f_p"])
+    flags = ["--axes", "n,p", "--column", "t=stamp_ms", "--column", "x_n=tool_n_mm",
+             "--column", "x_p=tool_p_mm", "--column", "f_n=fz", "--column", "f_p=fx",
+             "--unit", "t=ms,x=mm"]
+    run_cli(cli, "resample", tmp_path / "log.csv", "--rate", "500", *flags,
+            "--out", tmp_path / "cli.csv")
+    cli_header, cli_rows = read_csv(tmp_path / "cli.csv")
+    d = forcegen.read_demonstration(tmp_path / "log.csv", **schema, rate=500.0)
+    assert d.dt == pytest.approx(2e-3) and len(d) == len(cli_rows)
+    for k, axis in enumerate(d.axes):
+        np.testing.assert_allclose(d.x[:, k], cli_rows[:, cli_header.index(f"x_{axis}")],
+                                   rtol=0, atol=1e-15)
+        np.testing.assert_allclose(d.f[:, k], cli_rows[:, cli_header.index(f"f_{axis}")],
+                                   rtol=0, atol=1e-12)
+    with pytest.raises(forcegen.InvalidInput, match="units"):
+        forcegen.read_demonstration(tmp_path / "log.csv", **{**schema, "units": {"x": "ms"}})
+    with pytest.raises(forcegen.InvalidInput, match="columns"):
+        forcegen.read_demonstration(tmp_path / "log.csv", **{**schema, "columns": {"q": "fz"}})
 
 
 def test_demonstration_from_arrays_is_the_csvs(demos):

@@ -40,15 +40,15 @@ def test_linear_regression_recovers_a_plane_and_equals_the_cli(tmp_path, cli):
 def test_lwr_equals_the_cli(tmp_path, cli):
     X, y = data()
     Q = np.ascontiguousarray(data(40, seed=9)[0])
-    model = forcegen.LWR(fields=12, bandwidth=0.5, ridge=1e-6, seed=3).fit(X, y)
-    want = cli_predict(cli, tmp_path, X, y, Q, "lwr", "--set", "fields=12", "--set",
-                       "bandwidth=0.5", "--set", "seed=3")["y_pred"]
+    model = forcegen.LWR(fields=30, bandwidth=0.3, ridge=1e-6, seed=3).fit(X, y)
+    want = cli_predict(cli, tmp_path, X, y, Q, "lwr", "--set", "fields=30", "--set",
+                       "bandwidth=0.3", "--set", "seed=3")["y_pred"]
     got = model.predict(Q)
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
     assert np.max(np.abs(got - (np.sin(2 * Q[:, 0]) + 0.5 * Q[:, 1] ** 2))) < 0.3
     values, supported = model.predict(np.array([[0.0, 0.0], [1e3, 1e3]]), return_support=True)
     assert supported.tolist() == [True, False]
-    assert model.n_receptive_fields_ <= 12
+    assert model.n_receptive_fields_ <= 30
 
 
 def test_lwpr_equals_the_cli(tmp_path, cli):

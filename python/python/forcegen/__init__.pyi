@@ -1,6 +1,6 @@
 # Type stubs of the forcegen Python package (the native module and its wrappers).
 import os
-from typing import Any, NamedTuple, Optional, Sequence, Union, overload, Literal
+from typing import Any, Literal, Mapping, NamedTuple, Optional, Sequence, Union, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -114,6 +114,10 @@ def read_demonstration(
     *,
     derivatives: str = ...,
     axes: Optional[Sequence[str]] = ...,
+    columns: Optional[Mapping[str, str]] = ...,
+    units: Optional[Mapping[str, str]] = ...,
+    rate: Optional[float] = ...,
+    max_gap: float = ...,
     savgol_window: float = ...,
     savgol_order: int = ...,
 ) -> Demonstration: ...
@@ -122,6 +126,10 @@ def read_trajectory(
     *,
     derivatives: str = ...,
     axes: Optional[Sequence[str]] = ...,
+    columns: Optional[Mapping[str, str]] = ...,
+    units: Optional[Mapping[str, str]] = ...,
+    rate: Optional[float] = ...,
+    max_gap: float = ...,
     savgol_window: float = ...,
     savgol_order: int = ...,
 ) -> Trajectory: ...
