@@ -271,18 +271,18 @@ fn mcap_err(path: &Path, bytes: &[u8], read: u64, e: &mcap::McapError) -> Error 
     bag_err(path, None, None, format!("after {read} messages: {e}{hint}"))
 }
 
-/// Every message of the bag, in file order, passed to `each(topic, type, encoding,
-/// log_time, data)`.
+/// Every message of the bag `bytes` (read from `path`, which errors name), in file
+/// order, passed to `each(topic, type, encoding, log_time, data)`.
 fn for_each_message(
     path: &Path,
+    bytes: &[u8],
     mut each: impl FnMut(&str, &str, &str, u64, &[u8]) -> Result<()>,
 ) -> Result<()> {
-    let bytes = read_bytes(path)?;
     let options = mcap::read::Options::ValidateChunkCrcs.into();
-    let messages = mcap::MessageStream::new_with_options(&bytes, options)
-        .map_err(|e| mcap_err(path, &bytes, 0, &e))?;
+    let messages = mcap::MessageStream::new_with_options(bytes, options)
+        .map_err(|e| mcap_err(path, bytes, 0, &e))?;
     for (read, m) in (0u64..).zip(messages) {
-        let m = m.map_err(|e| mcap_err(path, &bytes, read, &e))?;
+        let m = m.map_err(|e| mcap_err(path, bytes, read, &e))?;
         let ty = m.channel.schema.as_ref().map_or("", |s| s.name.as_str());
         each(&m.channel.topic, ty, &m.channel.message_encoding, m.log_time, &m.data)?;
     }
@@ -292,18 +292,22 @@ fn for_each_message(
 /// The topics of a bag with their types, message counts and rates (from log times), in
 /// topic order.
 pub fn list_bag_topics(path: &Path) -> Result<Vec<TopicInfo>> {
+    list_bag_topics_bytes(&read_bytes(path)?, path)
+}
+
+/// [`list_bag_topics`] of a bag already in memory; `source` names it in errors.
+pub fn list_bag_topics_bytes(bytes: &[u8], source: &Path) -> Result<Vec<TopicInfo>> {
+    let path = source;
     // topic -> (type, encoding, count, first, last)
     let mut seen: BTreeMap<String, (String, String, u64, u64, u64)> = BTreeMap::new();
-    for_each_message(path, |topic, ty, enc, log, _| {
+    for_each_message(path, bytes, |topic, ty, enc, log, _| {
         let e = seen.entry(topic.to_string()).or_insert((ty.into(), enc.into(), 0, log, log));
         e.2 += 1;
         e.3 = e.3.min(log);
         e.4 = e.4.max(log);
         Ok(())
     })?;
-    if let Ok(bytes) = read_bytes(path)
-        && let Ok(Some(summary)) = mcap::Summary::read(&bytes)
-    {
+    if let Ok(Some(summary)) = mcap::Summary::read(bytes) {
         for c in summary.channels.values() {
             let ty = c.schema.as_ref().map_or(String::new(), |s| s.name.clone());
             seen.entry(c.topic.clone()).or_insert((ty, c.message_encoding.clone(), 0, 0, 0));
@@ -336,6 +340,11 @@ struct Series {
 /// messages that do not decode, stamps that repeat or go back, gaps longer than the
 /// limit, topics that do not overlap, a truncated file.
 pub fn import_bag(path: &Path, opts: &BagOptions) -> Result<BagImport> {
+    check_bag_options(opts)?;
+    import_bag_bytes(&read_bytes(path)?, path, opts)
+}
+
+fn check_bag_options(opts: &BagOptions) -> Result<()> {
     if !(opts.rate.is_finite() && opts.rate > 0.0) {
         return Err(Error::InvalidParameter {
             name: "rate",
@@ -350,6 +359,14 @@ pub fn import_bag(path: &Path, opts: &BagOptions) -> Result<BagImport> {
             reason: "must be at least 1 (median steps)",
         });
     }
+    Ok(())
+}
+
+/// [`import_bag`] of a bag already in memory (received over a network, say); `source`
+/// names it in errors.
+pub fn import_bag_bytes(bytes: &[u8], source: &Path, opts: &BagOptions) -> Result<BagImport> {
+    check_bag_options(opts)?;
+    let path = source;
     let mut wanted: Vec<(String, MessageKind)> = vec![
         (opts.wrench_topic.clone(), MessageKind::WrenchStamped),
         (opts.pose_topic.clone(), MessageKind::PoseStamped),
@@ -373,7 +390,7 @@ pub fn import_bag(path: &Path, opts: &BagOptions) -> Result<BagImport> {
         })
         .collect();
     let mut others: BTreeMap<String, String> = BTreeMap::new();
-    for_each_message(path, |topic, ty, enc, _, data| {
+    for_each_message(path, bytes, |topic, ty, enc, _, data| {
         let Some(s) = series.iter_mut().find(|s| s.topic == topic) else {
             others.entry(topic.to_string()).or_insert_with(|| ty.to_string());
             return Ok(());

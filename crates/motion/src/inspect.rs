@@ -79,15 +79,23 @@ impl DataWarning {
                 name(*demonstration)
             ),
             Self::MixedRates { demonstration, dt, first_dt } => format!(
-                "{}: sampled every {dt} s ({:.6} Hz), {} every {first_dt} s ({:.6} Hz); \
-                 resample them onto one rate (motion::resample) before aligning",
+                "{}: sampled every {dt} s ({} Hz), {} every {first_dt} s ({} Hz); resample \
+                 them onto one rate before aligning (`--rate {}` on the command line, \
+                 `ReadOptions::resample` in the library)",
                 name(*demonstration),
-                1.0 / dt,
+                rate_hz(*dt),
                 name(0),
-                1.0 / first_dt
+                rate_hz(*first_dt),
+                rate_hz(*first_dt)
             ),
         }
     }
+}
+
+/// A sample step's rate in Hz to a millionth of a hertz: a mean step of 0.0010000000000000002
+/// s is "1000 Hz", not "999.9999999999998 Hz".
+fn rate_hz(dt: f64) -> f64 {
+    (1e6 / dt).round() / 1e6
 }
 
 impl std::fmt::Display for DataWarning {
@@ -208,7 +216,7 @@ mod tests {
         assert!(text[0].contains("demonstration 2 is identical to demonstration 1"), "{}", text[0]);
         assert!(text[1].contains("demonstration 3") && text[1].contains("does not move"));
         assert!(text[2].contains("axis `n`") && text[2].contains("every sample"));
-        assert!(text[3].contains("500.000000 Hz") && text[3].contains("resample"), "{}", text[3]);
+        assert!(text[3].contains("(500 Hz)") && text[3].contains("`--rate 1000`"), "{}", text[3]);
     }
 
     #[test]

@@ -25,7 +25,7 @@ mod trajectory;
 #[cfg(feature = "mcap")]
 pub use bag::{
     BagImport, BagOptions, MessageKind, StampedVector, TopicInfo, TopicReport, decode_stamped,
-    import_bag, list_bag_topics,
+    import_bag, import_bag_bytes, list_bag_topics, list_bag_topics_bytes,
 };
 pub use causal::CausalDerivatives;
 pub use csvio::{
