@@ -319,3 +319,32 @@ pub fn fit_set(data: &[u8]) {
         }
     }
 }
+
+/// The ROS 2 bag reader: the bytes as an MCAP file, listed and imported with the topics
+/// of the example bags (with and without the twist), and as one message of every type
+/// the decoder reads. Whatever the bytes: a value or an error, never a panic; a
+/// demonstration that imports is finite (it writes as CSV) and on the grid asked for.
+pub fn bag_import(data: &[u8]) {
+    let source = Path::new("fuzz.mcap");
+    let _ = motion::list_bag_topics_bytes(data, source);
+    let mut opts = motion::BagOptions::new("/ft_sensor/wrench", "/tool/pose", 500.0);
+    for twist in [None, Some("/tool/twist")] {
+        opts.twist_topic = twist.map(str::to_string);
+        if let Ok(import) = motion::import_bag_bytes(data, source, &opts) {
+            let d = &import.demonstration;
+            assert!((d.dt() * 500.0 - 1.0).abs() < 1e-9, "step {} s at 500 Hz", d.dt());
+            motion::demonstration_table(d, &Default::default())
+                .to_csv_string()
+                .expect("an imported demonstration is finite");
+        }
+    }
+    for kind in [
+        motion::MessageKind::WrenchStamped,
+        motion::MessageKind::PoseStamped,
+        motion::MessageKind::TwistStamped,
+    ] {
+        if let Ok(m) = motion::decode_stamped(kind, data) {
+            let _ = m.value;
+        }
+    }
+}

@@ -7,6 +7,10 @@
 #[allow(dead_code)]
 mod entry;
 
+#[path = "../../motion/examples/support/ros2_bag.rs"]
+#[allow(dead_code)]
+mod ros2_bag;
+
 use std::path::{Path, PathBuf};
 
 fn fuzz_dir() -> PathBuf {
@@ -49,6 +53,7 @@ replay_test!(dtw);
 replay_test!(lwpr_update);
 replay_test!(nearest);
 replay_test!(fit_set);
+replay_test!(bag_import);
 
 /// Inputs the `regress_load` fuzzer found that made a loaded `LwprModel` panic when it
 /// predicted, before its payload (`d`, `c`, … of the receptive fields) was checked on
@@ -120,6 +125,21 @@ fn make_seed_corpus() {
     write("regress_load", "seed-lr", &tagged(0, postcard::to_allocvec(&lr).unwrap()));
     write("regress_load", "seed-lwr", &tagged(1, postcard::to_allocvec(&lwr.unwrap()).unwrap()));
     write("regress_load", "seed-lwpr", &tagged(2, postcard::to_allocvec(&lwpr).unwrap()));
+    // Bags: 60 ms of the example bags' signals (wrench at 1 kHz, pose and twist at
+    // 250 Hz, stamps jittered by up to 0.2 ms), one per chunk compression; and one
+    // message of each type alone, for the decoder.
+    for (name, compress) in [
+        ("none", ros2_bag::Compress::None),
+        ("zstd", ros2_bag::Compress::Zstd),
+        ("lz4", ros2_bag::Compress::Lz4),
+    ] {
+        let topics = ros2_bag::demo_topics(1.0, 0.06, 1000.0, 250.0, 200_000, true);
+        write("bag_import", &format!("seed-{name}"), &ros2_bag::mcap_bytes(&topics, compress));
+    }
+    let t0 = ros2_bag::EPOCH_NS;
+    write("bag_import", "seed-wrench", &ros2_bag::wrench(t0, [1.0, -2.0, 3.5]));
+    write("bag_import", "seed-pose", &ros2_bag::pose(t0, [0.1, 0.2, 0.3]));
+    write("bag_import", "seed-twist", &ros2_bag::twist(t0, [0.01, 0.0, -0.02]));
     // Byte-driven targets: a few structured starts.
     let ramp: Vec<u8> = (0..=255u8).collect();
     write("dtw", "seed-ramp", &ramp);
