@@ -8,7 +8,6 @@
 mod entry;
 
 #[path = "../../motion/examples/support/ros2_bag.rs"]
-#[allow(dead_code)]
 mod ros2_bag;
 
 use std::path::{Path, PathBuf};
