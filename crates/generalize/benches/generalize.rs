@@ -2,7 +2,8 @@
 //! `predict_tracked` per query per axis along an 8400-sample trajectory (the goal for
 //! GWDL and DLWR: under 1 µs per query per axis tracked), and `TaskPolicy::step` per
 //! step, every axis at once, limits and statuses included (divide by the axis count for
-//! the per-axis cost).
+//! the per-axis cost). And `tune` (leave-one-demonstration-out validation) on the
+//! fixtures.
 //!
 //! Uses `fixtures/demo{1,2,3}.csv` aligned onto demonstration 3 when they exist;
 //! otherwise three synthetic plunge-and-stroke demonstrations on one 8400-point timeline
@@ -16,17 +17,22 @@ use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use forcegen_generalize::{Cursor, Method, PolicyParams, TrainingSet};
+use forcegen_generalize::{
+    Cursor, LWR_BANDWIDTH_GRID, Limits, Method, PolicyParams, TrainingSet, TuneGrid, tune,
+};
 use motion::{Demonstration, Trajectory};
 
-fn demonstrations() -> (Vec<Demonstration>, &'static str) {
+/// The three fixture demonstrations as recorded, when they exist.
+fn raw_fixtures() -> Option<Vec<Demonstration>> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures");
     let files: Vec<_> = (1..=3).map(|k| root.join(format!("demo{k}.csv"))).collect();
-    if files.iter().all(|f| f.exists()) {
-        let raw: Vec<Demonstration> = files
-            .iter()
-            .map(|f| motion::read_demonstration(f, &Default::default()).unwrap())
-            .collect();
+    files.iter().all(|f| f.exists()).then(|| {
+        files.iter().map(|f| motion::read_demonstration(f, &Default::default()).unwrap()).collect()
+    })
+}
+
+fn demonstrations() -> (Vec<Demonstration>, &'static str) {
+    if let Some(raw) = raw_fixtures() {
         let aligned =
             align::align_demonstrations(&raw, align::Reference::Index(2), &Default::default())
                 .unwrap();
@@ -124,6 +130,29 @@ fn benches(c: &mut Criterion) {
         });
     }
     g.finish();
+
+    // Leave-one-demonstration-out validation on the fixtures as `forcegen tune` runs it:
+    // every fold aligns the two demonstrations it keeps, then fits and scores every
+    // candidate. The documented LWPR grid (6 candidates) and LWR's bandwidths at 30
+    // fields (5 candidates): 18 and 15 fits.
+    if let Some(raw) = raw_fixtures() {
+        let mut g = c.benchmark_group("tune/fixtures");
+        g.sample_size(10);
+        let lwr_bandwidths = TuneGrid {
+            bandwidth: LWR_BANDWIDTH_GRID.to_vec(),
+            ..TuneGrid::default_for(Method::Gwdl)
+        };
+        for (name, method, grid) in [
+            ("lwpr_documented_grid", Method::Lwpr, TuneGrid::default_for(Method::Lwpr)),
+            ("lwr_bandwidths", Method::Lwr, lwr_bandwidths),
+        ] {
+            let params = PolicyParams::new(method).check().unwrap();
+            g.bench_function(name, |b| {
+                b.iter(|| tune(&params, &raw, &grid, Limits::default()).unwrap().best)
+            });
+        }
+        g.finish();
+    }
 }
 
 criterion_group!(generalize_benches, benches);
