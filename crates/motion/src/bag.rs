@@ -271,6 +271,22 @@ fn mcap_err(path: &Path, bytes: &[u8], read: u64, e: &mcap::McapError) -> Error 
     bag_err(path, None, None, format!("after {read} messages: {e}{hint}"))
 }
 
+/// The longest record (a message, a chunk's compressed data) read from a bag of `len`
+/// bytes: 16 times the file, at least 64 MiB, at most 4 GiB (a ROS 2 message is sized
+/// by 32-bit lengths). A longer one is a corrupt length field, not data.
+const fn record_length_limit(len: usize) -> usize {
+    const MIN: usize = 64 << 20;
+    const MAX: usize = 4 << 30;
+    let l = len.saturating_mul(16);
+    if l < MIN {
+        MIN
+    } else if l > MAX {
+        MAX
+    } else {
+        l
+    }
+}
+
 /// Every message of the bag `bytes` (read from `path`, which errors name), in file
 /// order, passed to `each(topic, type, encoding, log_time, data)`.
 fn for_each_message(
@@ -278,9 +294,12 @@ fn for_each_message(
     bytes: &[u8],
     mut each: impl FnMut(&str, &str, &str, u64, &[u8]) -> Result<()>,
 ) -> Result<()> {
-    let options = mcap::read::Options::ValidateChunkCrcs.into();
-    let messages = mcap::MessageStream::new_with_options(bytes, options)
-        .map_err(|e| mcap_err(path, bytes, 0, &e))?;
+    // A length field read from a corrupt file must not size an allocation (the reader's
+    // own message stream has no bound): records longer than the limit are errors.
+    let options = mcap::sans_io::LinearReaderOptions::default()
+        .with_validate_chunk_crcs(true)
+        .with_record_length_limit(record_length_limit(bytes.len()));
+    let messages = mcap::io::MessageReader::new_with_options(bytes, options);
     for (read, m) in (0u64..).zip(messages) {
         let m = m.map_err(|e| mcap_err(path, bytes, read, &e))?;
         let ty = m.channel.schema.as_ref().map_or("", |s| s.name.as_str());
