@@ -289,11 +289,73 @@ const fn record_length_limit(len: usize) -> usize {
 
 /// Every message of the bag `bytes` (read from `path`, which errors name), in file
 /// order, passed to `each(topic, type, encoding, log_time, data)`.
+/// Checks that every record inside an uncompressed chunk ends inside that chunk. The
+/// `mcap` reader subtracts each inner record's length from what remains of the chunk
+/// without checking, which overflows (a panic in builds with overflow checks) on a
+/// corrupt length; the top-level records are its to check. Returns the offset and a
+/// description of the first record that overruns its chunk.
+fn check_uncompressed_chunks(bytes: &[u8]) -> std::result::Result<(), String> {
+    const CHUNK: u8 = 0x06;
+    fn u32_at(b: &[u8], at: usize) -> Option<u32> {
+        Some(u32::from_le_bytes(b.get(at..at.checked_add(4)?)?.try_into().ok()?))
+    }
+    fn u64_at(b: &[u8], at: usize) -> Option<u64> {
+        Some(u64::from_le_bytes(b.get(at..at.checked_add(8)?)?.try_into().ok()?))
+    }
+    let magic = mcap::MAGIC.len();
+    let mut at = magic;
+    // Top-level records: opcode, u64 length, body. A record that does not fit is left to
+    // the reader, which reports it.
+    while let (Some(&op), Some(len)) = (bytes.get(at), u64_at(bytes, at + 1)) {
+        let body_start = at + 9;
+        let Some(body_end) = usize::try_from(len).ok().and_then(|l| body_start.checked_add(l))
+        else {
+            return Ok(());
+        };
+        let Some(body) = bytes.get(body_start..body_end) else { return Ok(()) };
+        if op == CHUNK {
+            // start time, end time, uncompressed size (u64 each), uncompressed CRC (u32),
+            // compression (u32 length + bytes), records length (u64), records.
+            let Some(name_len) = u32_at(body, 28) else { return Ok(()) };
+            let name_end = 32usize.saturating_add(name_len as usize);
+            let compressed = name_len != 0;
+            let Some(records_len) = u64_at(body, name_end) else { return Ok(()) };
+            let records_start = name_end + 8;
+            let records = usize::try_from(records_len)
+                .ok()
+                .and_then(|l| records_start.checked_add(l))
+                .and_then(|end| body.get(records_start..end));
+            if let (false, Some(records)) = (compressed, records) {
+                let mut inner = 0usize;
+                while inner < records.len() {
+                    let fits = u64_at(records, inner + 1)
+                        .and_then(|l| usize::try_from(l).ok())
+                        .and_then(|l| (inner + 9).checked_add(l))
+                        .filter(|&end| end <= records.len());
+                    match fits {
+                        Some(end) => inner = end,
+                        None => {
+                            return Err(format!(
+                                "the record at byte {} of the chunk at byte {at} runs past the \
+                                 end of its chunk",
+                                records_start + inner
+                            ));
+                        }
+                    }
+                }
+            }
+        }
+        at = body_end;
+    }
+    Ok(())
+}
+
 fn for_each_message(
     path: &Path,
     bytes: &[u8],
     mut each: impl FnMut(&str, &str, &str, u64, &[u8]) -> Result<()>,
 ) -> Result<()> {
+    check_uncompressed_chunks(bytes).map_err(|m| bag_err(path, None, None, m))?;
     // A length field read from a corrupt file must not size an allocation (the reader's
     // own message stream has no bound): records longer than the limit are errors.
     let options = mcap::sans_io::LinearReaderOptions::default()
