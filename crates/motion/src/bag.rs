@@ -289,13 +289,16 @@ const fn record_length_limit(len: usize) -> usize {
 
 /// Every message of the bag `bytes` (read from `path`, which errors name), in file
 /// order, passed to `each(topic, type, encoding, log_time, data)`.
-/// Checks that every record inside an uncompressed chunk ends inside that chunk. The
-/// `mcap` reader subtracts each inner record's length from what remains of the chunk
-/// without checking, which overflows (a panic in builds with overflow checks) on a
-/// corrupt length; the top-level records are its to check. Returns the offset and a
-/// description of the first record that overruns its chunk.
+/// Checks what the `mcap` reader (0.26) trusts without checking: that every record
+/// inside an uncompressed chunk ends inside that chunk (it subtracts each inner record's
+/// length from what remains of the chunk, which overflows, a panic in builds with
+/// overflow checks, on a corrupt length), and that an attachment record holds its own
+/// fields (it slices the CRC off the end, a panic when the record is too short). Other
+/// top-level record lengths are its to check. Returns a description of the first
+/// offending record, with its byte offset.
 fn check_uncompressed_chunks(bytes: &[u8]) -> std::result::Result<(), String> {
     const CHUNK: u8 = 0x06;
+    const ATTACHMENT: u8 = 0x09;
     fn u32_at(b: &[u8], at: usize) -> Option<u32> {
         Some(u32::from_le_bytes(b.get(at..at.checked_add(4)?)?.try_into().ok()?))
     }
@@ -313,6 +316,20 @@ fn check_uncompressed_chunks(bytes: &[u8]) -> std::result::Result<(), String> {
             return Ok(());
         };
         let Some(body) = bytes.get(body_start..body_end) else { return Ok(()) };
+        if op == ATTACHMENT {
+            // log time, create time (u64 each), name and media type (u32 length + bytes
+            // each), data length (u64), data, CRC (u32): the reader slices the CRC off the
+            // end without checking that the fields before it are there.
+            let name_len = u32_at(body, 16).map_or(usize::MAX, |n| n as usize);
+            let media_at = 20usize.saturating_add(name_len);
+            let media_len = u32_at(body, media_at).map_or(usize::MAX, |n| n as usize);
+            let fields = media_at.saturating_add(4).saturating_add(media_len).saturating_add(8);
+            if body.len() < fields.saturating_add(4) {
+                return Err(format!(
+                    "the attachment record at byte {at} is shorter than its own fields"
+                ));
+            }
+        }
         if op == CHUNK {
             // start time, end time, uncompressed size (u64 each), uncompressed CRC (u32),
             // compression (u32 length + bytes), records length (u64), records.
