@@ -311,12 +311,14 @@ fn check_uncompressed_chunks(bytes: &[u8]) -> std::result::Result<(), String> {
     // the reader, which reports it.
     while let (Some(&op), Some(len)) = (bytes.get(at), u64_at(bytes, at + 1)) {
         let body_start = at + 9;
-        let Some(body_end) = usize::try_from(len).ok().and_then(|l| body_start.checked_add(l))
-        else {
-            return Ok(());
-        };
-        let Some(body) = bytes.get(body_start..body_end) else { return Ok(()) };
-        if op == ATTACHMENT {
+        let body_end = usize::try_from(len).ok().and_then(|l| body_start.checked_add(l));
+        // The part of the record that is in the file: the reader streams a chunk's
+        // records before it has the whole chunk, so a chunk cut short is checked as far as
+        // it goes.
+        let body =
+            &bytes[body_start.min(bytes.len())..body_end.unwrap_or(usize::MAX).min(bytes.len())];
+        let complete = body_end.is_some_and(|end| end <= bytes.len());
+        if op == ATTACHMENT && complete {
             // log time, create time (u64 each), name and media type (u32 length + bytes
             // each), data length (u64), data, CRC (u32): the reader slices the CRC off the
             // end without checking that the fields before it are there.
@@ -335,34 +337,34 @@ fn check_uncompressed_chunks(bytes: &[u8]) -> std::result::Result<(), String> {
             // compression (u32 length + bytes), records length (u64), records.
             let Some(name_len) = u32_at(body, 28) else { return Ok(()) };
             let name_end = 32usize.saturating_add(name_len as usize);
-            let compressed = name_len != 0;
             let Some(records_len) = u64_at(body, name_end) else { return Ok(()) };
-            let records_start = name_end + 8;
-            let records = usize::try_from(records_len)
-                .ok()
-                .and_then(|l| records_start.checked_add(l))
-                .and_then(|end| body.get(records_start..end));
-            if let (false, Some(records)) = (compressed, records) {
-                let mut inner = 0usize;
-                while inner < records.len() {
-                    let fits = u64_at(records, inner + 1)
-                        .and_then(|l| usize::try_from(l).ok())
-                        .and_then(|l| (inner + 9).checked_add(l))
-                        .filter(|&end| end <= records.len());
-                    match fits {
-                        Some(end) => inner = end,
-                        None => {
-                            return Err(format!(
-                                "the record at byte {} of the chunk at byte {at} runs past the \
-                                 end of its chunk",
-                                records_start + inner
-                            ));
-                        }
+            let records_start = name_end.saturating_add(8);
+            let records = body.get(records_start..).unwrap_or(&[]);
+            // Every inner record (opcode, u64 length, body) must end within the chunk's
+            // declared records length; one cut short by the end of the file is the
+            // reader's to report.
+            let mut inner: u64 = 0;
+            while name_len == 0 && inner < records_len {
+                let Some(l) = usize::try_from(inner).ok().and_then(|i| u64_at(records, i + 1))
+                else {
+                    break;
+                };
+                match inner.checked_add(9).and_then(|e| e.checked_add(l)) {
+                    Some(end) if end <= records_len => inner = end,
+                    _ => {
+                        return Err(format!(
+                            "the record at byte {} of the chunk at byte {at} runs past the \
+                             end of its chunk",
+                            records_start as u64 + inner
+                        ));
                     }
                 }
             }
         }
-        at = body_end;
+        match body_end {
+            Some(end) if complete => at = end,
+            _ => return Ok(()),
+        }
     }
     Ok(())
 }
