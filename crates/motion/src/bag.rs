@@ -296,7 +296,7 @@ const fn record_length_limit(len: usize) -> usize {
 /// fields (it slices the CRC off the end, a panic when the record is too short). Other
 /// top-level record lengths are its to check. Returns a description of the first
 /// offending record, with its byte offset.
-fn check_uncompressed_chunks(bytes: &[u8]) -> std::result::Result<(), String> {
+fn check_record_bounds(bytes: &[u8]) -> std::result::Result<(), String> {
     const CHUNK: u8 = 0x06;
     const ATTACHMENT: u8 = 0x09;
     fn u32_at(b: &[u8], at: usize) -> Option<u32> {
@@ -374,7 +374,7 @@ fn for_each_message(
     bytes: &[u8],
     mut each: impl FnMut(&str, &str, &str, u64, &[u8]) -> Result<()>,
 ) -> Result<()> {
-    check_uncompressed_chunks(bytes).map_err(|m| bag_err(path, None, None, m))?;
+    check_record_bounds(bytes).map_err(|m| bag_err(path, None, None, m))?;
     // A length field read from a corrupt file must not size an allocation (the reader's
     // own message stream has no bound): records longer than the limit are errors.
     let options = mcap::sans_io::LinearReaderOptions::default()
