@@ -343,8 +343,6 @@ pub fn bag_import(data: &[u8]) {
         motion::MessageKind::PoseStamped,
         motion::MessageKind::TwistStamped,
     ] {
-        if let Ok(m) = motion::decode_stamped(kind, data) {
-            let _ = m.value;
-        }
+        let _ = motion::decode_stamped(kind, data);
     }
 }

@@ -287,8 +287,6 @@ const fn record_length_limit(len: usize) -> usize {
     }
 }
 
-/// Every message of the bag `bytes` (read from `path`, which errors name), in file
-/// order, passed to `each(topic, type, encoding, log_time, data)`.
 /// Checks what the `mcap` reader (0.26) trusts without checking: that every record
 /// inside an uncompressed chunk ends inside that chunk (it subtracts each inner record's
 /// length from what remains of the chunk, which overflows, a panic in builds with
@@ -369,6 +367,8 @@ fn check_record_bounds(bytes: &[u8]) -> std::result::Result<(), String> {
     Ok(())
 }
 
+/// Every message of the bag `bytes` (read from `path`, which errors name), in file
+/// order, passed to `each(topic, type, encoding, log_time, data)`.
 fn for_each_message(
     path: &Path,
     bytes: &[u8],
@@ -440,6 +440,7 @@ struct Series {
 /// messages that do not decode, stamps that repeat or go back, gaps longer than the
 /// limit, topics that do not overlap, a truncated file.
 pub fn import_bag(path: &Path, opts: &BagOptions) -> Result<BagImport> {
+    // Bad options are refused before the file is read.
     check_bag_options(opts)?;
     import_bag_bytes(&read_bytes(path)?, path, opts)
 }
