@@ -133,8 +133,8 @@ fn benches(c: &mut Criterion) {
 
     // Leave-one-demonstration-out validation on the fixtures as `forcegen tune` runs it:
     // every fold aligns the two demonstrations it keeps, then fits and scores every
-    // candidate. The documented LWPR grid (6 candidates) and LWR's bandwidths at 30
-    // fields (5 candidates): 18 and 15 fits.
+    // candidate. The documented LWPR grid (24 candidates) and LWR's bandwidths at 30
+    // fields (5 candidates): 72 and 15 fits.
     if let Some(raw) = raw_fixtures() {
         let mut g = c.benchmark_group("tune/fixtures");
         g.sample_size(10);

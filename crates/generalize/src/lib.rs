@@ -51,7 +51,7 @@ pub use inputs::{Channel, Coupling, InputLayout, InputMatrix, MAX_INPUTS, Slot, 
 pub use limits::{
     DEFAULT_DISTANCE_THRESHOLD, DEFAULT_FORCE_MARGIN, ForceLimit, Limits, OutsideData, Status,
 };
-pub use lwpr_baseline::{BASELINE_EPOCHS, LWPR_C_CUTOFF, LWPR_INTERFACE_CUTOFF};
+pub use lwpr_baseline::{BASELINE_EPOCHS, LWPR_C_CUTOFF, LWPR_INIT_D, LWPR_INTERFACE_CUTOFF};
 pub use methods::{AxisModel, Method};
 pub use model_file::{FORMAT_VERSION, MAGIC};
 pub use nearest::{AveragePath, Cursor, NearestMetric};
@@ -65,6 +65,6 @@ pub use relevance::{
 };
 pub use training::{AxisData, DT_TOLERANCE, TrainingSet, check_aligned};
 pub use tune::{
-    CandidateScore, LWPR_CUTOFF_GRID, LWPR_EPOCHS_GRID, LWR_BANDWIDTH_GRID, LWR_FIELDS_GRID,
-    LWR_RIDGE_GRID, TuneGrid, TuneReport, method_options, tune,
+    CandidateScore, LWPR_CUTOFF_GRID, LWPR_EPOCHS_GRID, LWPR_INIT_D_GRID, LWR_BANDWIDTH_GRID,
+    LWR_FIELDS_GRID, LWR_RIDGE_GRID, TuneGrid, TuneReport, method_options, tune,
 };

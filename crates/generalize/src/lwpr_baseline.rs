@@ -19,23 +19,30 @@ pub const LWPR_INTERFACE_CUTOFF: f64 = 0.0;
 /// out, and with none left LWPR answers 0.
 pub const LWPR_C_CUTOFF: f64 = 0.001;
 
+/// The initial distance metric of a new receptive field of the baseline: the reference
+/// library's default, `D = 25 · I` in `norm_in` units.
+pub const LWPR_INIT_D: f64 = 25.0;
+
 /// The paper's LWPR baseline on `x` (n × p) and `y` (n): the library's defaults with
 /// `norm_in` = the population standard deviation of every column of `x` (the
 /// [`Standardizer`]'s scale, so 1 for a constant column), trained for `epochs` epochs
 /// (the paper's baseline: [`BASELINE_EPOCHS`]) in `Shuffled { seed: 0, stream }` order,
 /// predicting with the given cutoff (training is the same whatever the cutoff: updates
-/// use their own fixed activation threshold).
+/// use their own fixed activation threshold); new fields start at `D = init_d · I`
+/// (the paper's baseline: [`LWPR_INIT_D`]).
 pub(crate) fn fit_lwpr_baseline(
     x: MatRef<'_, f64>,
     y: &[f64],
     epochs: usize,
     cutoff: f64,
+    init_d: f64,
     stream: u64,
 ) -> regress::Result<LwprModel> {
     let data = Dataset::new(x, y)?;
     LwprParams::default()
         .norm_in(Standardizer::fit(x)?.scale().to_vec())
         .cutoff(cutoff)
+        .init_d(init_d)
         .epochs(epochs)
         .order(FitOrder::Shuffled { seed: 0, stream })
         .fit(&data)
@@ -54,8 +61,11 @@ mod tests {
         let x = Mat::from_fn(300, 1, |i, _| -1.0 + 2.0 * i as f64 / 299.0);
         let y: Vec<f64> = (0..300).map(|i| (3.0 * x[(i, 0)]).sin()).collect();
         let scaled = Mat::from_fn(300, 1, |i, _| 1000.0 * x[(i, 0)]);
-        let a = fit_lwpr_baseline(x.as_ref(), &y, BASELINE_EPOCHS, LWPR_C_CUTOFF, 1).unwrap();
-        let b = fit_lwpr_baseline(scaled.as_ref(), &y, BASELINE_EPOCHS, LWPR_C_CUTOFF, 1).unwrap();
+        let a = fit_lwpr_baseline(x.as_ref(), &y, BASELINE_EPOCHS, LWPR_C_CUTOFF, LWPR_INIT_D, 1)
+            .unwrap();
+        let b =
+            fit_lwpr_baseline(scaled.as_ref(), &y, BASELINE_EPOCHS, LWPR_C_CUTOFF, LWPR_INIT_D, 1)
+                .unwrap();
         assert_eq!(a.n_receptive_fields(), b.n_receptive_fields());
         let (qa, qb) = ([0.3], [300.0]);
         assert!((a.predict(&qa) - b.predict(&qb)).abs() < 1e-9);
@@ -63,5 +73,12 @@ mod tests {
         let sd = Standardizer::fit(scaled.as_ref()).unwrap().scale()[0];
         assert_eq!(b.params().norm_in(), &[sd]);
         assert_eq!(b.params().epochs(), BASELINE_EPOCHS);
+    }
+
+    #[test]
+    fn baseline_init_d_is_the_librarys_default() {
+        use regress::ParamGuard;
+        let library = regress::LwprParams::default().check().unwrap();
+        assert_eq!(LWPR_INIT_D, library.init_d());
     }
 }

@@ -152,6 +152,7 @@ pub(crate) fn fit_axis(method: &MethodParams, set: &TrainingSet, axis: usize) ->
                 &a.f,
                 o.epochs,
                 o.cutoff,
+                o.init_d,
                 axis as u64,
             )
             .map_err(regress_err(set, axis, "lwpr"))?;

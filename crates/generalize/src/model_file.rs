@@ -11,8 +11,9 @@ use crate::policy::{Payload, TaskPolicy};
 /// The first bytes of a policy file.
 pub const MAGIC: [u8; 8] = *b"FGPOLICY";
 /// The policy file format version this build writes and reads (2: run-time limits and
-/// demonstrated force ranges recorded, method options per method).
-pub const FORMAT_VERSION: u16 = 2;
+/// demonstrated force ranges recorded, method options per method; 3: LWPR's `init_d`
+/// recorded with its options).
+pub const FORMAT_VERSION: u16 = 3;
 /// Header: magic (8), version (2, LE), method tag (1), payload length (8, LE),
 /// payload checksum (8, LE; FNV-1a 64).
 const HEADER: usize = 8 + 2 + 1 + 8 + 8;

@@ -84,6 +84,10 @@ pub struct LwprOptions {
     /// [`crate::LWPR_INTERFACE_CUTOFF`], 0; the C library's is
     /// [`crate::LWPR_C_CUTOFF`], 0.001). In [0, 1).
     pub cutoff: f64,
+    /// Initial distance metric of a new receptive field, `D = init_d · I`, in units of
+    /// `1 / norm_in²` (default [`crate::LWPR_INIT_D`], 25, the library's: a new field is
+    /// `1/√25 = 0.2` standard deviations wide). Finite and > 0.
+    pub init_d: f64,
 }
 
 impl Default for LwprOptions {
@@ -91,6 +95,7 @@ impl Default for LwprOptions {
         Self {
             epochs: crate::lwpr_baseline::BASELINE_EPOCHS,
             cutoff: crate::lwpr_baseline::LWPR_INTERFACE_CUTOFF,
+            init_d: crate::lwpr_baseline::LWPR_INIT_D,
         }
     }
 }
@@ -106,6 +111,11 @@ impl LwprOptions {
         self.cutoff = cutoff;
         self
     }
+    /// Sets the initial distance metric of a new receptive field.
+    pub fn init_d(mut self, init_d: f64) -> Self {
+        self.init_d = init_d;
+        self
+    }
 
     fn check(&self) -> Result<()> {
         if !(1..=MAX_EPOCHS).contains(&self.epochs) {
@@ -113,6 +123,9 @@ impl LwprOptions {
         }
         if !(0.0..1.0).contains(&self.cutoff) {
             return Err(invalid("cutoff", self.cutoff, "an activation in [0, 1)"));
+        }
+        if !(self.init_d.is_finite() && self.init_d > 0.0) {
+            return Err(invalid("init_d", self.init_d, "a positive metric, in 1 / norm_in²"));
         }
         Ok(())
     }
@@ -161,7 +174,7 @@ impl MethodParams {
         match self {
             Self::Lr | Self::Gwdl => &[],
             Self::Lwr(_) | Self::Dlwr(_) => &["fields", "bandwidth", "ridge"],
-            Self::Lwpr(_) => &["epochs", "cutoff"],
+            Self::Lwpr(_) => &["epochs", "cutoff", "init_d"],
         }
     }
 
@@ -291,7 +304,7 @@ impl PolicyParams {
     /// Sets one option from text, as the command line's `--set key=value`: `coupling`
     /// (`full`, `none`, or a list like `x,v`), `nearest` (`raw`, `standardized`), and the
     /// method's own keys ([`MethodParams::keys`]: `fields`, `bandwidth`, `ridge` for LWR
-    /// and DLWR, `epochs`, `cutoff` for LWPR). A key the method does not use is an error that lists
+    /// and DLWR, `epochs`, `cutoff`, `init_d` for LWPR). A key the method does not use is an error that lists
     /// the keys it does use. The value is checked at once.
     pub fn set(&mut self, key: &str, value: &str) -> Result<()> {
         let bad = |reason: String| Error::InvalidParameter {
@@ -310,6 +323,7 @@ impl PolicyParams {
             ("ridge", MethodParams::Lwr(o) | MethodParams::Dlwr(o)) => o.ridge = num()?,
             ("epochs", MethodParams::Lwpr(o)) => o.epochs = whole()?,
             ("cutoff", MethodParams::Lwpr(o)) => o.cutoff = num()?,
+            ("init_d", MethodParams::Lwpr(o)) => o.init_d = num()?,
             (_, m) => {
                 let mut keys = vec!["coupling", "nearest"];
                 keys.extend_from_slice(m.keys());

@@ -29,6 +29,8 @@ pub struct TuneGrid {
     pub epochs: Vec<usize>,
     /// LWPR: prediction cutoff.
     pub cutoff: Vec<f64>,
+    /// LWPR: initial distance metric of a new receptive field.
+    pub init_d: Vec<f64>,
 }
 
 /// The documented grid of LWR and DLWR: M ∈ {15, 30, 60}, σ ∈ {0.25, 0.5, 1, 2, 4},
@@ -38,10 +40,13 @@ pub const LWR_FIELDS_GRID: [usize; 3] = [15, 30, 60];
 pub const LWR_BANDWIDTH_GRID: [f64; 5] = [0.25, 0.5, 1.0, 2.0, 4.0];
 /// See [`LWR_FIELDS_GRID`].
 pub const LWR_RIDGE_GRID: [f64; 2] = [1e-6, 1e-3];
-/// The documented grid of LWPR: epochs ∈ {5, 10, 20}, cutoff ∈ {0, 0.001}.
+/// The documented grid of LWPR: epochs ∈ {5, 10, 20}, cutoff ∈ {0, 0.001}, init_d ∈
+/// {1.5625, 6.25, 25, 100} (new fields 4, 2, 1 and 0.5 times the default's width).
 pub const LWPR_EPOCHS_GRID: [usize; 3] = [5, 10, 20];
 /// See [`LWPR_EPOCHS_GRID`].
 pub const LWPR_CUTOFF_GRID: [f64; 2] = [0.0, 0.001];
+/// See [`LWPR_EPOCHS_GRID`].
+pub const LWPR_INIT_D_GRID: [f64; 4] = [1.5625, 6.25, 25.0, 100.0];
 
 impl TuneGrid {
     /// The documented grid of `method` (empty for LR and GWDL, which have no
@@ -53,6 +58,7 @@ impl TuneGrid {
             ridge: Vec::new(),
             epochs: Vec::new(),
             cutoff: Vec::new(),
+            init_d: Vec::new(),
         };
         match method {
             Method::Lwr | Method::Dlwr => Self {
@@ -64,15 +70,30 @@ impl TuneGrid {
             Method::Lwpr => Self {
                 epochs: LWPR_EPOCHS_GRID.to_vec(),
                 cutoff: LWPR_CUTOFF_GRID.to_vec(),
+                init_d: LWPR_INIT_D_GRID.to_vec(),
                 ..empty
             },
             Method::Lr | Method::Gwdl => empty,
         }
     }
 
+    /// Takes the option `key` (a `--set` key, [`PolicyParams::set`]) off the grid, so that
+    /// every candidate keeps the base value; a key that is not on the grid is left alone.
+    pub fn fix(&mut self, key: &str) {
+        match key {
+            "fields" => self.fields.clear(),
+            "bandwidth" => self.bandwidth.clear(),
+            "ridge" => self.ridge.clear(),
+            "epochs" => self.epochs.clear(),
+            "cutoff" => self.cutoff.clear(),
+            "init_d" => self.init_d.clear(),
+            _ => {}
+        }
+    }
+
     /// Every candidate of the grid around `base` (the base itself when the method has no
     /// hyperparameters or every list is empty), in a fixed order: fields, then bandwidth,
-    /// then ridge (LWR, DLWR); epochs, then cutoff (LWPR).
+    /// then ridge (LWR, DLWR); epochs, then cutoff, then init_d (LWPR).
     pub fn candidates(&self, base: &MethodParams) -> Vec<MethodParams> {
         fn or<T: Copy>(v: &[T], base: T) -> Vec<T> {
             if v.is_empty() { vec![base] } else { v.to_vec() }
@@ -97,7 +118,9 @@ impl TuneGrid {
                 let mut out = Vec::new();
                 for &epochs in &or(&self.epochs, o.epochs) {
                     for &cutoff in &or(&self.cutoff, o.cutoff) {
-                        out.push(MethodParams::Lwpr(LwprOptions { epochs, cutoff }));
+                        for &init_d in &or(&self.init_d, o.init_d) {
+                            out.push(MethodParams::Lwpr(LwprOptions { epochs, cutoff, init_d }));
+                        }
                     }
                 }
                 out
@@ -117,7 +140,11 @@ pub fn method_options(method: &MethodParams) -> Vec<(String, String)> {
             ("ridge".into(), o.ridge.to_string()),
         ],
         MethodParams::Lwpr(o) => {
-            vec![("epochs".into(), o.epochs.to_string()), ("cutoff".into(), o.cutoff.to_string())]
+            vec![
+                ("epochs".into(), o.epochs.to_string()),
+                ("cutoff".into(), o.cutoff.to_string()),
+                ("init_d".into(), o.init_d.to_string()),
+            ]
         }
         MethodParams::Lr | MethodParams::Gwdl => Vec::new(),
     }
@@ -317,6 +344,7 @@ mod tests {
             ridge: Vec::new(),
             epochs: Vec::new(),
             cutoff: Vec::new(),
+            init_d: Vec::new(),
         };
         let c = g.candidates(&MethodParams::Dlwr(LwrOptions::default().ridge(1e-4)));
         assert_eq!(c.len(), 4);
@@ -326,7 +354,17 @@ mod tests {
         );
         assert_eq!(g.candidates(&MethodParams::Gwdl), vec![MethodParams::Gwdl]);
         assert_eq!(TuneGrid::default_for(Method::Lwr).candidates(&Method::Lwr.into()).len(), 30);
-        assert_eq!(TuneGrid::default_for(Method::Lwpr).candidates(&Method::Lwpr.into()).len(), 6);
+        assert_eq!(TuneGrid::default_for(Method::Lwpr).candidates(&Method::Lwpr.into()).len(), 24);
+    }
+
+    #[test]
+    fn lwpr_options_round_trip_through_set() {
+        let m = MethodParams::Lwpr(LwprOptions::default().epochs(5).cutoff(0.001).init_d(6.25));
+        let mut p = PolicyParams::new(Method::Lwpr);
+        for (k, v) in method_options(&m) {
+            p.set(&k, &v).unwrap();
+        }
+        assert_eq!(p.training().method, m);
     }
 
     #[test]

@@ -53,6 +53,7 @@ fn the_grid_picks_the_bandwidth_that_fits_and_reports_the_one_that_cannot_fit() 
         ridge: Vec::new(),
         epochs: Vec::new(),
         cutoff: Vec::new(),
+        init_d: Vec::new(),
     };
     let report = tune(&params, &demos, &grid, Limits::default()).unwrap();
     assert_eq!(report.demonstrations, 4);

@@ -40,7 +40,8 @@ pub struct Args {
     band: Option<usize>,
     /// A fit option, `key=value` (repeatable): for every method coupling=full|none|x,v…
     /// and nearest=raw|standardized; for lwr and dlwr fields=30, bandwidth=1.0,
-    /// ridge=1e-6; for lwpr epochs=10. A key the method does not use is an error.
+    /// ridge=1e-6; for lwpr epochs=10, cutoff=0, init_d=25. A key the method does not use
+    /// is an error.
     #[arg(long = "set", value_name = "key=value")]
     set: Vec<String>,
     /// Fit options written by `forcegen tune --write-options`, applied before any `--set`.

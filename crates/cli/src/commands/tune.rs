@@ -29,11 +29,12 @@ pub struct Args {
     derivatives: DerivativeMode,
     #[command(flatten)]
     read: super::read_args::ReadArgs,
-    /// A fixed fit option, `key=value`, as `forcegen fit --set` (repeatable).
+    /// A fixed fit option, `key=value`, as `forcegen fit --set` (repeatable); a key fixed
+    /// here is taken off the grid.
     #[arg(long = "set", value_name = "key=value")]
     set: Vec<String>,
     /// A grid in place of the documented one, `key=v1,v2,…` (repeatable): fields,
-    /// bandwidth, ridge (lwr, dlwr); epochs, cutoff (lwpr).
+    /// bandwidth, ridge (lwr, dlwr); epochs, cutoff, init_d (lwpr).
     #[arg(long = "grid", value_name = "key=v1,v2,…")]
     grid: Vec<String>,
     /// Print the report as JSON instead of a table.
@@ -57,7 +58,8 @@ pub struct OptionsFile {
     pub set: Vec<(String, String)>,
 }
 
-fn parse_grid(grid: &mut TuneGrid, spec: &str) -> Result<(), String> {
+/// Reads one `--grid key=v1,v2,…` into `grid`; returns the key.
+fn parse_grid<'s>(grid: &mut TuneGrid, spec: &'s str) -> Result<&'s str, String> {
     let (key, values) =
         spec.split_once('=').ok_or_else(|| format!("--grid {spec}: expected key=v1,v2,…"))?;
     let list = values.split(',').map(str::trim);
@@ -79,13 +81,16 @@ fn parse_grid(grid: &mut TuneGrid, spec: &str) -> Result<(), String> {
         "cutoff" => {
             grid.cutoff = list.map(|v| v.parse().map_err(|_| bad(v))).collect::<Result<_, _>>()?
         }
+        "init_d" => {
+            grid.init_d = list.map(|v| v.parse().map_err(|_| bad(v))).collect::<Result<_, _>>()?
+        }
         other => {
             return Err(format!(
-                "--grid {spec}: unknown key `{other}` (keys: fields, bandwidth, ridge, epochs, cutoff)"
+                "--grid {spec}: unknown key `{other}` (keys: fields, bandwidth, ridge, epochs, cutoff, init_d)"
             ));
         }
     }
-    Ok(())
+    Ok(key.trim())
 }
 
 fn describe(m: &generalize::MethodParams) -> String {
@@ -114,8 +119,19 @@ pub fn run(args: Args) -> CmdResult {
         params.set(k.trim(), v.trim())?;
     }
     let mut grid = TuneGrid::default_for(args.method);
+    let mut gridded = Vec::new();
     for g in &args.grid {
-        parse_grid(&mut grid, g)?;
+        gridded.push(parse_grid(&mut grid, g)?);
+    }
+    for kv in &args.set {
+        let key = kv.split_once('=').map_or(kv.as_str(), |(k, _)| k).trim();
+        if gridded.contains(&key) {
+            return Err(format!(
+                "--set {kv} fixes `{key}`, which --grid also varies: give one of them"
+            )
+            .into());
+        }
+        grid.fix(key);
     }
     let demos = super::read_args::read_demonstrations(&args.demos, args.derivatives, &args.read)?;
     let _ = super::warn_suspicious(&demos, &args.demos);
