@@ -380,8 +380,11 @@ impl Fit for LwrValidParams {
         };
         let inv2s2 = 0.5 / (self.bandwidth * self.bandwidth);
         let ridge = self.ridge;
-        let fits: Vec<FieldFit> =
-            placed.par_chunks_exact(p).map(|c| fit_field(&z, y, c, inv2s2, ridge)).collect();
+        let fits: Vec<FieldFit> = placed
+            .par_chunks(p * FIELD_LANES)
+            .flat_map_iter(|group| field_sums(&z, y, group, p, inv2s2))
+            .map(|sums| solve_field(sums, p, ridge))
+            .collect();
         let mut centres = Vec::new();
         let mut slopes = Vec::new();
         let mut intercepts = Vec::new();
@@ -424,35 +427,111 @@ impl Fit for LwrValidParams {
     }
 }
 
-/// Solves one field by weighted least squares on `[z − c, 1]` via its normal equations.
-fn fit_field(z: &[f64], y: &[f64], c: &[f64], inv2s2: f64, ridge: f64) -> FieldFit {
-    let p = c.len();
-    let q = p + 1;
-    let mut a = vec![0.0; q * q];
-    let mut r = vec![0.0; q];
-    let mut s = vec![0.0; q];
-    let (mut sw, mut sw2) = (0.0, 0.0);
-    for (zi, &yi) in z.chunks_exact(p).zip(y) {
-        let mut d2 = 0.0;
-        for ((s, &zv), &cv) in s.iter_mut().zip(zi).zip(c) {
-            *s = zv - cv;
-            d2 += *s * *s;
+/// Receptive fields accumulated together in one pass over the data. Each lane is one
+/// field and does exactly the operations, in exactly the order, that the field would do
+/// alone (element-wise `+` and `×`, which the compiler does not fuse), so a field's fit
+/// does not depend on which fields share its pass: the grouping is only for speed (the
+/// data are read once per group, and the lanes fill a SIMD register).
+const FIELD_LANES: usize = 8;
+
+/// One field's weighted sums over the data: the upper triangle of `Σ w s sᵀ` (q × q,
+/// row-major, `s = [z − c, 1]`), `Σ w s y`, `Σ w` and `Σ w²`.
+struct FieldSums {
+    a: Vec<f64>,
+    r: Vec<f64>,
+    sw: f64,
+    sw2: f64,
+}
+
+/// The sums of the fields centred at `centres` (up to [`FIELD_LANES`] rows of p), in
+/// their order. Compiled for the widest SIMD the processor offers.
+fn field_sums(z: &[f64], y: &[f64], centres: &[f64], p: usize, inv2s2: f64) -> Vec<FieldSums> {
+    struct Sums<'a> {
+        z: &'a [f64],
+        y: &'a [f64],
+        centres: &'a [f64],
+        p: usize,
+        inv2s2: f64,
+    }
+    impl pulp::WithSimd for Sums<'_> {
+        type Output = Vec<FieldSums>;
+        #[inline(always)]
+        fn with_simd<S: pulp::Simd>(self, _simd: S) -> Vec<FieldSums> {
+            field_sums_lanes(self.z, self.y, self.centres, self.p, self.inv2s2)
         }
-        s[p] = 1.0;
-        let w = (-d2 * inv2s2).exp();
-        if w == 0.0 {
+    }
+    pulp::Arch::new().dispatch(Sums { z, y, centres, p, inv2s2 })
+}
+
+#[inline(always)]
+fn field_sums_lanes(
+    z: &[f64],
+    y: &[f64],
+    centres: &[f64],
+    p: usize,
+    inv2s2: f64,
+) -> Vec<FieldSums> {
+    const L: usize = FIELD_LANES;
+    let q = p + 1;
+    let used = centres.len() / p;
+    // Lanes past `used` repeat the last centre; their sums are dropped.
+    let c: Vec<[f64; L]> =
+        (0..p).map(|k| std::array::from_fn(|f| centres[f.min(used - 1) * p + k])).collect();
+    let mut a = vec![[0.0; L]; q * q];
+    let mut r = vec![[0.0; L]; q];
+    let mut s = vec![[0.0; L]; q];
+    s[p] = [1.0; L];
+    let (mut sw, mut sw2) = ([0.0; L], [0.0; L]);
+    for (zi, &yi) in z.chunks_exact(p).zip(y) {
+        let mut d2 = [0.0; L];
+        for ((sk, &zv), ck) in s.iter_mut().zip(zi).zip(&c) {
+            for f in 0..L {
+                sk[f] = zv - ck[f];
+                d2[f] += sk[f] * sk[f];
+            }
+        }
+        let w: [f64; L] = std::array::from_fn(|f| (-d2[f] * inv2s2).exp());
+        if w == [0.0; L] {
             continue;
         }
-        sw += w;
-        sw2 += w * w;
+        // A lane whose weight is 0 adds exact zeros (a field alone skips the sample); the
+        // mask keeps it so even where `s` is so large that 0 · s² would not be 0.
+        let live: [bool; L] = std::array::from_fn(|f| w[f] != 0.0);
+        for f in 0..L {
+            if live[f] {
+                sw[f] += w[f];
+                sw2[f] += w[f] * w[f];
+            }
+        }
         for k in 0..q {
-            let ws = w * s[k];
-            r[k] += ws * yi;
+            let ws: [f64; L] = std::array::from_fn(|f| w[f] * s[k][f]);
+            for f in 0..L {
+                r[k][f] += if live[f] { ws[f] * yi } else { 0.0 };
+            }
             for l in k..q {
-                a[k * q + l] += ws * s[l];
+                let sl = s[l];
+                let akl = &mut a[k * q + l];
+                for f in 0..L {
+                    akl[f] += if live[f] { ws[f] * sl[f] } else { 0.0 };
+                }
             }
         }
     }
+    (0..used)
+        .map(|f| FieldSums {
+            a: a.iter().map(|v| v[f]).collect(),
+            r: r.iter().map(|v| v[f]).collect(),
+            sw: sw[f],
+            sw2: sw2[f],
+        })
+        .collect()
+}
+
+/// Solves one field by weighted least squares on `[z − c, 1]` via its normal equations,
+/// from its sums.
+fn solve_field(sums: FieldSums, p: usize, ridge: f64) -> FieldFit {
+    let q = p + 1;
+    let FieldSums { mut a, mut r, sw, sw2 } = sums;
     let n_eff = if sw2 > 0.0 { sw * sw / sw2 } else { 0.0 };
     if n_eff < (p + 1) as f64 {
         return FieldFit::Skipped { n_eff, reason: SkipReason::NarrowKernel };

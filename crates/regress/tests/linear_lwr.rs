@@ -417,3 +417,38 @@ fn evaluate_is_predict_with_support() {
     }
     assert!(plain.evaluate(&[0.0, 0.0]).supported && !plain.evaluate(&[1e4, 1e4]).supported);
 }
+
+/// Receptive fields are accumulated several to a pass over the data; each field's local
+/// model must be, bit for bit, the one it gets when fitted alone, wherever it sits in a
+/// pass (11 fields: a full pass and a partial one), including a field so far from the
+/// data that it is skipped.
+#[test]
+fn a_fields_fit_does_not_depend_on_the_fields_fitted_beside_it() {
+    let x = design(700, 3);
+    let y: Vec<f64> = (0..700).map(|i| (x[(i, 0)] * x[(i, 1)]).sin() + 0.3 * x[(i, 2)]).collect();
+    let mut centres: Vec<Vec<f64>> = (0..10).map(|k| row(&x, 63 * k + 5)).collect();
+    centres.insert(4, vec![40.0, -40.0, 40.0]);
+    let params = LwrParams::default().bandwidth(0.7);
+    let all =
+        lwr(params.clone().centres(Centres::Explicit { raw: centres.clone() }), &x, &y).unwrap();
+    assert_eq!(all.skipped_fields().len(), 1);
+    assert_eq!(all.skipped_fields()[0].index, 4);
+    let together = all.local_models();
+    let alone: Vec<(Vec<f64>, f64)> = centres
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| *k != 4)
+        .map(|(_, c)| {
+            let one =
+                lwr(params.clone().centres(Centres::Explicit { raw: vec![c.clone()] }), &x, &y)
+                    .unwrap();
+            one.local_models().remove(0)
+        })
+        .collect();
+    assert_eq!(together.len(), alone.len());
+    for (k, (t, a)) in together.iter().zip(&alone).enumerate() {
+        let bits =
+            |m: &(Vec<f64>, f64)| m.0.iter().chain([&m.1]).map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(t), bits(a), "field {k}: {t:?} together, {a:?} alone");
+    }
+}
