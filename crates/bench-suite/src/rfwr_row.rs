@@ -10,8 +10,9 @@
 //! It is fitted here rather than as a `generalize::Method`: it is a sensitivity check of
 //! one column, not a policy the library offers (docs/decisions/0052-rfwr-row-in-bench-suite.md).
 
-use generalize::{InputLayout, TrainingSet};
+use generalize::{Coupling, InputLayout, TrainingSet};
 use motion::{Demonstration, Trajectory};
+use rayon::prelude::*;
 use regress::{Dataset, Fit, FitOrder, Predict, RfwrModel, RfwrParams, Standardizer};
 
 use crate::error::Result;
@@ -31,13 +32,13 @@ pub(crate) struct RfwrForces {
 }
 
 impl RfwrPolicy {
-    /// Fits every axis of the aligned demonstrations with the inputs of `layout` (the
+    /// Fits every axis of the aligned demonstrations with the inputs of `coupling` (the
     /// LWPR column's).
-    pub(crate) fn fit(aligned: &[Demonstration], layout: &InputLayout) -> Result<Self> {
-        let set = TrainingSet::new(aligned, layout.coupling())?;
+    pub(crate) fn fit(aligned: &[Demonstration], coupling: &Coupling) -> Result<Self> {
+        let set = TrainingSet::new(aligned, coupling)?;
         let models = set
             .axes
-            .iter()
+            .par_iter()
             .enumerate()
             .map(|(axis, a)| {
                 let wrap = |source| generalize::Error::Regress {

@@ -221,6 +221,8 @@ pub struct SetResult {
     pub reference_force: Vec<[Vec<f64>; 2]>,
     /// `cells[case][row]`.
     pub cells: Vec<Vec<Cell>>,
+    /// The demonstrations aligned onto demonstration 3, as every row learned from them.
+    pub aligned: Vec<Demonstration>,
 }
 
 /// One (case, row): its profile, its ideal execution and its noisy scores.
@@ -292,23 +294,74 @@ pub fn run_cases(
         &align::AlignOptions::default(),
     )
     .map_err(|e| Error::Setup(format!("aligning the demonstrations: {e}")))?;
+    // LWPR rows that differ only in their prediction cutoff share one training (the
+    // cutoff acts on predictions only): the first of them is fitted, the others read that
+    // fit with their own cutoff.
+    let without_cutoff = |t: &generalize::TrainingParams| {
+        let mut t = t.clone();
+        if let generalize::MethodParams::Lwpr(o) = &mut t.method {
+            o.cutoff = 0.0;
+        }
+        t
+    };
+    let trained_by: Vec<Option<usize>> = config
+        .fits
+        .iter()
+        .enumerate()
+        .map(|(i, (_, t))| {
+            let generalize::MethodParams::Lwpr(_) = t.method else { return None };
+            config.fits[..i].iter().position(|(_, u)| {
+                matches!(u.method, generalize::MethodParams::Lwpr(_))
+                    && without_cutoff(u) == without_cutoff(t)
+            })
+        })
+        .collect();
+    let lwpr_coupling = config
+        .fits
+        .iter()
+        .find(|(r, _)| *r == Row::Lwpr)
+        .map(|(_, t)| t.coupling.clone())
+        .ok_or_else(|| Error::Setup("the RFWR row needs the LWPR column's inputs".into()))?;
+    // The RFWR row trains beside the policies: it needs only their inputs.
+    let (fitted, rfwr) = rayon::join(
+        || {
+            config
+                .fits
+                .par_iter()
+                .zip(&trained_by)
+                .map(|((_, training), shared)| match shared {
+                    Some(_) => Ok(None),
+                    None => {
+                        let params = generalize::PolicyParams::from(training.clone()).check()?;
+                        Ok(Some(params.fit_aligned(&aligned.demonstrations)?))
+                    }
+                })
+                .collect::<Result<Vec<Option<generalize::TaskPolicy>>>>()
+        },
+        || crate::rfwr_row::RfwrPolicy::fit(&aligned.demonstrations, &lwpr_coupling),
+    );
+    let (fitted, rfwr) = (fitted?, rfwr?);
     let policies: Vec<(Row, generalize::TaskPolicy)> = config
         .fits
-        .par_iter()
-        .map(|(row, training)| {
-            let params = generalize::PolicyParams::from(training.clone()).check()?;
-            let mut policy = params.fit_aligned(&aligned.demonstrations)?;
+        .iter()
+        .enumerate()
+        .map(|(i, (row, training))| {
+            let mut policy = match (trained_by[i], &training.method) {
+                (Some(j), generalize::MethodParams::Lwpr(o)) => {
+                    let mut shared = fitted[j].clone().ok_or_else(|| {
+                        Error::Setup(format!("row {} shares a fit that was not made", row.name()))
+                    })?;
+                    shared.set_lwpr_cutoff(o.cutoff)?;
+                    shared
+                }
+                _ => fitted[i]
+                    .clone()
+                    .ok_or_else(|| Error::Setup(format!("row {} was not fitted", row.name())))?,
+            };
             policy.set_limits(config.limits)?;
             Ok((*row, policy))
         })
         .collect::<Result<_>>()?;
-
-    let lwpr_layout = policies
-        .iter()
-        .find(|(r, _)| *r == Row::Lwpr)
-        .map(|(_, p)| p.layout())
-        .ok_or_else(|| Error::Setup("the RFWR row needs the LWPR column's fit".into()))?;
-    let rfwr = crate::rfwr_row::RfwrPolicy::fit(&aligned.demonstrations, lwpr_layout)?;
 
     let reference_force: Vec<[Vec<f64>; 2]> =
         desired.par_iter().map(|d| Ok(plant.oracle_continuous(d)?.f)).collect::<Result<_>>()?;
@@ -429,7 +482,16 @@ pub fn run_cases(
             diagnostics,
         });
     }
-    Ok(SetResult { set, accepted, cases: cases.to_vec(), desired, phases, reference_force, cells })
+    Ok(SetResult {
+        set,
+        accepted,
+        cases: cases.to_vec(),
+        desired,
+        phases,
+        reference_force,
+        cells,
+        aligned: aligned.demonstrations,
+    })
 }
 
 fn profile_for(

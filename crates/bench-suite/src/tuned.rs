@@ -68,9 +68,9 @@ pub struct TunedTable {
     pub records: Vec<TunedRecord>,
 }
 
-/// Tunes [`TUNED_ROWS`] on `raw` (the fixtures), refits them with the chosen options on
-/// all of `raw` aligned onto demonstration 3, and executes every case of `set` with ideal
-/// sensors and `noisy_runs` noisy runs.
+/// Tunes [`TUNED_ROWS`] on `raw` (the fixtures; both rows on the same folds), refits them
+/// with the chosen options on `set`'s demonstrations (`raw` aligned onto demonstration 3),
+/// and executes every case of `set` with ideal sensors and `noisy_runs` noisy runs.
 pub fn tuned_table(
     plant: &Plant,
     config: &SuiteConfig,
@@ -78,29 +78,32 @@ pub fn tuned_table(
     set: &SetResult,
     noisy_runs: u32,
 ) -> Result<TunedTable> {
-    let aligned = align::align_demonstrations(
-        raw,
-        align::Reference::Index(REFERENCE_DEMO),
-        &align::AlignOptions::default(),
-    )
-    .map_err(|e| Error::Setup(format!("aligning the demonstrations: {e}")))?;
+    let training = |row: Row| {
+        config
+            .fits
+            .iter()
+            .find(|(r, _)| *r == row)
+            .map(|(_, t)| t.clone())
+            .ok_or_else(|| Error::Setup(format!("no fit options for row {}", row.name())))
+    };
+    let fold_params = generalize::PolicyParams::from(training(TUNED_ROWS[0])?)
+        .reference(align::Reference::Index(REFERENCE_DEMO))
+        .check()?;
+    let folds = generalize::LeaveOneOut::new(&fold_params, raw)?;
     let rows: Vec<(TunedRow, generalize::TaskPolicy)> = TUNED_ROWS
         .par_iter()
         .map(|&row| {
-            let training =
-                config.fits.iter().find(|(r, _)| *r == row).map(|(_, t)| t.clone()).ok_or_else(
-                    || Error::Setup(format!("no fit options for row {}", row.name())),
-                )?;
+            let training = training(row)?;
             let method = training.method.method();
             let params = generalize::PolicyParams::from(training.clone())
                 .reference(align::Reference::Index(REFERENCE_DEMO))
                 .check()?;
-            let validation = generalize::tune(&params, raw, &bench_grid(method), config.limits)?;
+            let validation = folds.tune(&params, &bench_grid(method), config.limits)?;
             let chosen = validation.chosen().method.clone();
             let mut policy = generalize::PolicyParams::from(training.clone())
                 .method(chosen.clone())
                 .check()?
-                .fit_aligned(&aligned.demonstrations)?;
+                .fit_aligned(&set.aligned)?;
             policy.set_limits(config.limits)?;
             Ok((TunedRow { row: row.name(), default: training.method, chosen, validation }, policy))
         })

@@ -66,5 +66,5 @@ pub use relevance::{
 pub use training::{AxisData, DT_TOLERANCE, TrainingSet, check_aligned};
 pub use tune::{
     CandidateScore, LWPR_CUTOFF_GRID, LWPR_EPOCHS_GRID, LWPR_INIT_D_GRID, LWR_BANDWIDTH_GRID,
-    LWR_FIELDS_GRID, LWR_RIDGE_GRID, TuneGrid, TuneReport, method_options, tune,
+    LWR_FIELDS_GRID, LWR_RIDGE_GRID, LeaveOneOut, TuneGrid, TuneReport, method_options, tune,
 };

@@ -117,13 +117,18 @@ impl LwprOptions {
         self
     }
 
+    pub(crate) fn check_cutoff(&self) -> Result<()> {
+        if !(0.0..1.0).contains(&self.cutoff) {
+            return Err(invalid("cutoff", self.cutoff, "an activation in [0, 1)"));
+        }
+        Ok(())
+    }
+
     fn check(&self) -> Result<()> {
         if !(1..=MAX_EPOCHS).contains(&self.epochs) {
             return Err(invalid("epochs", self.epochs, format!("between 1 and {MAX_EPOCHS}")));
         }
-        if !(0.0..1.0).contains(&self.cutoff) {
-            return Err(invalid("cutoff", self.cutoff, "an activation in [0, 1)"));
-        }
+        self.check_cutoff()?;
         if !(self.init_d.is_finite() && self.init_d > 0.0) {
             return Err(invalid("init_d", self.init_d, "a positive metric, in 1 / norm_in²"));
         }

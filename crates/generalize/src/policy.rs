@@ -66,6 +66,24 @@ impl From<AxisPolicy> for AxisPolicyData {
 }
 
 impl AxisPolicy {
+    /// [`TaskPolicy::set_lwpr_cutoff`] on this axis; the derived table is rebuilt.
+    fn set_lwpr_cutoff(&mut self, cutoff: f64) -> Result<()> {
+        let AxisModel::Lwpr(model) = &mut self.model else {
+            return Err(Error::InvalidParameter {
+                name: "cutoff".into(),
+                value: cutoff.to_string(),
+                reason: format!("axis `{}` is not an LWPR model", self.axis),
+            });
+        };
+        model.set_cutoff(cutoff).map_err(|source| Error::Regress {
+            axis: self.axis.clone(),
+            what: "lwpr",
+            source,
+        })?;
+        *self = Self::new(self.axis.clone(), self.model.clone(), self.path.clone())?;
+        Ok(())
+    }
+
     /// The policy of axis `axis` from a fitted model and the average trajectory of its
     /// training data; an error when the model does not take the path's number of inputs.
     pub fn new(axis: String, model: AxisModel, path: AveragePath) -> Result<Self> {
@@ -482,6 +500,29 @@ impl TaskPolicy {
     pub fn limits(&self) -> &Limits {
         &self.p.limits
     }
+    /// Replaces the prediction cutoff of an LWPR policy ([`crate::LwprOptions::cutoff`], in
+    /// [0, 1)) on every axis, recorded with its options. The cutoff acts on predictions
+    /// only, so the policy is the one fitting with that cutoff gives, without retraining.
+    /// An error for any other method.
+    pub fn set_lwpr_cutoff(&mut self, cutoff: f64) -> Result<()> {
+        let crate::params::MethodParams::Lwpr(options) = &self.p.training.method else {
+            return Err(Error::InvalidParameter {
+                name: "cutoff".into(),
+                value: cutoff.to_string(),
+                reason: format!("{} has no prediction cutoff: only lwpr does", self.method()),
+            });
+        };
+        let options = options.cutoff(cutoff);
+        options.check_cutoff()?;
+        let mut axes = self.p.axes.clone();
+        for axis in &mut axes {
+            axis.set_lwpr_cutoff(cutoff)?;
+        }
+        self.p.axes = axes;
+        self.p.training.method = crate::params::MethodParams::Lwpr(options);
+        Ok(())
+    }
+
     /// Replaces the run-time limits after checking them; the fitted model is untouched.
     pub fn set_limits(&mut self, limits: Limits) -> Result<()> {
         limits.check()?;

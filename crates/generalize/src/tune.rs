@@ -200,6 +200,99 @@ fn fold_reference(reference: &Reference, held: usize) -> Reference {
     }
 }
 
+/// The folds of leave-one-demonstration-out validation, prepared once: every
+/// demonstration with its derivatives, and for each fold the training set of the others,
+/// aligned. Preparing aligns K times; [`LeaveOneOut::tune`] then fits and scores without
+/// aligning, so several methods (LWR and DLWR, say) can be tuned on the same folds.
+#[derive(Clone, Debug)]
+pub struct LeaveOneOut {
+    prepared: Vec<Demonstration>,
+    sets: Vec<TrainingSet>,
+    training: crate::params::TrainingParams,
+    alignment: crate::params::Alignment,
+}
+
+impl LeaveOneOut {
+    /// The folds of `demos` as `params` prepares them: derivatives as `params` says, and
+    /// each fold's demonstrations aligned as `params` says (a reference index that is held
+    /// out becomes the medoid of the rest). Needs at least three demonstrations (each fit
+    /// needs two).
+    pub fn new(params: &CheckedPolicyParams, demos: &[Demonstration]) -> Result<Self> {
+        if demos.len() < 3 {
+            return Err(Error::TooFewDemonstrations { found: demos.len(), required: 3 });
+        }
+        crate::training::check_same_axes(demos)?;
+        let sg = SavitzkyGolay::default();
+        let training = params.training();
+        let prepared: Vec<Demonstration> = demos
+            .iter()
+            .enumerate()
+            .map(|(index, d)| {
+                d.clone()
+                    .with_derivatives(training.derivatives, &sg)
+                    .map_err(|source| Error::Demonstration { index, source })
+            })
+            .collect::<Result<_>>()?;
+        let alignment = params.alignment();
+        let sets: Vec<TrainingSet> = (0..prepared.len())
+            .into_par_iter()
+            .map(|held| {
+                let rest: Vec<Demonstration> = prepared
+                    .iter()
+                    .enumerate()
+                    .filter(|(k, _)| *k != held)
+                    .map(|(_, d)| d.clone())
+                    .collect();
+                let aligned = align::align_demonstrations(
+                    &rest,
+                    fold_reference(&alignment.reference, held),
+                    &alignment.options,
+                )?;
+                TrainingSet::new(&aligned.demonstrations, &training.coupling)
+            })
+            .collect::<Result<_>>()?;
+        Ok(Self { prepared, sets, training: training.clone(), alignment: alignment.clone() })
+    }
+
+    /// The number of folds (= demonstrations).
+    pub fn folds(&self) -> usize {
+        self.prepared.len()
+    }
+
+    /// [`tune`] on these folds: `params` must prepare demonstrations as the folds were
+    /// prepared (the same derivatives, coupling and alignment; its method, options and
+    /// nearest-point metric may differ), else the error says which setting differs.
+    pub fn tune(
+        &self,
+        params: &CheckedPolicyParams,
+        grid: &TuneGrid,
+        limits: Limits,
+    ) -> Result<TuneReport> {
+        let training = params.training();
+        let differs = if training.derivatives != self.training.derivatives {
+            Some("derivatives")
+        } else if training.coupling != self.training.coupling {
+            Some("coupling")
+        } else if params.alignment() != &self.alignment {
+            Some("alignment")
+        } else {
+            None
+        };
+        if let Some(setting) = differs {
+            return Err(Error::InvalidParameter {
+                name: "folds".into(),
+                value: setting.into(),
+                reason: format!(
+                    "the {} parameters' {setting} differs from the one the folds were \
+                     prepared with: prepare the folds with these parameters",
+                    training.method.method()
+                ),
+            });
+        }
+        score_grid(&self.prepared, &self.sets, training, &self.alignment, grid, limits)
+    }
+}
+
 /// Leave-one-demonstration-out validation of every candidate of `grid` around `params`'
 /// method: for fold i, demonstration i is held out, the others are given derivatives as
 /// `params` says and aligned as `params` says (a reference index that is held out becomes
@@ -213,39 +306,18 @@ pub fn tune(
     grid: &TuneGrid,
     limits: Limits,
 ) -> Result<TuneReport> {
-    if demos.len() < 3 {
-        return Err(Error::TooFewDemonstrations { found: demos.len(), required: 3 });
-    }
-    crate::training::check_same_axes(demos)?;
-    let sg = SavitzkyGolay::default();
-    let training = params.training();
-    let prepared: Vec<Demonstration> = demos
-        .iter()
-        .enumerate()
-        .map(|(index, d)| {
-            d.clone()
-                .with_derivatives(training.derivatives, &sg)
-                .map_err(|source| Error::Demonstration { index, source })
-        })
-        .collect::<Result<_>>()?;
-    let alignment = params.alignment();
-    let sets: Vec<TrainingSet> = (0..prepared.len())
-        .into_par_iter()
-        .map(|held| {
-            let rest: Vec<Demonstration> = prepared
-                .iter()
-                .enumerate()
-                .filter(|(k, _)| *k != held)
-                .map(|(_, d)| d.clone())
-                .collect();
-            let aligned = align::align_demonstrations(
-                &rest,
-                fold_reference(&alignment.reference, held),
-                &alignment.options,
-            )?;
-            TrainingSet::new(&aligned.demonstrations, &training.coupling)
-        })
-        .collect::<Result<_>>()?;
+    LeaveOneOut::new(params, demos)?.tune(params, grid, limits)
+}
+
+/// Fits and scores every candidate of `grid` on prepared folds.
+fn score_grid(
+    prepared: &[Demonstration],
+    sets: &[TrainingSet],
+    training: &crate::params::TrainingParams,
+    alignment: &crate::params::Alignment,
+    grid: &TuneGrid,
+    limits: Limits,
+) -> Result<TuneReport> {
     let candidates = grid.candidates(&training.method);
     let jobs: Vec<(usize, usize)> =
         (0..candidates.len()).flat_map(|c| (0..prepared.len()).map(move |f| (c, f))).collect();

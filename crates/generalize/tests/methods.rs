@@ -236,3 +236,26 @@ fn force_profile_clamps_flags_and_checks_the_desired_trajectory() {
         assert_eq!(out[1].status, prof.status[1][k]);
     }
 }
+
+/// The LWPR cutoff acts on predictions only: a policy fitted with one cutoff and read with
+/// another is, byte for byte, the policy fitted with the other; other methods refuse it.
+#[test]
+fn an_lwpr_policy_read_with_another_cutoff_is_the_one_fitted_with_it() {
+    let demos = common::rich_demos(3, 160, 1, |axis, s| linear(axis, s).sin());
+    let fit = |cutoff: &str| {
+        let mut opts = PolicyParams::new(Method::Lwpr);
+        opts.set("cutoff", cutoff).unwrap();
+        opts.set("epochs", "3").unwrap();
+        opts.check().unwrap().fit_aligned(&demos).unwrap()
+    };
+    let mut read = fit("0");
+    read.set_lwpr_cutoff(0.001).unwrap();
+    assert_eq!(read.to_bytes(), fit("0.001").to_bytes());
+
+    let e = read.set_lwpr_cutoff(1.0).unwrap_err().to_string();
+    assert!(e.contains("cutoff"), "{e}");
+    assert_eq!(read.to_bytes(), fit("0.001").to_bytes(), "a refused cutoff changed the policy");
+    let mut gwdl = PolicyParams::new(Method::Gwdl).check().unwrap().fit_aligned(&demos).unwrap();
+    let e = gwdl.set_lwpr_cutoff(0.001).unwrap_err().to_string();
+    assert!(e.contains("only lwpr"), "{e}");
+}

@@ -861,6 +861,19 @@ impl LwprModel {
         &self.params
     }
 
+    /// Replaces the prediction cutoff ([`LwprParams::cutoff`], in [0, 1)). The cutoff acts
+    /// on predictions only (updates use their own fixed activation threshold), so a
+    /// trained model read with another cutoff is the model that training with that cutoff
+    /// gives; the receptive fields are untouched.
+    pub fn set_cutoff(&mut self, cutoff: f64) -> Result<()> {
+        let mut params = self.params.clone();
+        params.cutoff = cutoff;
+        params.check_all()?;
+        self.dist_bound = params.dist_bound();
+        self.params = params;
+        Ok(())
+    }
+
     /// Number of receptive fields.
     pub fn n_receptive_fields(&self) -> usize {
         self.rfs.len()
