@@ -208,8 +208,8 @@ def fit_policy(
         The CLI's ``--set key=value``: ``coupling`` (``"full"``, ``"none"`` or a list such
         as ``["x", "v"]``), ``nearest`` (``"raw"``, ``"standardized"``); for ``lwr`` and
         ``dlwr`` ``fields`` (30), ``bandwidth`` (1.0), ``ridge`` (1e-6); for ``lwpr``
-        ``epochs`` (10) and ``cutoff`` (0). A key the method does not use raises
-        :class:`InvalidInput`.
+        ``epochs`` (10), ``cutoff`` (0) and ``init_d`` (25). A key the method does not
+        use raises :class:`InvalidInput`.
 
     Suspicious demonstrations (copies, no motion, constant forces) give a
     :class:`DataWarning`. The GIL is released while fitting.
