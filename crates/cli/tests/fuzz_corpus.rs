@@ -7,6 +7,8 @@
 #[allow(dead_code)]
 mod entry;
 
+#[path = "support/fixture_slices.rs"]
+mod fixture_slices;
 #[path = "../../motion/examples/support/ros2_bag.rs"]
 mod ros2_bag;
 
@@ -88,18 +90,7 @@ fn make_seed_corpus() {
     // Policies: one file per method, fitted by the command line on 400 rows from the
     // middle of each fixture (small files keep the fuzzer fast).
     let tmp = tempfile::tempdir().unwrap();
-    let slices: Vec<PathBuf> = ["demo1.csv", "demo2.csv", "demo3.csv"]
-        .iter()
-        .map(|f| {
-            let text = std::fs::read_to_string(fixtures.join(f)).unwrap();
-            let mut lines = text.lines();
-            let header = lines.next().unwrap();
-            let rows: Vec<&str> = lines.skip(1500).take(400).collect();
-            let path = tmp.path().join(f);
-            std::fs::write(&path, format!("{header}\n{}\n", rows.join("\n"))).unwrap();
-            path
-        })
-        .collect();
+    let slices = fixture_slices::fixture_slices(tmp.path());
     for method in ["gwdl", "dlwr", "lwr", "lwpr", "lr"] {
         let out = tmp.path().join(format!("{method}.fgp"));
         let status = std::process::Command::new(env!("CARGO_BIN_EXE_forcegen"))

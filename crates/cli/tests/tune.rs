@@ -1,29 +1,14 @@
 //! `forcegen tune` end to end: the grid it prints, the options file it writes, and
 //! `forcegen fit --options` reading that file back into the policy it saves.
 
-use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+
+#[path = "support/fixture_slices.rs"]
+mod fixture_slices;
+use fixture_slices::fixture_slices as slices;
 
 fn forcegen(args: &[&std::ffi::OsStr]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_forcegen")).args(args).output().unwrap()
-}
-
-/// 400 rows from the middle of each fixture, written under `dir` (small files keep the
-/// debug build's LWPR fits short).
-fn slices(dir: &Path) -> Vec<PathBuf> {
-    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures");
-    ["demo1.csv", "demo2.csv", "demo3.csv"]
-        .iter()
-        .map(|f| {
-            let text = std::fs::read_to_string(fixtures.join(f)).unwrap();
-            let mut lines = text.lines();
-            let header = lines.next().unwrap();
-            let rows: Vec<&str> = lines.skip(1500).take(400).collect();
-            let path = dir.join(f);
-            std::fs::write(&path, format!("{header}\n{}\n", rows.join("\n"))).unwrap();
-            path
-        })
-        .collect()
 }
 
 #[test]
