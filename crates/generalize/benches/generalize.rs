@@ -18,7 +18,8 @@ use std::path::Path;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use forcegen_generalize::{
-    Cursor, LWR_BANDWIDTH_GRID, Limits, Method, PolicyParams, TrainingSet, TuneGrid, tune,
+    Cursor, LWPR_INIT_D_GRID, LWR_BANDWIDTH_GRID, Limits, Method, PolicyParams, TrainingSet,
+    TuneGrid, tune,
 };
 use motion::{Demonstration, Trajectory};
 
@@ -133,8 +134,10 @@ fn benches(c: &mut Criterion) {
 
     // Leave-one-demonstration-out validation on the fixtures as `forcegen tune` runs it:
     // every fold aligns the two demonstrations it keeps, then fits and scores every
-    // candidate. The documented LWPR grid (24 candidates) and LWR's bandwidths at 30
-    // fields (5 candidates): 72 and 15 fits.
+    // candidate. LWPR's init_d values at the default epochs and cutoff (4 candidates) and
+    // LWR's bandwidths at 30 fields (5 candidates): 12 and 15 fits. (The whole documented
+    // LWPR grid, 24 candidates, is 72 LWPR trainings per iteration: minutes, not a
+    // benchmark.)
     if let Some(raw) = raw_fixtures() {
         let mut g = c.benchmark_group("tune/fixtures");
         g.sample_size(10);
@@ -142,8 +145,10 @@ fn benches(c: &mut Criterion) {
             bandwidth: LWR_BANDWIDTH_GRID.to_vec(),
             ..TuneGrid::default_for(Method::Gwdl)
         };
+        let lwpr_init_d =
+            TuneGrid { init_d: LWPR_INIT_D_GRID.to_vec(), ..TuneGrid::default_for(Method::Gwdl) };
         for (name, method, grid) in [
-            ("lwpr_documented_grid", Method::Lwpr, TuneGrid::default_for(Method::Lwpr)),
+            ("lwpr_init_d", Method::Lwpr, lwpr_init_d),
             ("lwr_bandwidths", Method::Lwr, lwr_bandwidths),
         ] {
             let params = PolicyParams::new(method).check().unwrap();
