@@ -1,7 +1,7 @@
 //! Leave-one-demonstration-out validation picks a known best bandwidth.
 
 use forcegen_generalize::{
-    Coupling, Limits, LwrOptions, Method, MethodParams, PolicyParams, TuneGrid, tune,
+    Coupling, LeaveOneOut, Limits, LwrOptions, Method, MethodParams, PolicyParams, TuneGrid, tune,
 };
 use motion::{Demonstration, Trajectory};
 
@@ -86,4 +86,31 @@ fn too_few_demonstrations_is_an_error() {
     )
     .unwrap_err();
     assert!(e.to_string().contains('3'), "{e}");
+}
+
+/// Folds prepared once give LWR and DLWR the same reports as tuning each from the raw
+/// demonstrations; parameters that would prepare other folds are refused by name.
+#[test]
+fn shared_folds_tune_as_tune_does_and_refuse_other_preparations() {
+    let demos = [demo(0.97), demo(1.0), demo(1.03)];
+    let grid = TuneGrid { bandwidth: vec![0.3, 3.0], ..TuneGrid::default_for(Method::Gwdl) };
+    let params = |method: MethodParams, coupling: Coupling| {
+        PolicyParams::new(method).coupling(coupling).check().unwrap()
+    };
+    let lwr = params(MethodParams::Lwr(LwrOptions::default().fields(20)), Coupling::None);
+    let folds = LeaveOneOut::new(&lwr, &demos).unwrap();
+    assert_eq!(folds.folds(), 3);
+    for method in [
+        MethodParams::Lwr(LwrOptions::default().fields(20)),
+        MethodParams::Dlwr(LwrOptions::default().fields(20)),
+    ] {
+        let p = params(method, Coupling::None);
+        assert_eq!(
+            folds.tune(&p, &grid, Limits::default()).unwrap(),
+            tune(&p, &demos, &grid, Limits::default()).unwrap()
+        );
+    }
+    let full = params(MethodParams::Lwr(LwrOptions::default().fields(20)), Coupling::Full);
+    let e = folds.tune(&full, &grid, Limits::default()).unwrap_err().to_string();
+    assert!(e.contains("coupling differs from the one the folds were prepared with"), "{e}");
 }
