@@ -66,7 +66,8 @@ impl From<AxisPolicy> for AxisPolicyData {
 }
 
 impl AxisPolicy {
-    /// [`TaskPolicy::set_lwpr_cutoff`] on this axis; the derived table is rebuilt.
+    /// [`TaskPolicy::set_lwpr_cutoff`] on this axis (an LWPR axis has no derived table to
+    /// rebuild: only GWDL and DLWR keep one).
     fn set_lwpr_cutoff(&mut self, cutoff: f64) -> Result<()> {
         let AxisModel::Lwpr(model) = &mut self.model else {
             return Err(Error::InvalidParameter {
@@ -79,9 +80,7 @@ impl AxisPolicy {
             axis: self.axis.clone(),
             what: "lwpr",
             source,
-        })?;
-        *self = Self::new(self.axis.clone(), self.model.clone(), self.path.clone())?;
-        Ok(())
+        })
     }
 
     /// The policy of axis `axis` from a fitted model and the average trajectory of its
