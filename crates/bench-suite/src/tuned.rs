@@ -90,15 +90,26 @@ pub fn tuned_table(
         .reference(align::Reference::Index(REFERENCE_DEMO))
         .check()?;
     let folds = generalize::LeaveOneOut::new(&fold_params, raw)?;
-    let rows: Vec<(TunedRow, generalize::TaskPolicy)> = TUNED_ROWS
-        .par_iter()
+    // Both rows are tuned in one pass, so that an LWR and a DLWR candidate with the same
+    // options fit their π once.
+    let requests: Vec<(generalize::CheckedPolicyParams, TuneGrid)> = TUNED_ROWS
+        .iter()
         .map(|&row| {
             let training = training(row)?;
             let method = training.method.method();
-            let params = generalize::PolicyParams::from(training.clone())
+            let params = generalize::PolicyParams::from(training)
                 .reference(align::Reference::Index(REFERENCE_DEMO))
                 .check()?;
-            let validation = folds.tune(&params, &bench_grid(method), config.limits)?;
+            Ok((params, bench_grid(method)))
+        })
+        .collect::<Result<_>>()?;
+    let validations = folds.tune_each(&requests, config.limits);
+    let rows: Vec<(TunedRow, generalize::TaskPolicy)> = TUNED_ROWS
+        .par_iter()
+        .zip(validations)
+        .map(|(&row, validation)| {
+            let validation = validation?;
+            let training = training(row)?;
             let chosen = validation.chosen().method.clone();
             let mut policy = generalize::PolicyParams::from(training.clone())
                 .method(chosen.clone())

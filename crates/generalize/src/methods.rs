@@ -186,7 +186,7 @@ fn fit_lr(
 
 /// LWR on `{s_d, f_d}` with `fields` centres at equal arc-length spacing along `s_av`
 /// in z-units (the LWR baseline, and DLWR's π).
-fn fit_pi(o: &LwrOptions, set: &TrainingSet, axis: usize) -> Result<LwrModel> {
+pub(crate) fn fit_pi(o: &LwrOptions, set: &TrainingSet, axis: usize) -> Result<LwrModel> {
     let a = &set.axes[axis];
     let params = LwrParams::default()
         .fields(o.fields)
@@ -229,7 +229,16 @@ fn fit_gwdl(set: &TrainingSet, axis: usize) -> Result<AxisModel> {
 /// standardizer, the same σ and ridge, and M/2 (at least 1) centres at equal arc-length
 /// spacing along the difference sequences `D^(k1,k2)`, k1 < k2, mirrored (so Δπ(0) = 0).
 fn fit_dlwr(o: &LwrOptions, set: &TrainingSet, axis: usize) -> Result<AxisModel> {
-    let pi = fit_pi(o, set, axis)?;
+    fit_dlwr_given_pi(fit_pi(o, set, axis)?, o, set, axis)
+}
+
+/// DLWR's Δπ fitted beside a π that [`fit_pi`] gave for the same options and axis.
+pub(crate) fn fit_dlwr_given_pi(
+    pi: LwrModel,
+    o: &LwrOptions,
+    set: &TrainingSet,
+    axis: usize,
+) -> Result<AxisModel> {
     let a = &set.axes[axis];
     let params = LwrParams::default()
         .fields((o.fields / 2).max(1))

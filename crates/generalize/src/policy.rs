@@ -10,9 +10,9 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 use crate::inputs::{InputLayout, MAX_INPUTS};
 use crate::limits::{Limits, OutsideData, Status};
-use crate::methods::{AxisModel, Method, fit_axis};
-use crate::nearest::{AveragePath, Cursor};
-use crate::params::{CheckedPolicyParams, TrainingParams};
+use crate::methods::{AxisModel, Method, fit_axis, fit_dlwr_given_pi, fit_pi};
+use crate::nearest::{AveragePath, Cursor, NearestMetric};
+use crate::params::{CheckedPolicyParams, LwrOptions, MethodParams, TrainingParams};
 use crate::training::{DT_TOLERANCE, TrainingSet};
 
 /// The answer of one axis's model to one query, before the policy's limits.
@@ -217,6 +217,11 @@ impl AxisPolicy {
     /// [`Self::predict_unchecked`]). Allocation-free.
     pub fn query_tracked_unchecked(&self, s: &[f64], cursor: &mut Cursor) -> Query {
         let i = self.path.nearest_tracked(s, cursor);
+        self.query_at(s, i)
+    }
+
+    /// The query at `s` with `s_min` = point `i` of `s_av` (`i` in range).
+    fn query_at(&self, s: &[f64], i: usize) -> Query {
         let (force, supported) = self.force_at(s, i);
         Query { force, nearest: i, distance: self.path.z_distance(s, i), supported }
     }
@@ -387,46 +392,174 @@ impl CheckedPolicyParams {
 
     /// Fits a task policy from a prepared [`TrainingSet`] (built with this coupling).
     pub fn fit_set(&self, set: &TrainingSet) -> Result<TaskPolicy> {
-        let training = self.training();
-        let axes: Vec<AxisPolicy> = (0..set.axes.len())
-            .into_par_iter()
-            .map(|i| {
-                let a = &set.axes[i];
-                let model = fit_axis(&training.method, set, i)?;
-                let name = set.layout.axes()[i].clone();
-                let st = regress::Standardizer::fit(a.s.as_mat()).map_err(|source| {
-                    Error::Regress { axis: name.clone(), what: "standardizer", source }
-                })?;
-                let path = AveragePath::new(a.s_av.data.clone(), a.s.cols, training.nearest, st)
-                    .map_err(|reason| Error::AveragePath { axis: name.clone(), reason })?;
-                AxisPolicy::new(name, model, path)
-            })
-            .collect::<Result<_>>()?;
-        let span = |vals: &mut dyn Iterator<Item = f64>| {
-            vals.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)))
-        };
-        let ranges = set
-            .axes
-            .iter()
-            .map(|a| {
-                (0..a.s.cols).map(|c| span(&mut (0..a.s.rows).map(|r| a.s.row(r)[c]))).collect()
-            })
-            .collect();
-        let force_ranges = set.axes.iter().map(|a| span(&mut a.f.iter().copied())).collect();
-        Ok(TaskPolicy {
-            p: Payload {
-                training: training.clone(),
-                limits: Limits::default(),
-                layout: set.layout.clone(),
-                dt: set.dt,
-                ranges,
-                force_ranges,
-                demonstrations: set.k,
-                points: set.n,
-                axes,
-            },
-        })
+        let shared = SharedFits::prepare(&[self.training()], set);
+        fit_with(self.training(), set, &shared)
     }
+
+    /// Fits one task policy for each of `all` from one prepared [`TrainingSet`] (built
+    /// with their coupling), fitting once what they share: the π of LWR and DLWR rows
+    /// with equal [`LwrOptions`](crate::LwrOptions) (DLWR's π is the LWR baseline's
+    /// model), and each axis's standardizer and average path for equal nearest-point
+    /// metrics. Each result is the one [`fit_set`](Self::fit_set) gives for its
+    /// parameters, bit for bit, and fails exactly where that would.
+    ///
+    /// ```no_run
+    /// use forcegen_generalize::{
+    ///     CheckedPolicyParams, Coupling, LwrOptions, MethodParams, PolicyParams, TrainingSet,
+    /// };
+    /// use motion::{ReadOptions, read_demonstration};
+    /// // Demonstrations already on one timeline, as `forcegen align` writes them.
+    /// let aligned = ["aligned1.csv", "aligned2.csv", "aligned3.csv"]
+    ///     .map(|p| read_demonstration(p.as_ref(), &ReadOptions::default()))
+    ///     .into_iter()
+    ///     .collect::<Result<Vec<_>, _>>()?;
+    /// let set = TrainingSet::new(&aligned, &Coupling::Full)?;
+    /// let o = LwrOptions::default();
+    /// let params = [MethodParams::Lwr(o), MethodParams::Dlwr(o)]
+    ///     .map(|m| PolicyParams::new(m).check())
+    ///     .into_iter()
+    ///     .collect::<Result<Vec<_>, _>>()?;
+    /// // One π fit per axis serves both policies.
+    /// let policies = CheckedPolicyParams::fit_set_each(&params, &set);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn fit_set_each(all: &[CheckedPolicyParams], set: &TrainingSet) -> Vec<Result<TaskPolicy>> {
+        let trainings: Vec<&TrainingParams> = all.iter().map(|p| p.training()).collect();
+        let shared = SharedFits::prepare(&trainings, set);
+        trainings.par_iter().map(|t| fit_with(t, set, &shared)).collect()
+    }
+}
+
+/// What several fits on one training set have in common, fitted once per axis. An entry
+/// that failed is `None`: the fit that needs it redoes it, so that its error is its own.
+struct SharedFits {
+    pi: Vec<(LwrOptions, Vec<Option<regress::LwrModel>>)>,
+    paths: Vec<(NearestMetric, Vec<Option<AveragePath>>)>,
+}
+
+impl SharedFits {
+    fn prepare(trainings: &[&TrainingParams], set: &TrainingSet) -> Self {
+        let axes = set.axes.len();
+        let mut pi_options: Vec<LwrOptions> = Vec::new();
+        let mut metrics: Vec<NearestMetric> = Vec::new();
+        for t in trainings {
+            if let MethodParams::Lwr(o) | MethodParams::Dlwr(o) = &t.method
+                && !pi_options.contains(o)
+            {
+                pi_options.push(*o);
+            }
+            if !metrics.contains(&t.nearest) {
+                metrics.push(t.nearest);
+            }
+        }
+        // π fits are shared only where two fits need the same one: a lone fit keeps its
+        // π inside its own per-axis job.
+        let needed = |o: &LwrOptions| {
+            trainings
+                .iter()
+                .filter(
+                    |t| matches!(&t.method, MethodParams::Lwr(u) | MethodParams::Dlwr(u) if u == o),
+                )
+                .count()
+                > 1
+        };
+        pi_options.retain(needed);
+        let pi_models: Vec<Option<regress::LwrModel>> = (0..pi_options.len() * axes)
+            .into_par_iter()
+            .map(|j| fit_pi(&pi_options[j / axes], set, j % axes).ok())
+            .collect();
+        let path_models: Vec<Option<AveragePath>> = (0..metrics.len() * axes)
+            .into_par_iter()
+            .map(|j| axis_path(metrics[j / axes], set, j % axes).ok())
+            .collect();
+        let mut pi_models = pi_models.into_iter();
+        let mut path_models = path_models.into_iter();
+        Self {
+            pi: pi_options
+                .into_iter()
+                .map(|o| (o, pi_models.by_ref().take(axes).collect()))
+                .collect(),
+            paths: metrics
+                .into_iter()
+                .map(|m| (m, path_models.by_ref().take(axes).collect()))
+                .collect(),
+        }
+    }
+
+    fn pi(&self, o: &LwrOptions, axis: usize) -> Option<&regress::LwrModel> {
+        self.pi.iter().find(|(u, _)| u == o).and_then(|(_, m)| m[axis].as_ref())
+    }
+
+    fn path(&self, metric: NearestMetric, axis: usize) -> Option<&AveragePath> {
+        self.paths.iter().find(|(m, _)| *m == metric).and_then(|(_, p)| p[axis].as_ref())
+    }
+}
+
+/// The standardizer of axis `i`'s inputs and its average path in `metric`'s units.
+fn axis_path(metric: NearestMetric, set: &TrainingSet, i: usize) -> Result<AveragePath> {
+    let a = &set.axes[i];
+    let name = &set.layout.axes()[i];
+    let st = regress::Standardizer::fit(a.s.as_mat()).map_err(|source| Error::Regress {
+        axis: name.clone(),
+        what: "standardizer",
+        source,
+    })?;
+    AveragePath::new(a.s_av.data.clone(), a.s.cols, metric, st)
+        .map_err(|reason| Error::AveragePath { axis: name.clone(), reason })
+}
+
+/// One fit of `training` on `set`, taking from `shared` what it holds.
+fn fit_with(
+    training: &TrainingParams,
+    set: &TrainingSet,
+    shared: &SharedFits,
+) -> Result<TaskPolicy> {
+    let axes: Vec<AxisPolicy> = (0..set.axes.len())
+        .into_par_iter()
+        .map(|i| {
+            let model = match &training.method {
+                MethodParams::Lwr(o) => match shared.pi(o, i) {
+                    Some(pi) => AxisModel::Lwr(pi.clone()),
+                    None => fit_axis(&training.method, set, i)?,
+                },
+                MethodParams::Dlwr(o) => match shared.pi(o, i) {
+                    Some(pi) => fit_dlwr_given_pi(pi.clone(), o, set, i)?,
+                    None => fit_axis(&training.method, set, i)?,
+                },
+                method => fit_axis(method, set, i)?,
+            };
+            let path = match shared.path(training.nearest, i) {
+                Some(path) => path.clone(),
+                None => axis_path(training.nearest, set, i)?,
+            };
+            AxisPolicy::new(set.layout.axes()[i].clone(), model, path)
+        })
+        .collect::<Vec<Result<AxisPolicy>>>()
+        // The first axis that failed, whichever finished first.
+        .into_iter()
+        .collect::<Result<_>>()?;
+    let span = |vals: &mut dyn Iterator<Item = f64>| {
+        vals.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)))
+    };
+    let ranges = set
+        .axes
+        .iter()
+        .map(|a| (0..a.s.cols).map(|c| span(&mut (0..a.s.rows).map(|r| a.s.row(r)[c]))).collect())
+        .collect();
+    let force_ranges = set.axes.iter().map(|a| span(&mut a.f.iter().copied())).collect();
+    Ok(TaskPolicy {
+        p: Payload {
+            training: training.clone(),
+            limits: Limits::default(),
+            layout: set.layout.clone(),
+            dt: set.dt,
+            ranges,
+            force_ranges,
+            demonstrations: set.k,
+            points: set.n,
+            axes,
+        },
+    })
 }
 
 /// What [`TaskPolicy::step`] keeps between control-loop steps: one Eq. 9 cursor per axis
@@ -594,8 +727,60 @@ impl TaskPolicy {
     /// to the demonstrated data and the [`Status`]. A non-finite sample or force is an
     /// error naming the axis.
     pub fn force_profile(&self, desired: &Trajectory) -> Result<ForceProfile> {
+        self.profile(desired, None)
+    }
+
+    /// The Eq. 9 answers along `desired`, per axis: the index of `s_min` that
+    /// [`TaskPolicy::force_profile`]'s tracked search finds at each sample.
+    pub(crate) fn nearest_along(&self, desired: &Trajectory) -> Result<Vec<Vec<usize>>> {
+        let map = self.check_desired(desired)?;
+        let mut rows = Vec::new();
+        Ok((0..self.p.axes.len())
+            .map(|i| {
+                rows.clear();
+                self.p.layout.rows_of(i, desired, &map, &mut rows);
+                let pol = &self.p.axes[i];
+                let mut cursor = Cursor::default();
+                rows.chunks_exact(pol.n_inputs())
+                    .map(|s| pol.path.nearest_tracked(s, &mut cursor))
+                    .collect()
+            })
+            .collect())
+    }
+
+    /// [`TaskPolicy::force_profile`] with Eq. 9's answers given: `nearest` from
+    /// [`TaskPolicy::nearest_along`] of a policy fitted on the same training set with the
+    /// same nearest-point metric (so with the same average paths), on the same `desired`.
+    pub(crate) fn force_profile_given_nearest(
+        &self,
+        desired: &Trajectory,
+        nearest: &[Vec<usize>],
+    ) -> Result<ForceProfile> {
+        self.profile(desired, Some(nearest))
+    }
+
+    fn profile(
+        &self,
+        desired: &Trajectory,
+        nearest: Option<&[Vec<usize>]>,
+    ) -> Result<ForceProfile> {
         let map = self.check_desired(desired)?;
         let n = desired.len();
+        if let Some(nearest) = nearest {
+            let points = |i: usize| self.p.axes[i].path.len();
+            if nearest.len() != self.p.axes.len()
+                || nearest
+                    .iter()
+                    .enumerate()
+                    .any(|(i, a)| a.len() != n || a.iter().any(|&k| k >= points(i)))
+            {
+                return Err(Error::DimensionMismatch {
+                    what: "given Eq. 9 answers".into(),
+                    expected: n,
+                    found: nearest.first().map_or(0, Vec::len),
+                });
+            }
+        }
         let mut prof = ForceProfile {
             axes: self.axes().to_vec(),
             t: desired.t().to_vec(),
@@ -611,8 +796,11 @@ impl TaskPolicy {
             let (mut f, mut d, mut st) =
                 (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
             let mut cursor = Cursor::default();
-            for s in rows.chunks_exact(p) {
-                let q = pol.query_tracked_unchecked(s, &mut cursor);
+            for (j, s) in rows.chunks_exact(p).enumerate() {
+                let q = match nearest {
+                    Some(nearest) => pol.query_at(s, nearest[i][j]),
+                    None => pol.query_tracked_unchecked(s, &mut cursor),
+                };
                 let out = self.limit(i, s, q)?;
                 f.push(out.force);
                 d.push(out.distance);

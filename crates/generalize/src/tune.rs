@@ -268,6 +268,101 @@ impl LeaveOneOut {
         grid: &TuneGrid,
         limits: Limits,
     ) -> Result<TuneReport> {
+        let mut reports = self.tune_each(&[(params.clone(), grid.clone())], limits);
+        // One request gives one report.
+        reports.swap_remove(0)
+    }
+
+    /// [`LeaveOneOut::tune`] for several methods (or grids) at once, one report each, in
+    /// order. Every fold fits all their candidates together with
+    /// [`CheckedPolicyParams::fit_set_each`], so what candidates share is fitted once: an
+    /// LWR and a DLWR candidate with equal options share their π. Each report is the one
+    /// [`LeaveOneOut::tune`] gives for its request.
+    pub fn tune_each(
+        &self,
+        requests: &[(CheckedPolicyParams, TuneGrid)],
+        limits: Limits,
+    ) -> Vec<Result<TuneReport>> {
+        let checked: Vec<Result<()>> =
+            requests.iter().map(|(params, _)| self.check_prepared_like(params)).collect();
+        let candidates: Vec<Vec<MethodParams>> = requests
+            .iter()
+            .map(|(params, grid)| grid.candidates(&params.training().method))
+            .collect();
+        // Every candidate of every request that was prepared like the folds, flattened:
+        // (request, candidate, its parameters or why they are not valid).
+        let mut flat: Vec<(usize, usize, std::result::Result<CheckedPolicyParams, String>)> =
+            Vec::new();
+        for (r, (params, _)) in requests.iter().enumerate() {
+            if checked[r].is_err() {
+                continue;
+            }
+            for (c, method) in candidates[r].iter().enumerate() {
+                let p = PolicyParams::from(params.training().clone())
+                    .method(method.clone())
+                    .alignment(self.alignment.clone())
+                    .check()
+                    .map_err(|e| e.to_string());
+                flat.push((r, c, p));
+            }
+        }
+        let valid: Vec<CheckedPolicyParams> =
+            flat.iter().filter_map(|(_, _, p)| p.as_ref().ok().cloned()).collect();
+        // rmse[fold][k]: the k-th valid candidate's per-axis RMSE on held-out `fold`, or
+        // its failure. Folds run one after the other: a fold's policies are all held at
+        // once, and the candidates within it are parallel enough.
+        let rmse: Vec<Vec<std::result::Result<Vec<f64>, String>>> = (0..self.folds())
+            .map(|fold| {
+                let held = &self.prepared[fold];
+                let policies = CheckedPolicyParams::fit_set_each(&valid, &self.sets[fold]);
+                // Candidates with one nearest-point metric share this fold's average
+                // paths, so Eq. 9's answers along the held-out motion are found once.
+                let mut metrics: Vec<(crate::NearestMetric, Option<Vec<Vec<usize>>>)> = Vec::new();
+                for policy in policies.iter().flatten() {
+                    let metric = policy.training().nearest;
+                    if !metrics.iter().any(|(m, _)| *m == metric) {
+                        metrics.push((metric, policy.nearest_along(held.trajectory()).ok()));
+                    }
+                }
+                policies
+                    .into_par_iter()
+                    .map(|policy| {
+                        let policy = policy.and_then(|mut p| {
+                            p.set_limits(limits)?;
+                            Ok(p)
+                        });
+                        held_out_rmse(policy, held, &metrics).map_err(|e| e.to_string())
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut scores: Vec<Vec<CandidateScore>> =
+            candidates.iter().map(|c| Vec::with_capacity(c.len())).collect();
+        let mut k = 0;
+        for (r, c, p) in &flat {
+            let method = candidates[*r][*c].clone();
+            let per_fold: std::result::Result<Vec<Vec<f64>>, String> = match p {
+                Err(e) => Err(e.clone()),
+                Ok(_) => {
+                    let folds = rmse.iter().map(|f| f[k].clone()).collect();
+                    k += 1;
+                    folds
+                }
+            };
+            scores[*r].push(candidate_score(method, per_fold));
+        }
+        checked
+            .into_iter()
+            .zip(scores)
+            .map(|(checked, scores)| {
+                checked?;
+                report(self.prepared[0].axes().to_vec(), self.folds(), scores)
+            })
+            .collect()
+    }
+
+    /// Whether `params` prepares demonstrations as these folds were prepared.
+    fn check_prepared_like(&self, params: &CheckedPolicyParams) -> Result<()> {
         let training = params.training();
         let differs = if training.derivatives != self.training.derivatives {
             Some("derivatives")
@@ -278,8 +373,9 @@ impl LeaveOneOut {
         } else {
             None
         };
-        if let Some(setting) = differs {
-            return Err(Error::InvalidParameter {
+        match differs {
+            None => Ok(()),
+            Some(setting) => Err(Error::InvalidParameter {
                 name: "folds".into(),
                 value: setting.into(),
                 reason: format!(
@@ -287,9 +383,8 @@ impl LeaveOneOut {
                      prepared with: prepare the folds with these parameters",
                     training.method.method()
                 ),
-            });
+            }),
         }
-        score_grid(&self.prepared, &self.sets, training, &self.alignment, grid, limits)
     }
 }
 
@@ -299,7 +394,7 @@ impl LeaveOneOut {
 /// the medoid of the rest), a policy is fitted with each candidate (limits `limits`) and
 /// its force profile along demonstration i's own motion is compared with demonstration
 /// i's recorded force. Needs at least three demonstrations (each fit needs two).
-/// Deterministic: folds and candidates run in parallel, results in grid order.
+/// Deterministic: candidates run in parallel, results in grid order.
 pub fn tune(
     params: &CheckedPolicyParams,
     demos: &[Demonstration],
@@ -309,70 +404,62 @@ pub fn tune(
     LeaveOneOut::new(params, demos)?.tune(params, grid, limits)
 }
 
-/// Fits and scores every candidate of `grid` on prepared folds.
-fn score_grid(
-    prepared: &[Demonstration],
-    sets: &[TrainingSet],
-    training: &crate::params::TrainingParams,
-    alignment: &crate::params::Alignment,
-    grid: &TuneGrid,
-    limits: Limits,
-) -> Result<TuneReport> {
-    let candidates = grid.candidates(&training.method);
-    let jobs: Vec<(usize, usize)> =
-        (0..candidates.len()).flat_map(|c| (0..prepared.len()).map(move |f| (c, f))).collect();
-    // A candidate's own failure (its options do not fit this data) is recorded, not
-    // returned: one bad corner of the grid must not hide the scores of the rest.
-    let rmse: Vec<Result<Vec<f64>>> = jobs
-        .par_iter()
-        .map(|&(c, fold)| -> Result<Vec<f64>> {
-            let candidate = PolicyParams::from(training.clone())
-                .method(candidates[c].clone())
-                .alignment(alignment.clone())
-                .check()?;
-            let mut policy = candidate.fit_set(&sets[fold])?;
-            policy.set_limits(limits)?;
-            let held = &prepared[fold];
-            let profile = policy.force_profile(held.trajectory())?;
-            Ok(profile
-                .force
-                .iter()
-                .enumerate()
-                .map(|(axis, f)| {
-                    let g = held.force(axis);
-                    let s: f64 = f.iter().zip(g).map(|(a, b)| (a - b) * (a - b)).sum();
-                    (s / f.len() as f64).sqrt()
-                })
-                .collect())
-        })
-        .collect();
-    let folds = prepared.len();
-    let scores: Vec<CandidateScore> = candidates
-        .into_iter()
+/// The force RMSE per axis of `policy` along the held-out demonstration's own motion,
+/// with Eq. 9's answers from `nearest` where it holds them for the policy's metric.
+fn held_out_rmse(
+    policy: Result<crate::TaskPolicy>,
+    held: &Demonstration,
+    nearest: &[(crate::NearestMetric, Option<Vec<Vec<usize>>>)],
+) -> Result<Vec<f64>> {
+    let policy = policy?;
+    let given = nearest.iter().find(|(m, _)| *m == policy.training().nearest);
+    let profile = match given {
+        Some((_, Some(nearest))) => {
+            policy.force_profile_given_nearest(held.trajectory(), nearest)?
+        }
+        _ => policy.force_profile(held.trajectory())?,
+    };
+    Ok(profile
+        .force
+        .iter()
         .enumerate()
-        .map(|(c, method)| {
-            let per_fold: std::result::Result<Vec<Vec<f64>>, &Error> =
-                rmse[c * folds..(c + 1) * folds].iter().map(|r| r.as_ref().cloned()).collect();
-            let per_fold = match per_fold {
-                Ok(per_fold) => per_fold,
-                Err(e) => {
-                    return CandidateScore {
-                        method,
-                        rmse: Vec::new(),
-                        mean_rmse: Vec::new(),
-                        score: f64::INFINITY,
-                        failure: Some(e.to_string()),
-                    };
-                }
-            };
-            let axes = per_fold.first().map_or(0, Vec::len);
-            let mean_rmse: Vec<f64> = (0..axes)
-                .map(|a| per_fold.iter().map(|r| r[a]).sum::<f64>() / folds as f64)
-                .collect();
-            let score = mean_rmse.iter().sum::<f64>() / axes.max(1) as f64;
-            CandidateScore { method, rmse: per_fold, mean_rmse, score, failure: None }
+        .map(|(axis, f)| {
+            let g = held.force(axis);
+            let s: f64 = f.iter().zip(g).map(|(a, b)| (a - b) * (a - b)).sum();
+            (s / f.len() as f64).sqrt()
         })
-        .collect();
+        .collect())
+}
+
+/// A candidate's score from its per-fold RMSEs, or its failure (a candidate's own failure
+/// is recorded, not returned: one bad corner of the grid must not hide the rest).
+fn candidate_score(
+    method: MethodParams,
+    per_fold: std::result::Result<Vec<Vec<f64>>, String>,
+) -> CandidateScore {
+    let per_fold = match per_fold {
+        Ok(per_fold) => per_fold,
+        Err(e) => {
+            return CandidateScore {
+                method,
+                rmse: Vec::new(),
+                mean_rmse: Vec::new(),
+                score: f64::INFINITY,
+                failure: Some(e),
+            };
+        }
+    };
+    let folds = per_fold.len();
+    let axes = per_fold.first().map_or(0, Vec::len);
+    let mean_rmse: Vec<f64> =
+        (0..axes).map(|a| per_fold.iter().map(|r| r[a]).sum::<f64>() / folds as f64).collect();
+    let score = mean_rmse.iter().sum::<f64>() / axes.max(1) as f64;
+    CandidateScore { method, rmse: per_fold, mean_rmse, score, failure: None }
+}
+
+/// The report of scored candidates: the lowest finite score, the first in grid order on
+/// a tie.
+fn report(axes: Vec<String>, folds: usize, scores: Vec<CandidateScore>) -> Result<TuneReport> {
     let best = scores
         .iter()
         .enumerate()
@@ -396,12 +483,7 @@ fn score_grid(
                 None => "no candidate gave a finite validation score".into(),
             },
         })?;
-    Ok(TuneReport {
-        axes: prepared[0].axes().to_vec(),
-        demonstrations: folds,
-        candidates: scores,
-        best,
-    })
+    Ok(TuneReport { axes, demonstrations: folds, candidates: scores, best })
 }
 
 #[cfg(test)]

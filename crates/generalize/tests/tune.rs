@@ -1,9 +1,11 @@
-//! Leave-one-demonstration-out validation picks a known best bandwidth.
+//! Leave-one-demonstration-out validation picks a known best bandwidth; fits and folds
+//! that share their work give what each would give alone.
 
 use forcegen_generalize::{
-    Coupling, LeaveOneOut, Limits, LwrOptions, Method, MethodParams, PolicyParams, TuneGrid, tune,
+    CheckedPolicyParams, Coupling, LeaveOneOut, Limits, LwrOptions, Method, MethodParams,
+    NearestMetric, PolicyParams, TrainingSet, TuneGrid, tune,
 };
-use motion::{Demonstration, Trajectory};
+use motion::{Demonstration, SavitzkyGolay, Trajectory};
 
 /// A plunge to depth `scale`·8 mm and a stroke, with a force that depends on the depth
 /// through a sine with about three periods over the demonstrated depths: a model needs a
@@ -113,4 +115,86 @@ fn shared_folds_tune_as_tune_does_and_refuse_other_preparations() {
     let full = params(MethodParams::Lwr(LwrOptions::default().fields(20)), Coupling::Full);
     let e = folds.tune(&full, &grid, Limits::default()).unwrap_err().to_string();
     assert!(e.contains("coupling differs from the one the folds were prepared with"), "{e}");
+}
+
+/// Fits made together share π (LWR and DLWR with equal options) and the average paths
+/// (equal metrics), and each is still byte for byte the fit made alone, failures included.
+#[test]
+fn fits_made_together_are_the_fits_made_alone() {
+    let sg = SavitzkyGolay::default();
+    let demos = [demo(0.97), demo(1.0), demo(1.03)]
+        .map(|d| d.with_derivatives(motion::DerivativeMode::Recompute, &sg).unwrap());
+    let set = TrainingSet::new(&demos, &Coupling::None).unwrap();
+    let o = LwrOptions::default().fields(20).bandwidth(0.3);
+    let params: Vec<CheckedPolicyParams> = [
+        (MethodParams::Lwr(o), NearestMetric::Raw),
+        (MethodParams::Dlwr(o), NearestMetric::Raw),
+        (MethodParams::Dlwr(o), NearestMetric::Standardized),
+        (MethodParams::Dlwr(o.bandwidth(3.0)), NearestMetric::Raw),
+        // This data's acceleration is constant along x_p: LR, and so GWDL, cannot fit it.
+        (MethodParams::Gwdl, NearestMetric::Standardized),
+        // No receptive field sees enough samples: both ways fail, with one message.
+        (MethodParams::Lwr(o.fields(40).bandwidth(0.005)), NearestMetric::Raw),
+        (MethodParams::Dlwr(o.fields(40).bandwidth(0.005)), NearestMetric::Raw),
+    ]
+    .into_iter()
+    .map(|(m, nearest)| {
+        PolicyParams::new(m).coupling(Coupling::None).nearest(nearest).check().unwrap()
+    })
+    .collect();
+    let together = CheckedPolicyParams::fit_set_each(&params, &set);
+    assert_eq!(together.len(), params.len());
+    for (p, t) in params.iter().zip(&together) {
+        match (p.fit_set(&set), t) {
+            (Ok(alone), Ok(t)) => assert_eq!(t.to_bytes(), alone.to_bytes()),
+            (Err(alone), Err(t)) => assert_eq!(t.to_string(), alone.to_string()),
+            (alone, t) => panic!("{:?}: alone {alone:?}, together {t:?}", p.training().method),
+        }
+    }
+    assert!(together[..4].iter().all(Result::is_ok));
+    assert!(together[4..].iter().all(Result::is_err));
+    assert!(together[5].as_ref().unwrap_err().to_string().contains("receptive field"));
+}
+
+/// Tuning LWR and DLWR in one pass gives each the report of tuning it alone, and each
+/// score is that of a policy fitted on the other demonstrations and run along the held-out
+/// one; a request prepared otherwise fails alone.
+#[test]
+fn tuning_together_is_tuning_each_and_each_score_is_a_held_out_fit() {
+    let demos = [demo(0.97), demo(1.0), demo(1.03)];
+    let grid = TuneGrid { bandwidth: vec![0.3, 3.0], ..TuneGrid::default_for(Method::Gwdl) };
+    let params = |method: MethodParams, coupling: Coupling| {
+        PolicyParams::new(method).coupling(coupling).check().unwrap()
+    };
+    let o = LwrOptions::default().fields(20);
+    let lwr = params(MethodParams::Lwr(o), Coupling::None);
+    let dlwr = params(MethodParams::Dlwr(o), Coupling::None);
+    let full = params(MethodParams::Lwr(o), Coupling::Full);
+    let folds = LeaveOneOut::new(&lwr, &demos).unwrap();
+    let requests =
+        [(lwr.clone(), grid.clone()), (dlwr.clone(), grid.clone()), (full.clone(), grid.clone())];
+    let reports = folds.tune_each(&requests, Limits::default());
+    assert_eq!(reports.len(), 3);
+    for (r, (p, g)) in reports.iter().zip(&requests).take(2) {
+        assert_eq!(r.as_ref().unwrap(), &folds.tune(p, g, Limits::default()).unwrap());
+    }
+    assert!(reports[2].as_ref().unwrap_err().to_string().contains("coupling differs"));
+
+    // DLWR with σ = 0.3 on fold 1, from its definition.
+    let sg = SavitzkyGolay::default();
+    let held = demos[1].clone().with_derivatives(dlwr.training().derivatives, &sg).unwrap();
+    let rest = [demos[0].clone(), demos[2].clone()];
+    let policy =
+        params(MethodParams::Dlwr(o.bandwidth(0.3)), Coupling::None).fit(&rest).unwrap().policy;
+    let profile = policy.force_profile(held.trajectory()).unwrap();
+    let rmse: Vec<f64> = (0..2)
+        .map(|axis| {
+            let f = &profile.force[axis];
+            let s: f64 = f.iter().zip(held.force(axis)).map(|(a, b)| (a - b) * (a - b)).sum();
+            (s / f.len() as f64).sqrt()
+        })
+        .collect();
+    let dlwr_report = reports[1].as_ref().unwrap();
+    assert_eq!(dlwr_report.candidates[0].method, MethodParams::Dlwr(o.bandwidth(0.3)));
+    assert_eq!(dlwr_report.candidates[0].rmse[1], rmse);
 }
