@@ -221,8 +221,9 @@ pub struct SetResult {
     pub reference_force: Vec<[Vec<f64>; 2]>,
     /// `cells[case][row]`.
     pub cells: Vec<Vec<Cell>>,
-    /// The demonstrations aligned onto demonstration 3, as every row learned from them.
-    pub aligned: Vec<Demonstration>,
+    /// The demonstrations aligned onto demonstration 3, as every row learned from them,
+    /// with their warping paths.
+    pub aligned: align::Aligned,
 }
 
 /// One (case, row): its profile, its ideal execution and its noisy scores.
@@ -490,7 +491,7 @@ pub fn run_cases(
         phases,
         reference_force,
         cells,
-        aligned: aligned.demonstrations,
+        aligned,
     })
 }
 

@@ -89,7 +89,8 @@ pub fn tuned_table(
     let fold_params = generalize::PolicyParams::from(training(TUNED_ROWS[0])?)
         .reference(align::Reference::Index(REFERENCE_DEMO))
         .check()?;
-    let folds = generalize::LeaveOneOut::new(&fold_params, raw)?;
+    // The folds that keep demonstration 3 are Table 1's alignment without the held-out one.
+    let folds = generalize::LeaveOneOut::with_alignment(&fold_params, raw, &set.aligned)?;
     // Both rows are tuned in one pass, so that an LWR and a DLWR candidate with the same
     // options fit their π once.
     let requests: Vec<(generalize::CheckedPolicyParams, TuneGrid)> = TUNED_ROWS
@@ -114,7 +115,7 @@ pub fn tuned_table(
             let mut policy = generalize::PolicyParams::from(training.clone())
                 .method(chosen.clone())
                 .check()?
-                .fit_aligned(&set.aligned)?;
+                .fit_aligned(&set.aligned.demonstrations)?;
             policy.set_limits(config.limits)?;
             Ok((TunedRow { row: row.name(), default: training.method, chosen, validation }, policy))
         })

@@ -218,6 +218,32 @@ impl LeaveOneOut {
     /// out becomes the medoid of the rest). Needs at least three demonstrations (each fit
     /// needs two).
     pub fn new(params: &CheckedPolicyParams, demos: &[Demonstration]) -> Result<Self> {
+        Self::build(params, demos, None)
+    }
+
+    /// [`LeaveOneOut::new`], reusing `aligned`: the alignment of all of `demos` that
+    /// `params` makes (the [`Fitted::aligned`](crate::Fitted) of
+    /// [`CheckedPolicyParams::fit`] on `demos`). With a reference index and a
+    /// normalization that is not pooled, every demonstration is warped onto the reference
+    /// on its own, so a fold that keeps the reference is the full alignment without the
+    /// held-out demonstration: only the fold that holds out the reference is aligned
+    /// again. Otherwise every fold is aligned, as `new` does. Either way the folds are
+    /// `new`'s, bit for bit. An `aligned` with another number of demonstrations, another
+    /// reference, or a reference that is not the reference demonstration as `params`
+    /// prepares it, is an error.
+    pub fn with_alignment(
+        params: &CheckedPolicyParams,
+        demos: &[Demonstration],
+        aligned: &align::Aligned,
+    ) -> Result<Self> {
+        Self::build(params, demos, Some(aligned))
+    }
+
+    fn build(
+        params: &CheckedPolicyParams,
+        demos: &[Demonstration],
+        full: Option<&align::Aligned>,
+    ) -> Result<Self> {
         if demos.len() < 3 {
             return Err(Error::TooFewDemonstrations { found: demos.len(), required: 3 });
         }
@@ -234,9 +260,49 @@ impl LeaveOneOut {
             })
             .collect::<Result<_>>()?;
         let alignment = params.alignment();
+        let reusable = match (full, &alignment.reference) {
+            (Some(full), Reference::Index(r)) => {
+                let wrong = |reason: String| Error::InvalidParameter {
+                    name: "aligned".into(),
+                    value: format!(
+                        "{} demonstrations onto {}",
+                        full.demonstrations.len(),
+                        full.reference
+                    ),
+                    reason,
+                };
+                if full.demonstrations.len() != prepared.len() {
+                    return Err(wrong(format!(
+                        "not an alignment of these {} demonstrations",
+                        prepared.len()
+                    )));
+                }
+                if full.reference != *r || full.demonstrations.get(*r) != prepared.get(*r) {
+                    return Err(wrong(format!(
+                        "its reference is not demonstration {r} as these parameters \
+                         prepare it"
+                    )));
+                }
+                (alignment.options.dtw.normalization != align::Normalization::Pooled)
+                    .then_some((full, *r))
+            }
+            _ => None,
+        };
         let sets: Vec<TrainingSet> = (0..prepared.len())
             .into_par_iter()
             .map(|held| {
+                if let Some((full, r)) = reusable
+                    && held != r
+                {
+                    let rest: Vec<Demonstration> = full
+                        .demonstrations
+                        .iter()
+                        .enumerate()
+                        .filter(|(k, _)| *k != held)
+                        .map(|(_, d)| d.clone())
+                        .collect();
+                    return TrainingSet::new(&rest, &training.coupling);
+                }
                 let rest: Vec<Demonstration> = prepared
                     .iter()
                     .enumerate()
@@ -250,6 +316,8 @@ impl LeaveOneOut {
                 )?;
                 TrainingSet::new(&aligned.demonstrations, &training.coupling)
             })
+            .collect::<Vec<Result<TrainingSet>>>()
+            .into_iter()
             .collect::<Result<_>>()?;
         Ok(Self { prepared, sets, training: training.clone(), alignment: alignment.clone() })
     }

@@ -198,3 +198,31 @@ fn tuning_together_is_tuning_each_and_each_score_is_a_held_out_fit() {
     assert_eq!(dlwr_report.candidates[0].method, MethodParams::Dlwr(o.bandwidth(0.3)));
     assert_eq!(dlwr_report.candidates[0].rmse[1], rmse);
 }
+
+/// Folds cut from the full alignment onto a reference index are the folds aligned one by
+/// one; an alignment of other demonstrations or onto another reference is refused.
+#[test]
+fn folds_from_the_full_alignment_are_the_folds_aligned_anew() {
+    let demos = [demo(0.97), demo(1.0), demo(1.03), demo(1.06)];
+    let grid = TuneGrid { bandwidth: vec![0.3], ..TuneGrid::default_for(Method::Gwdl) };
+    let dlwr = MethodParams::Dlwr(LwrOptions::default().fields(20));
+    let params = |reference: usize| {
+        PolicyParams::new(dlwr.clone())
+            .coupling(Coupling::None)
+            .reference(align::Reference::Index(reference))
+            .check()
+            .unwrap()
+    };
+    let p = params(1);
+    let full = p.fit(&demos).unwrap().aligned;
+    let cut = LeaveOneOut::with_alignment(&p, &demos, &full).unwrap();
+    let anew = LeaveOneOut::new(&p, &demos).unwrap();
+    assert_eq!(
+        cut.tune(&p, &grid, Limits::default()).unwrap(),
+        anew.tune(&p, &grid, Limits::default()).unwrap()
+    );
+    let e = LeaveOneOut::with_alignment(&params(2), &demos, &full).unwrap_err().to_string();
+    assert!(e.contains("reference is not demonstration 2"), "{e}");
+    let e = LeaveOneOut::with_alignment(&p, &demos[..3], &full).unwrap_err().to_string();
+    assert!(e.contains("not an alignment of these 3 demonstrations"), "{e}");
+}
