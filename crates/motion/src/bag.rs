@@ -367,6 +367,118 @@ fn check_record_bounds(bytes: &[u8]) -> std::result::Result<(), String> {
     Ok(())
 }
 
+/// Checks that every string the `mcap` reader (0.26) will parse fits in its record: the
+/// reader reserves a string's declared length (a u32, up to 4 GiB) before it reads the
+/// bytes, so one corrupt length field would ask for gigabytes, which a small robot
+/// computer refuses with an abort. Walks the records as the reader yields them, those
+/// inside compressed chunks included (same options, so the same limits), and checks each
+/// string field of the records that have them. An error of the reader itself ends the
+/// walk: the reading pass reports it. Returns a description of the first offending
+/// record: its number in read order, its kind and the lengths.
+fn check_string_lengths(
+    bytes: &[u8],
+    options: mcap::sans_io::LinearReaderOptions,
+) -> std::result::Result<(), String> {
+    use mcap::sans_io::LinearReadEvent;
+    let mut reader = mcap::sans_io::LinearReader::new_with_options(options);
+    let mut at = 0;
+    let mut record = 0u64;
+    while let Some(event) = reader.next_event() {
+        match event {
+            Err(_) => return Ok(()),
+            Ok(LinearReadEvent::ReadRequest(need)) => {
+                let take = need.min(bytes.len() - at);
+                reader.insert(take).copy_from_slice(&bytes[at..at + take]);
+                reader.notify_read(take);
+                at += take;
+            }
+            Ok(LinearReadEvent::Record { opcode, data }) => {
+                record += 1;
+                record_strings_fit(opcode, data).map_err(|(kind, len, left)| {
+                    format!(
+                        "record {record} (a {kind} record) declares a string of {len} bytes \
+                         where {left} bytes of the record remain: a corrupt length field"
+                    )
+                })?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// One field of a record's fixed layout, as far as its strings.
+#[derive(Clone, Copy)]
+enum Field {
+    /// A fixed-size field of this many bytes.
+    Fixed(usize),
+    /// A u32 length and that many bytes, read into a reserved buffer.
+    Str,
+    /// A u32 byte length and string key–value pairs within it.
+    StrMap,
+    /// A u32 byte length and fixed-size entries within it (no strings).
+    FixedMap,
+}
+
+/// Whether the strings of one record (opcode `op`, body `body`) fit in it; else the
+/// record's kind, the declared length and the bytes left. A field that is cut short
+/// ends the check: the reader reports it without reserving anything.
+fn record_strings_fit(op: u8, body: &[u8]) -> std::result::Result<(), (&'static str, u32, usize)> {
+    use Field::{Fixed, FixedMap, Str, StrMap};
+    let (kind, layout): (&str, &[Field]) = match op {
+        0x01 => ("header", &[Str, Str]),
+        0x03 => ("schema", &[Fixed(2), Str, Str]),
+        0x04 => ("channel", &[Fixed(4), Str, Str, StrMap]),
+        0x06 => ("chunk", &[Fixed(28), Str]),
+        0x08 => ("chunk index", &[Fixed(32), FixedMap, Fixed(8), Str]),
+        0x09 => ("attachment", &[Fixed(16), Str, Str]),
+        0x0A => ("attachment index", &[Fixed(40), Str, Str]),
+        0x0C => ("metadata", &[Str, StrMap]),
+        0x0D => ("metadata index", &[Fixed(16), Str]),
+        _ => return Ok(()),
+    };
+    let u32_at = |at: usize| -> Option<u32> {
+        Some(u32::from_le_bytes(body.get(at..at.checked_add(4)?)?.try_into().ok()?))
+    };
+    // The position after the string at `at`, or why it does not fit.
+    let string = |at: usize| -> std::result::Result<Option<usize>, (&'static str, u32, usize)> {
+        let Some(len) = u32_at(at) else { return Ok(None) };
+        let left = body.len() - (at + 4);
+        if len as usize > left {
+            return Err((kind, len, left));
+        }
+        Ok(Some(at + 4 + len as usize))
+    };
+    let mut at = 0;
+    for field in layout {
+        match *field {
+            Fixed(n) => at += n,
+            Str => match string(at)? {
+                Some(next) => at = next,
+                None => return Ok(()),
+            },
+            FixedMap => {
+                let Some(map_len) = u32_at(at) else { return Ok(()) };
+                at = (at + 4).saturating_add(map_len as usize);
+            }
+            StrMap => {
+                let Some(map_len) = u32_at(at) else { return Ok(()) };
+                let start = at + 4;
+                let end = start.saturating_add(map_len as usize);
+                at = start;
+                while at < end {
+                    let Some(after_key) = string(at)? else { return Ok(()) };
+                    let Some(after_value) = string(after_key)? else { return Ok(()) };
+                    at = after_value;
+                }
+            }
+        }
+        if at > body.len() {
+            return Ok(());
+        }
+    }
+    Ok(())
+}
+
 /// Every message of the bag `bytes` (read from `path`, which errors name), in file
 /// order, passed to `each(topic, type, encoding, log_time, data)`.
 fn for_each_message(
@@ -380,6 +492,7 @@ fn for_each_message(
     let options = mcap::sans_io::LinearReaderOptions::default()
         .with_validate_chunk_crcs(true)
         .with_record_length_limit(record_length_limit(bytes.len()));
+    check_string_lengths(bytes, options.clone()).map_err(|m| bag_err(path, None, None, m))?;
     let messages = mcap::io::MessageReader::new_with_options(bytes, options);
     for (read, m) in (0u64..).zip(messages) {
         let m = m.map_err(|e| mcap_err(path, bytes, read, &e))?;

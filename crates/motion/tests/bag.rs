@@ -280,3 +280,35 @@ fn options_are_checked() {
     let e = import_bag(&dir.path().join("none.mcap"), &opts()).unwrap_err();
     assert!(matches!(e, Error::Io { .. }), "{e}");
 }
+
+/// A string length field made huge (the topic of every channel record, in a chunk and in
+/// the summary) is refused before the `mcap` reader reserves that many bytes.
+#[test]
+fn a_corrupt_string_length_is_refused_before_anything_is_reserved() {
+    let dir = tempfile::tempdir().unwrap();
+    let topics = ros2_bag::demo_topics(1.0, 2.0, 1000.0, 250.0, 2_000, false);
+    let topic = b"/ft_sensor/wrench";
+    let mut needle = (topic.len() as u32).to_le_bytes().to_vec();
+    needle.extend_from_slice(topic);
+    for c in [Compress::None, Compress::Zstd] {
+        let mut bytes = ros2_bag::mcap_bytes(&topics, c);
+        let hits: Vec<usize> =
+            (0..bytes.len() - needle.len()).filter(|&i| bytes[i..].starts_with(&needle)).collect();
+        assert!(!hits.is_empty(), "{c:?}");
+        for i in hits {
+            bytes[i..i + 4].copy_from_slice(&0xFFFF_FFF0u32.to_le_bytes());
+        }
+        let path = write(dir.path(), "huge-string.mcap", &bytes);
+        for msg in [
+            import_bag(&path, &opts()).unwrap_err().to_string(),
+            list_bag_topics(&path).unwrap_err().to_string(),
+        ] {
+            assert!(
+                msg.contains("huge-string.mcap")
+                    && msg.contains("a channel record")
+                    && msg.contains("string of 4294967280 bytes"),
+                "{c:?}: {msg}"
+            );
+        }
+    }
+}
