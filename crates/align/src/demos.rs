@@ -160,6 +160,12 @@ pub struct Aligned {
 /// One aligned demonstration, its path and its distance to the reference.
 type Warped = (Demonstration, Vec<(usize, usize)>, f64);
 
+/// Results made in parallel, in order, or the error of the first that failed in input
+/// order (not whichever thread failed first), so that the message is the same every run.
+fn in_order<T>(results: Vec<Result<T>>) -> Result<Vec<T>> {
+    results.into_iter().collect()
+}
+
 /// Every channel of a demonstration, row-major n × 4A: x, v, a, f of each axis.
 fn full_matrix(d: &Demonstration) -> Vec<f64> {
     let axes = d.axes().len();
@@ -383,25 +389,26 @@ pub fn align_demonstrations_with_progress(
             let n = avg.len() / width;
             for _ in 0..iterations {
                 let avg_feat = prep.apply(features(&avg, a, &kinds));
-                let parts: Vec<(Vec<f64>, Vec<usize>)> = full
-                    .par_iter()
-                    .zip(&feats)
-                    .map(|(fk, feat)| {
-                        let al = dtw_prepared(&avg_feat, feat, c, band, &tick)?;
-                        let mut sum = vec![0.0; n * width];
-                        let mut count = vec![0usize; n];
-                        for &(i, j) in &al.path {
-                            count[i] += 1;
-                            for (s, v) in sum[i * width..(i + 1) * width]
-                                .iter_mut()
-                                .zip(&fk[j * width..(j + 1) * width])
-                            {
-                                *s += v;
+                let parts: Vec<(Vec<f64>, Vec<usize>)> = in_order(
+                    full.par_iter()
+                        .zip(&feats)
+                        .map(|(fk, feat)| {
+                            let al = dtw_prepared(&avg_feat, feat, c, band, &tick)?;
+                            let mut sum = vec![0.0; n * width];
+                            let mut count = vec![0usize; n];
+                            for &(i, j) in &al.path {
+                                count[i] += 1;
+                                for (s, v) in sum[i * width..(i + 1) * width]
+                                    .iter_mut()
+                                    .zip(&fk[j * width..(j + 1) * width])
+                                {
+                                    *s += v;
+                                }
                             }
-                        }
-                        Ok((sum, count))
-                    })
-                    .collect::<Result<_>>()?;
+                            Ok((sum, count))
+                        })
+                        .collect::<Vec<Result<_>>>(),
+                )?;
                 let mut sum = vec![0.0; n * width];
                 let mut count = vec![0usize; n];
                 for (s, cnt) in &parts {
@@ -433,26 +440,33 @@ pub fn align_demonstrations_with_progress(
     } else {
         None
     };
-    let results: Vec<Warped> = full
-        .par_iter()
-        .zip(&feats)
-        .enumerate()
-        .map(|(k, (fk, feat))| {
-            let (path, distance) = if k == ref_index {
-                ((0..n).map(|i| (i, i)).collect(), 0.0)
-            } else {
-                let al = dtw_prepared(&ref_feat, feat, c, band, &tick)?;
-                (al.path, al.distance)
-            };
-            let warped =
-                if k == ref_index { fk.clone() } else { warp_to_reference(fk, width, n, &path)? };
-            let col =
-                |j: usize| -> Vec<f64> { warped.iter().skip(j).step_by(width).copied().collect() };
-            let kind = |kd: usize| -> Vec<Vec<f64>> { (0..a).map(|i| col(kd * a + i)).collect() };
-            let traj = Trajectory::new(axes.to_vec(), ref_t.clone(), kind(0), kind(1), kind(2))?;
-            Ok((Demonstration::new(traj, kind(3))?, path, distance))
-        })
-        .collect::<Result<_>>()?;
+    let results: Vec<Warped> = in_order(
+        full.par_iter()
+            .zip(&feats)
+            .enumerate()
+            .map(|(k, (fk, feat))| {
+                let (path, distance) = if k == ref_index {
+                    ((0..n).map(|i| (i, i)).collect(), 0.0)
+                } else {
+                    let al = dtw_prepared(&ref_feat, feat, c, band, &tick)?;
+                    (al.path, al.distance)
+                };
+                let warped = if k == ref_index {
+                    fk.clone()
+                } else {
+                    warp_to_reference(fk, width, n, &path)?
+                };
+                let col = |j: usize| -> Vec<f64> {
+                    warped.iter().skip(j).step_by(width).copied().collect()
+                };
+                let kind =
+                    |kd: usize| -> Vec<Vec<f64>> { (0..a).map(|i| col(kd * a + i)).collect() };
+                let traj =
+                    Trajectory::new(axes.to_vec(), ref_t.clone(), kind(0), kind(1), kind(2))?;
+                Ok((Demonstration::new(traj, kind(3))?, path, distance))
+            })
+            .collect::<Vec<Result<_>>>(),
+    )?;
     progress(Progress { cells_done: cost.cells, cells_total: cost.cells });
     let mut aligned = Aligned {
         demonstrations: Vec::with_capacity(demos.len()),
@@ -516,10 +530,12 @@ fn medoid_of(
         match best {
             None => {
                 // Nothing to prune against yet: this candidate's distances, in parallel.
-                let d: Vec<f64> = others
-                    .par_iter()
-                    .map(|&q| distance(p, q, None).map(|d| d.unwrap_or(f64::INFINITY)))
-                    .collect::<Result<_>>()?;
+                let d: Vec<f64> = in_order(
+                    others
+                        .par_iter()
+                        .map(|&q| distance(p, q, None).map(|d| d.unwrap_or(f64::INFINITY)))
+                        .collect::<Vec<Result<_>>>(),
+                )?;
                 for (&q, &d) in others.iter().zip(&d) {
                     known[p][q] = Some(d);
                     known[q][p] = Some(d);
