@@ -107,25 +107,33 @@ pub fn run(args: Args) -> crate::TaskResult {
         "Wrote {0}/table1.md, {0}/table1.csv, {0}/table1.json and {0}/figures/*.svg",
         args.out.display()
     );
-    let (closed_s, tuned_s) = beyond_table1(&config, &outcome, &args.out)?;
+    let beyond_s = beyond_table1(&config, &outcome, &args.out)?;
     eprintln!(
-        "wall time: Table 1 {table1_s:.2} s, closed loop {closed_s:.2} s, tuned {tuned_s:.2} s"
+        "wall time: Table 1 {table1_s:.2} s, closed loop and tuned (side by side) {beyond_s:.2} s"
     );
     Ok(())
 }
 
 /// The closed-loop table and the tuned variant of Table 1, written beside Table 1
 /// (closed-loop.{md,csv,json}, tuned.{md,csv,json}, `figures/closed-loop-<case>.svg`,
-/// and the figure tuning.svg); returns the wall time of each stage in seconds.
+/// and the figure tuning.svg); returns their wall time in seconds. The two are computed
+/// side by side (neither reads the other), so that each fills the cores the other leaves
+/// idle.
 fn beyond_table1(
     config: &SuiteConfig,
     outcome: &Outcome,
     out: &Path,
-) -> Result<(f64, f64), Box<dyn std::error::Error>> {
+) -> Result<f64, Box<dyn std::error::Error>> {
     let plant = plant::Plant::new(config.plant.clone())?;
     let figures_dir = out.join("figures");
     let started = Instant::now();
-    let closed = closed_loop::closed_loop_table(&plant, &outcome.main, config.noisy_runs)?;
+    let fixtures = bench_suite::load_fixtures(&config.fixtures_dir)?;
+    let raw: Vec<motion::Demonstration> = fixtures.into_iter().map(|f| f.demonstration).collect();
+    let (closed, tuned) = rayon::join(
+        || closed_loop::closed_loop_table(&plant, &outcome.main, config.noisy_runs),
+        || tuned::tuned_table(&plant, config, &raw, &outcome.main, config.noisy_runs),
+    );
+    let (closed, tuned) = (closed?, tuned?);
     for (name, text) in [
         ("closed-loop.md", closed.to_markdown()),
         ("closed-loop.csv", closed.to_csv()),
@@ -138,14 +146,8 @@ fn beyond_table1(
         let path = figures_dir.join(format!("closed-loop-{}.svg", case.name));
         motion::write_atomic(&path, svg.as_bytes())?;
     }
-    let closed_s = started.elapsed().as_secs_f64();
     println!("\nClosed loop, feedforward + PD (ideal sensors):\n");
     println!("{}", closed.ideal_markdown());
-
-    let started = Instant::now();
-    let fixtures = bench_suite::load_fixtures(&config.fixtures_dir)?;
-    let raw: Vec<motion::Demonstration> = fixtures.into_iter().map(|f| f.demonstration).collect();
-    let tuned = tuned::tuned_table(&plant, config, &raw, &outcome.main, config.noisy_runs)?;
     for (name, text) in [
         ("tuned.md", tuned.to_markdown()),
         ("tuned.csv", tuned.to_csv()),
@@ -154,13 +156,12 @@ fn beyond_table1(
         motion::write_atomic(&out.join(name), text.as_bytes())?;
     }
     motion::write_atomic(&figures_dir.join("tuning.svg"), tuned.figure()?.as_bytes())?;
-    let tuned_s = started.elapsed().as_secs_f64();
     println!(
         "Wrote {0}/closed-loop.{{md,csv,json}}, {0}/tuned.{{md,csv,json}}, \
          {0}/figures/closed-loop-*.svg and {0}/figures/tuning.svg",
         out.display()
     );
-    Ok((closed_s, tuned_s))
+    Ok(started.elapsed().as_secs_f64())
 }
 
 /// `cargo xtask refresh-docs-figures`: runs the benchmark on the fixtures (ideal sensors)
