@@ -5,7 +5,7 @@ mod commands;
 
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 /// Learn feedforward force-control policies from demonstrations and generalize them.
 #[derive(Parser)]
@@ -43,8 +43,23 @@ enum Command {
     Tune(commands::tune::Args),
 }
 
+/// The command line, where every option or argument that takes a value takes a negative
+/// number too: `--rate -5` is then a rate the command refuses with its reason, not an
+/// unknown flag `-5`.
+fn command_line() -> clap::Command {
+    fn negative_numbers(cmd: clap::Command) -> clap::Command {
+        cmd.mut_args(
+            |a| {
+                if a.get_action().takes_values() { a.allow_negative_numbers(true) } else { a }
+            },
+        )
+        .mut_subcommands(negative_numbers)
+    }
+    negative_numbers(Cli::command())
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = Cli::from_arg_matches(&command_line().get_matches()).unwrap_or_else(|e| e.exit());
     let result = match cli.command {
         Command::Regress(a) => commands::regress::run(a),
         Command::Dtw(a) => commands::dtw::run(a),

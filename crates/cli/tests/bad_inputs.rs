@@ -125,6 +125,23 @@ fn setup() -> Files {
     files.write("dup.csv", "t,x_n,x_n\n0,1,1\n");
     files.write("series3.csv", "a,b,c\n1,2,3\n4,5,6\n");
     files.write("series2.csv", "a,b\n1,2\n4,5\n");
+    let column = |name: &str, rows: usize, nan_at: Option<usize>| {
+        let mut text = format!("{name}\n");
+        for i in 0..rows {
+            let v = if Some(i) == nan_at {
+                "NaN".to_string()
+            } else {
+                ((i * 37 % 101) as f64 / 101.0).to_string()
+            };
+            text.push_str(&v);
+            text.push('\n');
+        }
+        text
+    };
+    files.write("col_a.csv", column("a", 50, None));
+    files.write("col_b.csv", column("b", 50, None));
+    files.write("col_b40.csv", column("b", 40, None));
+    files.write("col_nan.csv", column("a", 50, Some(5)));
     files.write("train.csv", "x,y\n0,1\n1,3\n2,5\n3,7\n");
     files.write("train_text.csv", "x,y\n0,1\n1,three\n");
     files.write("forces_2ms.csv", "t,f_n,f_p\n0,0,0\n0.002,0,0\n0.004,0,0\n");
@@ -157,6 +174,8 @@ fn cases() -> Vec<Case> {
     let fit = "fit --method lr --out @out.fgp";
     let predict = "predict --policy @policy.fgp --desired @d1.csv --out @out.csv";
     let align = "align --out-dir @sub";
+    let import = "import --wrench-topic /w --pose-topic /p --rate 500";
+    let three = "@d1.csv @d2.csv @d3.csv";
     let o = Some;
     vec![
         // fit
@@ -412,6 +431,67 @@ fn cases() -> Vec<Case> {
             "score --desired @d1.csv --measured @d1.csv --oracle @train.csv --out @out.csv",
             &["train.csv", "f_n"],
             o("out.csv"),
+        ),
+        // import
+        case(
+            &format!("{import} --out @out.csv @d1.csv"),
+            &["d1.csv", "not an MCAP file"],
+            o("out.csv"),
+        ),
+        case(&format!("{import} --out @d1.csv @d1.csv"), &["is the input"], o("d1.csv")),
+        case(
+            "import --wrench-topic /w --pose-topic /p --rate -5 --out @out.csv @d1.csv",
+            &["rate", "-5", "positive"],
+            o("out.csv"),
+        ),
+        case("import --list @missing.mcap", &["missing.mcap"], None),
+        // resample
+        case("resample --rate 500 --out @d1.csv @d1.csv", &["is the input"], o("d1.csv")),
+        case(
+            "resample --rate 0 --out @out.csv @d1.csv",
+            &["d1.csv", "rate", "positive"],
+            o("out.csv"),
+        ),
+        case(
+            "resample --rate 500 --out @out.csv @backwards.csv",
+            &["backwards.csv", "strictly increase"],
+            o("out.csv"),
+        ),
+        // tune
+        case(&format!("tune --method gwdl {three}"), &["gwdl", "no hyperparameters"], None),
+        case(
+            &format!("tune --method lwr --grid epochs=5 {three}"),
+            &["epochs", "lwr does not tune", "fields, bandwidth, ridge"],
+            None,
+        ),
+        case(
+            &format!("tune --method lwr --grid fields=abc {three}"),
+            &["fields=abc", "not a number"],
+            None,
+        ),
+        case(
+            &format!("tune --method lwr --set bandwidth=2 --grid bandwidth=1,2 {three}"),
+            &["bandwidth", "give one of them"],
+            None,
+        ),
+        case(
+            &format!("tune --method lwr --write-options @d1.csv {three}"),
+            &["is the input"],
+            o("d1.csv"),
+        ),
+        case("tune --method lwr @nan.csv @d2.csv @d3.csv", &["nan.csv", "not finite"], None),
+        // mi
+        case(
+            "mi --x @series2.csv --y @col_a.csv",
+            &["series2.csv", "2 columns", "one column"],
+            None,
+        ),
+        case("mi --x @col_nan.csv --y @col_a.csv", &["col_nan.csv", "not finite"], None),
+        case("mi --k 0 --x @col_a.csv --y @col_b.csv", &["k", "1 to 64"], None),
+        case(
+            "mi --x @col_a.csv --y @col_b40.csv",
+            &["col_a.csv", "col_b40.csv", "row by row"],
+            None,
         ),
     ]
 }

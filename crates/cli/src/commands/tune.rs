@@ -58,10 +58,27 @@ pub struct OptionsFile {
     pub set: Vec<(String, String)>,
 }
 
-/// Reads one `--grid key=v1,v2,…` into `grid`; returns the key.
-fn parse_grid<'s>(grid: &mut TuneGrid, spec: &'s str) -> Result<&'s str, String> {
+/// The keys `--grid` takes for `method`.
+fn grid_keys(method: Method) -> &'static [&'static str] {
+    match method {
+        Method::Lwr | Method::Dlwr => &["fields", "bandwidth", "ridge"],
+        Method::Lwpr => &["epochs", "cutoff", "init_d"],
+        Method::Lr | Method::Gwdl => &[],
+    }
+}
+
+/// Reads one `--grid key=v1,v2,…` for `method` into `grid`; returns the key.
+fn parse_grid<'s>(grid: &mut TuneGrid, method: Method, spec: &'s str) -> Result<&'s str, String> {
     let (key, values) =
         spec.split_once('=').ok_or_else(|| format!("--grid {spec}: expected key=v1,v2,…"))?;
+    let keys = grid_keys(method);
+    if !keys.contains(&key.trim()) {
+        return Err(format!(
+            "--grid {spec}: {method} does not tune `{}` (its keys: {})",
+            key.trim(),
+            keys.join(", ")
+        ));
+    }
     let list = values.split(',').map(str::trim);
     let bad = |v: &str| format!("--grid {spec}: `{v}` is not a number");
     match key.trim() {
@@ -84,11 +101,7 @@ fn parse_grid<'s>(grid: &mut TuneGrid, spec: &'s str) -> Result<&'s str, String>
         "init_d" => {
             grid.init_d = list.map(|v| v.parse().map_err(|_| bad(v))).collect::<Result<_, _>>()?
         }
-        other => {
-            return Err(format!(
-                "--grid {spec}: unknown key `{other}` (keys: fields, bandwidth, ridge, epochs, cutoff, init_d)"
-            ));
-        }
+        other => return Err(format!("--grid {spec}: unknown key `{other}`")),
     }
     Ok(key.trim())
 }
@@ -121,7 +134,7 @@ pub fn run(args: Args) -> CmdResult {
     let mut grid = TuneGrid::default_for(args.method);
     let mut gridded = Vec::new();
     for g in &args.grid {
-        gridded.push(parse_grid(&mut grid, g)?);
+        gridded.push(parse_grid(&mut grid, args.method, g)?);
     }
     for kv in &args.set {
         let key = kv.split_once('=').map_or(kv.as_str(), |(k, _)| k).trim();
