@@ -397,7 +397,7 @@ impl CheckedPolicyParams {
     }
 
     /// Fits one task policy for each of `all` from one prepared [`TrainingSet`] (built
-    /// with their coupling), fitting once what they share: the π of LWR and DLWR rows
+    /// with their coupling), fitting once what they share: the π of LWR and DLWR fits
     /// with equal [`LwrOptions`](crate::LwrOptions) (DLWR's π is the LWR baseline's
     /// model), and each axis's standardizer and average path for equal nearest-point
     /// metrics. Each result is the one [`fit_set`](Self::fit_set) gives for its
