@@ -551,9 +551,18 @@ impl RfwrModel {
         self.n_updates += 1;
         let p = &self.params;
         let anneal = (p.tau_lambda, p.final_lambda);
+        // A field activated at or below both W_UPDATE and w_gen (so below w_prune too) is
+        // not updated and decides neither a new field (none is copied from another) nor a
+        // pruning: its activation is not needed. The relative margin keeps a field whose
+        // rounded activation could reach the bound.
+        let skip = -2.0 * W_UPDATE.min(p.w_gen).ln() * (1.0 + 1e-9);
         let (mut w_max, mut i_max, mut w_sec, mut i_sec) = (0.0, usize::MAX, 0.0, usize::MAX);
         for (k, rf) in self.rfs.iter_mut().enumerate() {
-            let w = (-0.5 * rf.dist(xn)).exp();
+            let q = rf.dist(xn);
+            if q > skip {
+                continue;
+            }
+            let w = (-0.5 * q).exp();
             if w > w_sec {
                 if w > w_max {
                     (w_sec, i_sec) = (w_max, i_max);
