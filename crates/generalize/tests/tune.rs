@@ -90,15 +90,22 @@ fn too_few_demonstrations_is_an_error() {
     assert!(e.to_string().contains('3'), "{e}");
 }
 
+/// The grid of the shared-fold tests: σ ∈ {0.3, 3}, the rest at the base values.
+fn two_bandwidths() -> TuneGrid {
+    TuneGrid { bandwidth: vec![0.3, 3.0], ..TuneGrid::default_for(Method::Gwdl) }
+}
+
+/// Checked parameters of `method` with `coupling`, the rest at the defaults.
+fn params(method: MethodParams, coupling: Coupling) -> CheckedPolicyParams {
+    PolicyParams::new(method).coupling(coupling).check().unwrap()
+}
+
 /// Folds prepared once give LWR and DLWR the same reports as tuning each from the raw
 /// demonstrations; parameters that would prepare other folds are refused by name.
 #[test]
 fn shared_folds_tune_as_tune_does_and_refuse_other_preparations() {
     let demos = [demo(0.97), demo(1.0), demo(1.03)];
-    let grid = TuneGrid { bandwidth: vec![0.3, 3.0], ..TuneGrid::default_for(Method::Gwdl) };
-    let params = |method: MethodParams, coupling: Coupling| {
-        PolicyParams::new(method).coupling(coupling).check().unwrap()
-    };
+    let grid = two_bandwidths();
     let lwr = params(MethodParams::Lwr(LwrOptions::default().fields(20)), Coupling::None);
     let folds = LeaveOneOut::new(&lwr, &demos).unwrap();
     assert_eq!(folds.folds(), 3);
@@ -162,10 +169,7 @@ fn fits_made_together_are_the_fits_made_alone() {
 #[test]
 fn tuning_together_is_tuning_each_and_each_score_is_a_held_out_fit() {
     let demos = [demo(0.97), demo(1.0), demo(1.03)];
-    let grid = TuneGrid { bandwidth: vec![0.3, 3.0], ..TuneGrid::default_for(Method::Gwdl) };
-    let params = |method: MethodParams, coupling: Coupling| {
-        PolicyParams::new(method).coupling(coupling).check().unwrap()
-    };
+    let grid = two_bandwidths();
     let o = LwrOptions::default().fields(20);
     let lwr = params(MethodParams::Lwr(o), Coupling::None);
     let dlwr = params(MethodParams::Dlwr(o), Coupling::None);
