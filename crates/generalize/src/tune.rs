@@ -200,6 +200,11 @@ fn fold_reference(reference: &Reference, held: usize) -> Reference {
     }
 }
 
+/// Every demonstration of `demos` but the one at `held`.
+fn without(demos: &[Demonstration], held: usize) -> Vec<Demonstration> {
+    demos.iter().enumerate().filter(|(k, _)| *k != held).map(|(_, d)| d.clone()).collect()
+}
+
 /// The folds of leave-one-demonstration-out validation, prepared once: every
 /// demonstration with its derivatives, and for each fold the training set of the others,
 /// aligned. Preparing aligns K times; [`LeaveOneOut::tune`] then fits and scores without
@@ -294,23 +299,13 @@ impl LeaveOneOut {
                 if let Some((full, r)) = reusable
                     && held != r
                 {
-                    let rest: Vec<Demonstration> = full
-                        .demonstrations
-                        .iter()
-                        .enumerate()
-                        .filter(|(k, _)| *k != held)
-                        .map(|(_, d)| d.clone())
-                        .collect();
-                    return TrainingSet::new(&rest, &training.coupling);
+                    return TrainingSet::new(
+                        &without(&full.demonstrations, held),
+                        &training.coupling,
+                    );
                 }
-                let rest: Vec<Demonstration> = prepared
-                    .iter()
-                    .enumerate()
-                    .filter(|(k, _)| *k != held)
-                    .map(|(_, d)| d.clone())
-                    .collect();
                 let aligned = align::align_demonstrations(
-                    &rest,
+                    &without(&prepared, held),
                     fold_reference(&alignment.reference, held),
                     &alignment.options,
                 )?;
