@@ -331,9 +331,28 @@ fn rows_dispatch<const ABANDON: bool>(
     // Blocks of LANES rows along anti-diagonals first (compiled for the widest SIMD the
     // processor offers), then the remaining rows one by one.
     macro_rules! wave {
-        ($c:literal) => {
-            pulp::Arch::new().dispatch(Wave::<$c, ABANDON> { a, b, n, m, bd, ub2, dirs, row_done })
-        };
+        ($c:literal) => {{
+            #[cfg(target_arch = "x86_64")]
+            if let Some(simd) = pulp::x86::V3::try_new() {
+                let interior = Interior(Some(simd));
+                return pulp::Simd::vectorize(
+                    simd,
+                    Wave::<$c, ABANDON> { a, b, n, m, bd, ub2, dirs, row_done, interior },
+                );
+            }
+            let interior = Interior::default();
+            pulp::Arch::new().dispatch(Wave::<$c, ABANDON> {
+                a,
+                b,
+                n,
+                m,
+                bd,
+                ub2,
+                dirs,
+                row_done,
+                interior,
+            })
+        }};
     }
     match c {
         1 => wave!(1),
@@ -366,15 +385,175 @@ struct Wave<'a, 'r, const C: usize, const ABANDON: bool> {
     ub2: f64,
     dirs: &'a mut [u8],
     row_done: &'r mut dyn FnMut(usize, usize, bool),
+    interior: Interior,
 }
 
 impl<const C: usize, const ABANDON: bool> pulp::WithSimd for Wave<'_, '_, C, ABANDON> {
     type Output = Option<f64>;
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _simd: S) -> Option<f64> {
-        let Self { a, b, n, m, bd, ub2, dirs, row_done } = self;
-        rows_wave::<C, ABANDON>(a, b, n, m, bd, ub2, dirs, row_done)
+        let Self { a, b, n, m, bd, ub2, dirs, row_done, interior } = self;
+        rows_wave::<C, ABANDON>(a, b, n, m, bd, ub2, dirs, row_done, interior)
     }
+}
+
+/// How [`rows_wave`] runs the steps of a block at which every lane is inside its row's
+/// band (all but the first and last [`LANES`] − 1 of a wide block): with explicit AVX2
+/// when the processor has it, otherwise with the lane arrays that the compiler
+/// vectorizes only in part (it keeps the lane shift of the recursion scalar).
+#[derive(Clone, Copy, Default)]
+struct Interior(#[cfg(target_arch = "x86_64")] Option<pulp::x86::V3>);
+
+/// The state of one block's recursion that the interior steps take over and hand back.
+struct Lanes<'s> {
+    /// D of every lane at the previous step.
+    cur: &'s mut [f64; LANES],
+    /// D of every lane two steps back.
+    prv: &'s mut [f64; LANES],
+    /// The smallest D of every lane so far (early abandoning).
+    row_min: &'s mut [f64; LANES],
+}
+
+impl Interior {
+    /// Runs `steps` of the block at `base` (every lane in band at each), or returns false
+    /// when there is no explicit kernel and the caller runs them.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn run<const C: usize, const ABANDON: bool>(
+        self,
+        br: &[f64],
+        m: usize,
+        base: usize,
+        ablk: &[[f64; LANES]; C],
+        row: &mut [f64],
+        dblk: &mut [u8],
+        lanes: Lanes<'_>,
+        steps: std::ops::RangeInclusive<usize>,
+    ) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(simd) = self.0 {
+            interior_avx2::<C, ABANDON>(simd, br, m, base, ablk, row, dblk, lanes, steps);
+            return true;
+        }
+        let _ = (br, m, base, ablk, row, dblk, lanes, steps);
+        false
+    }
+}
+
+/// Byte k of `SPREAD[mask]` is bit k of `mask`: eight lanes' comparison bits as the
+/// direction bytes of eight consecutive cells.
+#[cfg(target_arch = "x86_64")]
+const SPREAD: [u64; 256] = {
+    let mut t = [0u64; 256];
+    let mut mask = 0;
+    while mask < 256 {
+        let mut k = 0;
+        while k < 8 {
+            if mask & (1 << k) != 0 {
+                t[mask] |= 1 << (8 * k);
+            }
+            k += 1;
+        }
+        mask += 1;
+    }
+    t
+};
+
+/// The interior steps of [`rows_wave`] in AVX2, lanes 0–3 and 4–7 in two registers. Each
+/// cell is the same sum of the same products and the minimum of the same three values as
+/// in the scalar kernels, so D, the directions and the distance are bit-identical (the
+/// minimum of non-NaN values does not depend on the order in which it is taken, and no
+/// D is −0). Two facts shorten the dependency chain from one step to the next: a lane's
+/// diagonal predecessor is the upper predecessor of the step before (so only `cur` is
+/// shifted by a lane), and `min(left, diag)` does not wait for that shift.
+#[cfg(target_arch = "x86_64")]
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn interior_avx2<const C: usize, const ABANDON: bool>(
+    simd: pulp::x86::V3,
+    br: &[f64],
+    m: usize,
+    base: usize,
+    ablk: &[[f64; LANES]; C],
+    row: &mut [f64],
+    dblk: &mut [u8],
+    lanes: Lanes<'_>,
+    steps: std::ops::RangeInclusive<usize>,
+) {
+    use core::arch::x86_64::{__m256d, _CMP_LT_OQ};
+    const K: usize = LANES;
+    const HALF: usize = LANES / 2;
+    let (avx, avx2) = (simd.avx, simd.avx2);
+    let track = !dblk.is_empty();
+    let stride = m + 2 * K;
+    let load = |s: &[f64]| -> __m256d {
+        let mut q = [0.0; HALF];
+        q.copy_from_slice(&s[..HALF]);
+        pulp::cast(q)
+    };
+    let store = |v: __m256d| -> [f64; HALF] { pulp::cast(v) };
+    let split = |v: &[f64; K]| (load(&v[..HALF]), load(&v[HALF..]));
+    let join = |lo: __m256d, hi: __m256d| -> [f64; K] {
+        let (lo, hi) = (store(lo), store(hi));
+        std::array::from_fn(|k| if k < HALF { lo[k] } else { hi[k - HALF] })
+    };
+    let Lanes { cur, prv, row_min } = lanes;
+    let (t0, t1) = (*steps.start(), *steps.end());
+    // Step t reads entries `K + m − 1 − base − t ..` of each channel of `br`: the windows
+    // of one range, last to first.
+    let first = K + m - 1 - base - t1;
+    let last = K + m - 1 - base - t0;
+    let len = last - first + K;
+    let bch: [&[f64]; C] = std::array::from_fn(|ch| &br[ch * stride + first..][..len]);
+    // The diagonal predecessors of the first step, as the scalar step reads them.
+    let diag: [f64; K] = std::array::from_fn(|k| if k == 0 { row[base + t0] } else { prv[k - 1] });
+    let (mut c_lo, mut c_hi) = split(cur);
+    let (mut d_lo, mut d_hi) = split(&diag);
+    let (mut mn_lo, mut mn_hi) = split(row_min);
+    for (at, t) in (0..=last - first).rev().zip(steps) {
+        let (mut cost_lo, mut cost_hi) = (avx._mm256_setzero_pd(), avx._mm256_setzero_pd());
+        for (ac, b) in ablk.iter().zip(&bch) {
+            let bs = &b[at..at + K];
+            let dl = avx._mm256_sub_pd(load(&ac[..HALF]), load(&bs[..HALF]));
+            let dh = avx._mm256_sub_pd(load(&ac[HALF..]), load(&bs[HALF..]));
+            cost_lo = avx._mm256_add_pd(cost_lo, avx._mm256_mul_pd(dl, dl));
+            cost_hi = avx._mm256_add_pd(cost_hi, avx._mm256_mul_pd(dh, dh));
+        }
+        let j0 = base + t;
+        // `up`: lane k − 1's value at the previous step; lane 0 reads the row above.
+        let r_lo = avx2._mm256_permute4x64_pd::<0b10_01_00_11>(c_lo);
+        let r_hi = avx2._mm256_permute4x64_pd::<0b10_01_00_11>(c_hi);
+        let up_lo = avx._mm256_blend_pd::<0b0001>(r_lo, avx._mm256_set1_pd(row[j0 + 1]));
+        let up_hi = avx._mm256_blend_pd::<0b0001>(r_hi, r_lo);
+        let n_lo =
+            avx._mm256_add_pd(cost_lo, avx._mm256_min_pd(avx._mm256_min_pd(c_lo, d_lo), up_lo));
+        let n_hi =
+            avx._mm256_add_pd(cost_hi, avx._mm256_min_pd(avx._mm256_min_pd(c_hi, d_hi), up_hi));
+        if track {
+            let m1_lo = avx._mm256_min_pd(d_lo, up_lo);
+            let m1_hi = avx._mm256_min_pd(d_hi, up_hi);
+            let bits = |x: __m256d, y: __m256d| {
+                avx._mm256_movemask_pd(avx._mm256_cmp_pd::<_CMP_LT_OQ>(x, y)) as usize
+            };
+            let from_left = SPREAD[bits(c_lo, m1_lo) | bits(c_hi, m1_hi) << HALF];
+            let from_up = SPREAD[bits(up_lo, d_lo) | bits(up_hi, d_hi) << HALF];
+            let dirs = (from_left << 1) | (from_up & !from_left);
+            dblk[t * K..(t + 1) * K].copy_from_slice(&dirs.to_le_bytes());
+        }
+        if ABANDON {
+            mn_lo = avx._mm256_min_pd(mn_lo, n_lo);
+            mn_hi = avx._mm256_min_pd(mn_hi, n_hi);
+        }
+        row[j0 + 2 - K] = store(n_hi)[HALF - 1];
+        (c_lo, c_hi) = (n_lo, n_hi);
+        (d_lo, d_hi) = (up_lo, up_hi);
+    }
+    *cur = join(c_lo, c_hi);
+    // Lane k's value two steps back is lane k + 1's diagonal predecessor of the last
+    // step; that of lane K − 1 is never read (no lane is below it).
+    let diag = join(d_lo, d_hi);
+    *prv = std::array::from_fn(|k| if k + 1 < K { diag[k + 1] } else { INF });
+    *row_min = join(mn_lo, mn_hi);
 }
 
 /// The dynamic program in blocks of [`LANES`] rows (rows `i0 .. i0 + LANES`), computed
@@ -395,6 +574,7 @@ fn rows_wave<const C: usize, const ABANDON: bool>(
     ub2: f64,
     dirs: &mut [u8],
     row_done: &mut dyn FnMut(usize, usize, bool),
+    interior: Interior,
 ) -> Option<f64> {
     const K: usize = LANES;
     let track = !dirs.is_empty();
@@ -429,7 +609,24 @@ fn rows_wave<const C: usize, const ABANDON: bool>(
         let ablk: [[f64; K]; C] =
             std::array::from_fn(|ch| std::array::from_fn(|k| a[(i0 + k) * C + ch]));
         let (mut cur, mut prv, mut row_min) = ([INF; K], [INF; K], [INF; K]);
-        for t in 0..width + K - 1 {
+        let mut t = 0;
+        while t < width + K - 1 {
+            if t == all_in.0 && all_in.0 < all_in.1 {
+                let lanes = Lanes { cur: &mut cur, prv: &mut prv, row_min: &mut row_min };
+                if interior.run::<C, ABANDON>(
+                    &br,
+                    m,
+                    base,
+                    &ablk,
+                    &mut row,
+                    &mut dblk,
+                    lanes,
+                    t..=all_in.1,
+                ) {
+                    t = all_in.1 + 1;
+                    continue;
+                }
+            }
             // Lane k's column is base + t − k, i.e. reversed index m − 1 − base − t + k.
             let r0 = K + m - 1 - base - t;
             let mut cost = [0.0; K];
@@ -468,6 +665,7 @@ fn rows_wave<const C: usize, const ABANDON: bool>(
             }
             prv = cur;
             cur = new;
+            t += 1;
         }
         if blk == 0 {
             row[0] = INF;
@@ -574,4 +772,75 @@ fn rows<const C: usize, const ABANDON: bool>(
         std::mem::swap(&mut prev, &mut cur);
     }
     Some(prev[m])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// The generic row kernel: one cell after another, no blocks, no SIMD.
+    fn by_rows(a: &[f64], b: &[f64], c: usize, band: Option<usize>) -> (f64, Vec<u8>) {
+        let (n, m) = (a.len() / c, b.len() / c);
+        let bd = Band::new(n, m, band);
+        let cells: usize = (0..n).map(|i| bd.hi(i) - bd.lo(i) + 1).sum();
+        let mut dirs = vec![0u8; cells];
+        let mut prev = vec![INF; m + 2];
+        prev[0] = 0.0;
+        let cost =
+            rows::<0, false>(a, b, c, n, m, bd, INF, &mut dirs, &mut |_, _, _| {}, 0, prev, 0)
+                .unwrap();
+        (cost, dirs)
+    }
+
+    /// The blocked kernels (with AVX2 where the processor has it, which is where they
+    /// differ from the rows most) give the same bits as the rows, paths included, on
+    /// shapes that exercise the first and last blocks, narrow bands and leftover rows.
+    #[test]
+    fn blocked_kernels_are_bit_identical_to_the_rows() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let tick = |_: u64| {};
+        for case in 0..400 {
+            let c = 1 + case % 8;
+            let n = rng.random_range(1..90);
+            let m = rng.random_range(1..90);
+            let band = match case % 3 {
+                0 => None,
+                1 => Some(rng.random_range(0..6)),
+                _ => Some(rng.random_range(0..40)),
+            };
+            // Integer-valued series make ties between predecessors common.
+            let ties = case % 4 == 0;
+            let mut draw = |len: usize| -> Vec<f64> {
+                (0..len)
+                    .map(|_| {
+                        if ties {
+                            rng.random_range(0..3) as f64
+                        } else {
+                            rng.random_range(-2.0..2.0)
+                        }
+                    })
+                    .collect()
+            };
+            let (a, b) = (draw(n * c), draw(m * c));
+            let (want, want_dirs) = by_rows(&a, &b, c, band);
+            let mut dirs = vec![0u8; want_dirs.len()];
+            let got = rows_dispatch::<false>(&a, &b, c, n, m, band, INF, &mut dirs, &tick);
+            assert_eq!(got.map(f64::to_bits), Some(want.to_bits()), "case {case}: {n}×{m}×{c}");
+            assert_eq!(dirs, want_dirs, "case {case}: {n}×{m}×{c}, band {band:?}");
+            let got = rows_dispatch::<false>(&a, &b, c, n, m, band, INF, &mut [], &tick);
+            assert_eq!(got.map(f64::to_bits), Some(want.to_bits()), "case {case}, distance only");
+            let at = rows_dispatch::<true>(&a, &b, c, n, m, band, want, &mut [], &tick);
+            assert_eq!(at.map(f64::to_bits), Some(want.to_bits()), "case {case}, bound at D");
+            if want > 0.0 {
+                let below =
+                    rows_dispatch::<true>(&a, &b, c, n, m, band, want * 0.5, &mut [], &tick);
+                assert!(
+                    below.is_none_or(|d| d.to_bits() == want.to_bits()),
+                    "case {case}, below D"
+                );
+            }
+        }
+    }
 }
