@@ -519,40 +519,19 @@ impl Field {
 }
 
 impl Field {
-    /// The activation `w = exp(−½ (x̃ − c)ᵀ D (x̃ − c))` at the raw input `x`, with
-    /// `x̃_j = x_j · inv_norm_j`; `None` when the squared distance reaches `dist_bound` or the
-    /// activation is at or below `cutoff` (the field is not active there).
+    /// `(x̃ − c)ᵀ D (x̃ − c)` with the full metric at the raw input `x`, with
+    /// `x̃_j = x_j · inv_norm_j` (a model that learns only the diagonal reads its
+    /// contiguous copy of the diagonals instead).
     #[inline]
-    pub(super) fn activation(
-        &self,
-        x: &[f64],
-        inv_norm: &[f64],
-        diag_only: bool,
-        dist_bound: f64,
-        cutoff: f64,
-    ) -> Option<f64> {
+    pub(super) fn query_dist(&self, x: &[f64], inv_norm: &[f64]) -> f64 {
         let n = inv_norm.len();
         let xc = |j: usize| x[j] * inv_norm[j] - self.c[j];
-        let dist = if diag_only {
-            let mut q = 0.0;
-            for j in 0..n {
-                let v = xc(j);
-                q += self.d[j * n + j] * v * v;
-            }
-            q
-        } else {
-            let mut q = 0.0;
-            for i in 0..n {
-                let row = &self.d[i * n..(i + 1) * n];
-                q += xc(i) * (0..n).map(|j| row[j] * xc(j)).sum::<f64>();
-            }
-            q
-        };
-        if dist >= dist_bound {
-            return None;
+        let mut q = 0.0;
+        for i in 0..n {
+            let row = &self.d[i * n..(i + 1) * n];
+            q += xc(i) * (0..n).map(|j| row[j] * xc(j)).sum::<f64>();
         }
-        let w = (-0.5 * dist).exp();
-        (w > cutoff).then_some(w)
+        q
     }
 
     /// The local model's prediction at the raw input `x`.

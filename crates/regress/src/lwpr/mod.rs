@@ -820,8 +820,7 @@ impl LwprModel {
         let mut buf = [0.0; LWPR_MAX_INPUTS];
         let z = &mut buf[..n];
         let (mut sw, mut swy, mut swyy, mut sconf) = (0.0, 0.0, 0.0, 0.0);
-        for rf in self.rfs.iter().filter(|rf| rf.trustworthy) {
-            let Some(w) = self.activation(rf, x) else { continue };
+        for (rf, w) in self.active(x) {
             for j in 0..n {
                 z[j] = x[j] * self.inv_norm[j] - rf.mean_x[j];
             }
@@ -850,10 +849,33 @@ impl LwprModel {
         }
     }
 
-    /// Activation of `rf` at the raw input `x`, or `None` where it is not active.
+    /// The trusted receptive fields active at the raw input `x`, with their activations.
     #[inline]
-    fn activation(&self, rf: &Field, x: &[f64]) -> Option<f64> {
-        rf.activation(x, &self.inv_norm, self.params.diag_only, self.dist_bound, self.params.cutoff)
+    fn active<'m>(&'m self, x: &'m [f64]) -> impl Iterator<Item = (&'m Field, f64)> + 'm {
+        let n = self.n_in;
+        let (diag_only, bound, cutoff) =
+            (self.params.diag_only, self.dist_bound, self.params.cutoff);
+        self.rfs.iter().enumerate().filter_map(move |(k, rf)| {
+            let q = if diag_only {
+                // From the contiguous copy of every centre and metric diagonal: a query
+                // tests every field, and most fail the distance test before their own data
+                // is read.
+                let (c, d) = (&self.act.c[k * n..(k + 1) * n], &self.act.d[k * n..(k + 1) * n]);
+                let mut q = 0.0;
+                for j in 0..n {
+                    let v = x[j] * self.inv_norm[j] - c[j];
+                    q += d[j] * v * v;
+                }
+                q
+            } else {
+                rf.query_dist(x, &self.inv_norm)
+            };
+            if q >= bound {
+                return None;
+            }
+            let w = (-0.5 * q).exp();
+            (w > cutoff && rf.trustworthy).then_some((rf, w))
+        })
     }
 
     /// The parameters the model was built with.
@@ -931,8 +953,7 @@ impl Predict for LwprModel {
     /// Unchecked like [`Predict::predict`]; never allocates.
     fn evaluate(&self, x: &[f64]) -> Prediction {
         let (mut sw, mut swy) = (0.0, 0.0);
-        for rf in self.rfs.iter().filter(|rf| rf.trustworthy) {
-            let Some(w) = self.activation(rf, x) else { continue };
+        for (rf, w) in self.active(x) {
             sw += w;
             swy += w * rf.local_prediction(x, &self.inv_norm);
         }
