@@ -333,7 +333,7 @@ fn rows_dispatch<const ABANDON: bool>(
     macro_rules! wave {
         ($c:literal) => {{
             #[cfg(target_arch = "x86_64")]
-            if let Some(simd) = pulp::x86::V3::try_new() {
+            if let Some(simd) = pulp::x86::V3::try_new().filter(|_| !scalar_only()) {
                 let interior = Interior(Some(simd));
                 return pulp::Simd::vectorize(
                     simd,
@@ -369,6 +369,16 @@ fn rows_dispatch<const ABANDON: bool>(
             rows::<0, ABANDON>(a, b, c, n, m, bd, ub2, dirs, row_done, 0, prev, 0)
         }
     }
+}
+
+/// Whether the blocked kernel must do without explicit SIMD, as on a processor without
+/// AVX2: only tests set it, to check that path on machines that have AVX2.
+#[cfg(target_arch = "x86_64")]
+fn scalar_only() -> bool {
+    #[cfg(test)]
+    return tests::SCALAR_ONLY.with(std::cell::Cell::get);
+    #[cfg(not(test))]
+    false
 }
 
 /// Rows per block of the anti-diagonal kernel: its lanes.
@@ -794,14 +804,21 @@ mod tests {
         (cost, dirs)
     }
 
-    /// The blocked kernels (with AVX2 where the processor has it, which is where they
-    /// differ from the rows most) give the same bits as the rows, paths included, on
-    /// shapes that exercise the first and last blocks, narrow bands and leftover rows.
+    thread_local! {
+        pub(super) static SCALAR_ONLY: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+    }
+
+    /// The blocked kernels, with AVX2 where the processor has it and without, give the same
+    /// bits as the rows, paths included, on shapes that exercise the first and last blocks,
+    /// narrow bands and leftover rows.
     #[test]
     fn blocked_kernels_are_bit_identical_to_the_rows() {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
         let tick = |_: u64| {};
-        for case in 0..400 {
+        for case in 0..800 {
+            // Every other case without explicit SIMD, as on a processor without AVX2.
+            SCALAR_ONLY.with(|s| s.set(case % 2 == 1));
+            let case = case / 2;
             let c = 1 + case % 8;
             let n = rng.random_range(1..90);
             let m = rng.random_range(1..90);
