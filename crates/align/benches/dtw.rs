@@ -1,6 +1,7 @@
 //! n = m = 5000, 6 channels: full and banded (w = 500) DTW, distance only and with path,
-//! single-threaded. Goal: at least 1.5× faster than dtaidistance's C implementation on
-//! the same machine (0.22 s full distance-only, 0.045 s banded, 0.35 s with path).
+//! single-threaded. Goal: at least 3× faster than dtaidistance's C implementation on the
+//! same arrays in the same run, which `cargo xtask bench-peers --only dtw` measures
+//! (docs/methods.md, "DTW and alignment", has its figures).
 
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 

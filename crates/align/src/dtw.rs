@@ -442,7 +442,15 @@ impl Interior {
     ) -> bool {
         #[cfg(target_arch = "x86_64")]
         if let Some(simd) = self.0 {
-            interior_avx2::<C, ABANDON>(simd, br, m, base, ablk, row, dblk, lanes, steps);
+            // Compiled apart with and without directions, so that the loop without them
+            // keeps more of its values in registers.
+            if dblk.is_empty() {
+                interior_avx2::<C, ABANDON, false>(
+                    simd, br, m, base, ablk, row, dblk, lanes, steps,
+                );
+            } else {
+                interior_avx2::<C, ABANDON, true>(simd, br, m, base, ablk, row, dblk, lanes, steps);
+            }
             return true;
         }
         let _ = (br, m, base, ablk, row, dblk, lanes, steps);
@@ -479,7 +487,7 @@ const SPREAD: [u64; 256] = {
 #[cfg(target_arch = "x86_64")]
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn interior_avx2<const C: usize, const ABANDON: bool>(
+fn interior_avx2<const C: usize, const ABANDON: bool, const TRACK: bool>(
     simd: pulp::x86::V3,
     br: &[f64],
     m: usize,
@@ -494,7 +502,6 @@ fn interior_avx2<const C: usize, const ABANDON: bool>(
     const K: usize = LANES;
     const HALF: usize = LANES / 2;
     let (avx, avx2) = (simd.avx, simd.avx2);
-    let track = !dblk.is_empty();
     let stride = m + 2 * K;
     let load = |s: &[f64]| -> __m256d {
         let mut q = [0.0; HALF];
@@ -539,7 +546,7 @@ fn interior_avx2<const C: usize, const ABANDON: bool>(
             avx._mm256_add_pd(cost_lo, avx._mm256_min_pd(avx._mm256_min_pd(c_lo, d_lo), up_lo));
         let n_hi =
             avx._mm256_add_pd(cost_hi, avx._mm256_min_pd(avx._mm256_min_pd(c_hi, d_hi), up_hi));
-        if track {
+        if TRACK {
             let m1_lo = avx._mm256_min_pd(d_lo, up_lo);
             let m1_hi = avx._mm256_min_pd(d_hi, up_hi);
             let bits = |x: __m256d, y: __m256d| {
