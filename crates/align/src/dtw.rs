@@ -409,8 +409,8 @@ impl<const C: usize, const ABANDON: bool> pulp::WithSimd for Wave<'_, '_, C, ABA
 
 /// How [`rows_wave`] runs the steps of a block at which every lane is inside its row's
 /// band (all but the first and last [`LANES`] − 1 of a wide block): with explicit AVX2
-/// when the processor has it, otherwise with the lane arrays that the compiler
-/// vectorizes only in part (it keeps the lane shift of the recursion scalar).
+/// when the processor has it, otherwise with the lane arrays of the other steps, which
+/// the compiler vectorizes only in part.
 #[derive(Clone, Copy, Default)]
 struct Interior(#[cfg(target_arch = "x86_64")] Option<pulp::x86::V3>);
 

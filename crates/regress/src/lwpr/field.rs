@@ -519,21 +519,6 @@ impl Field {
 }
 
 impl Field {
-    /// `(x̃ − c)ᵀ D (x̃ − c)` with the full metric at the raw input `x`, with
-    /// `x̃_j = x_j · inv_norm_j` (a model that learns only the diagonal reads its
-    /// contiguous copy of the diagonals instead).
-    #[inline]
-    pub(super) fn query_dist(&self, x: &[f64], inv_norm: &[f64]) -> f64 {
-        let n = inv_norm.len();
-        let xc = |j: usize| x[j] * inv_norm[j] - self.c[j];
-        let mut q = 0.0;
-        for i in 0..n {
-            let row = &self.d[i * n..(i + 1) * n];
-            q += xc(i) * (0..n).map(|j| row[j] * xc(j)).sum::<f64>();
-        }
-        q
-    }
-
     /// The local model's prediction at the raw input `x`.
     #[inline]
     pub(super) fn local_prediction(&self, x: &[f64], inv_norm: &[f64]) -> f64 {

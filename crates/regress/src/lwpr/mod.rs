@@ -851,24 +851,28 @@ impl LwprModel {
 
     /// The trusted receptive fields active at the raw input `x`, with their activations.
     #[inline]
-    fn active<'m>(&'m self, x: &'m [f64]) -> impl Iterator<Item = (&'m Field, f64)> + 'm {
+    fn active<'m>(&'m self, x: &[f64]) -> impl Iterator<Item = (&'m Field, f64)> + 'm {
         let n = self.n_in;
         let (diag_only, bound, cutoff) =
             (self.params.diag_only, self.dist_bound, self.params.cutoff);
+        let mut xn = [0.0; LWPR_MAX_INPUTS];
+        for ((xn, x), s) in xn.iter_mut().zip(x).zip(&self.inv_norm) {
+            *xn = x * s;
+        }
         self.rfs.iter().enumerate().filter_map(move |(k, rf)| {
             let q = if diag_only {
                 // From the contiguous copy of every centre and metric diagonal: a query
-                // tests every field, and most fail the distance test before their own data
-                // is read.
+                // tests every field, and with a cutoff most are too far for their own data
+                // to be read.
                 let (c, d) = (&self.act.c[k * n..(k + 1) * n], &self.act.d[k * n..(k + 1) * n]);
                 let mut q = 0.0;
                 for j in 0..n {
-                    let v = x[j] * self.inv_norm[j] - c[j];
+                    let v = xn[j] - c[j];
                     q += d[j] * v * v;
                 }
                 q
             } else {
-                rf.query_dist(x, &self.inv_norm)
+                rf.dist(&xn, n, false)
             };
             if q >= bound {
                 return None;
