@@ -414,8 +414,19 @@ impl<const C: usize, const ABANDON: bool> pulp::WithSimd for Wave<'_, '_, C, ABA
 #[derive(Clone, Copy, Default)]
 struct Interior(#[cfg(target_arch = "x86_64")] Option<pulp::x86::V3>);
 
-/// The state of one block's recursion that the interior steps take over and hand back.
-struct Lanes<'s> {
+/// One block of [`rows_wave`] as the interior steps take it over and hand it back.
+struct Block<'s, const C: usize> {
+    /// `b` reversed and channel-major, with its padding (see [`rows_wave`]).
+    br: &'s [f64],
+    m: usize,
+    /// The first column of the block's first row.
+    base: usize,
+    /// The block's rows of `a`, channel by channel.
+    ablk: &'s [[f64; LANES]; C],
+    /// D of the row above the block, overwritten by the block's last row.
+    row: &'s mut [f64],
+    /// The direction bytes of every step, `LANES` per step; empty without a path.
+    dblk: &'s mut [u8],
     /// D of every lane at the previous step.
     cur: &'s mut [f64; LANES],
     /// D of every lane two steps back.
@@ -425,35 +436,26 @@ struct Lanes<'s> {
 }
 
 impl Interior {
-    /// Runs `steps` of the block at `base` (every lane in band at each), or returns false
-    /// when there is no explicit kernel and the caller runs them.
-    #[allow(clippy::too_many_arguments)]
+    /// Runs `steps` of `block` (every lane in band at each), or returns false when there
+    /// is no explicit kernel and the caller runs them.
     #[inline(always)]
     fn run<const C: usize, const ABANDON: bool>(
         self,
-        br: &[f64],
-        m: usize,
-        base: usize,
-        ablk: &[[f64; LANES]; C],
-        row: &mut [f64],
-        dblk: &mut [u8],
-        lanes: Lanes<'_>,
+        block: Block<'_, C>,
         steps: std::ops::RangeInclusive<usize>,
     ) -> bool {
         #[cfg(target_arch = "x86_64")]
         if let Some(simd) = self.0 {
             // Compiled apart with and without directions, so that the loop without them
             // keeps more of its values in registers.
-            if dblk.is_empty() {
-                interior_avx2::<C, ABANDON, false>(
-                    simd, br, m, base, ablk, row, dblk, lanes, steps,
-                );
+            if block.dblk.is_empty() {
+                interior_avx2::<C, ABANDON, false>(simd, block, steps);
             } else {
-                interior_avx2::<C, ABANDON, true>(simd, br, m, base, ablk, row, dblk, lanes, steps);
+                interior_avx2::<C, ABANDON, true>(simd, block, steps);
             }
             return true;
         }
-        let _ = (br, m, base, ablk, row, dblk, lanes, steps);
+        let _ = (block, steps);
         false
     }
 }
@@ -485,23 +487,17 @@ const SPREAD: [u64; 256] = {
 /// diagonal predecessor is the upper predecessor of the step before (so only `cur` is
 /// shifted by a lane), and `min(left, diag)` does not wait for that shift.
 #[cfg(target_arch = "x86_64")]
-#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn interior_avx2<const C: usize, const ABANDON: bool, const TRACK: bool>(
     simd: pulp::x86::V3,
-    br: &[f64],
-    m: usize,
-    base: usize,
-    ablk: &[[f64; LANES]; C],
-    row: &mut [f64],
-    dblk: &mut [u8],
-    lanes: Lanes<'_>,
+    block: Block<'_, C>,
     steps: std::ops::RangeInclusive<usize>,
 ) {
     use core::arch::x86_64::{__m256d, _CMP_LT_OQ};
     const K: usize = LANES;
     const HALF: usize = LANES / 2;
     let (avx, avx2) = (simd.avx, simd.avx2);
+    let Block { br, m, base, ablk, row, dblk, cur, prv, row_min } = block;
     let stride = m + 2 * K;
     let load = |s: &[f64]| -> __m256d {
         let mut q = [0.0; HALF];
@@ -514,7 +510,6 @@ fn interior_avx2<const C: usize, const ABANDON: bool, const TRACK: bool>(
         let (lo, hi) = (store(lo), store(hi));
         std::array::from_fn(|k| if k < HALF { lo[k] } else { hi[k - HALF] })
     };
-    let Lanes { cur, prv, row_min } = lanes;
     let (t0, t1) = (*steps.start(), *steps.end());
     // Step t reads entries `K + m − 1 − base − t ..` of each channel of `br`: the windows
     // of one range, last to first.
@@ -629,17 +624,18 @@ fn rows_wave<const C: usize, const ABANDON: bool>(
         let mut t = 0;
         while t < width + K - 1 {
             if t == all_in.0 && all_in.0 < all_in.1 {
-                let lanes = Lanes { cur: &mut cur, prv: &mut prv, row_min: &mut row_min };
-                if interior.run::<C, ABANDON>(
-                    &br,
+                let block = Block {
+                    br: &br,
                     m,
                     base,
-                    &ablk,
-                    &mut row,
-                    &mut dblk,
-                    lanes,
-                    t..=all_in.1,
-                ) {
+                    ablk: &ablk,
+                    row: &mut row,
+                    dblk: &mut dblk,
+                    cur: &mut cur,
+                    prv: &mut prv,
+                    row_min: &mut row_min,
+                };
+                if interior.run::<C, ABANDON>(block, t..=all_in.1) {
                     t = all_in.1 + 1;
                     continue;
                 }
