@@ -86,6 +86,30 @@ pub fn csv_readers(data: &[u8]) {
                 .expect("a written demonstration reads back");
             assert_eq!(back, demo);
         }
+        resampled_at_1_khz(&table);
+    }
+}
+
+/// The table read as `--rate 1000` reads a log: a demonstration that reads is on the
+/// 1 kHz grid and finite. Only tables whose grid stays under 10⁵ samples: the reader's
+/// limit of 2·10⁷ samples per channel is a memory bound (about 1.5 GB for two axes)
+/// above libFuzzer's 2 GB allowance once derivatives are recomputed, not a property.
+fn resampled_at_1_khz(table: &motion::Table) {
+    let Ok(t) = table.column("t") else { return };
+    let (Some(first), Some(last)) = (t.first(), t.last()) else { return };
+    if !((last - first).abs() * 1000.0 < 1e5) {
+        return;
+    }
+    let opts = motion::ReadOptions {
+        resample: Some(motion::Resampling::new(1000.0)),
+        ..Default::default()
+    };
+    let _ = motion::trajectory_from_table(table, &opts);
+    if let Ok(demo) = motion::demonstration_from_table(table, &opts) {
+        assert!((demo.dt() * 1000.0 - 1.0).abs() < 1e-9, "step {} s at 1 kHz", demo.dt());
+        motion::demonstration_table(&demo, &Default::default())
+            .to_csv_string()
+            .expect("a resampled demonstration is finite");
     }
 }
 
