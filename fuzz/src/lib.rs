@@ -97,7 +97,8 @@ pub fn csv_readers(data: &[u8]) {
 fn resampled_at_1_khz(table: &motion::Table) {
     let Ok(t) = table.column("t") else { return };
     let (Some(first), Some(last)) = (t.first(), t.last()) else { return };
-    if !((last - first).abs() * 1000.0 < 1e5) {
+    let grid_samples = (last - first).abs() * 1000.0;
+    if grid_samples.is_nan() || grid_samples >= 1e5 {
         return;
     }
     let opts = motion::ReadOptions {
