@@ -92,22 +92,23 @@ pub fn csv_readers(data: &[u8]) {
 
 /// The table read as `--rate 1000` reads a log: a demonstration that reads is on the
 /// 1 kHz grid and finite. Only tables whose grid stays under 10⁵ samples: the reader's
-/// limit of 2·10⁷ samples per channel is a memory bound (about 1.5 GB for two axes)
-/// above libFuzzer's 2 GB allowance once derivatives are recomputed, not a property.
+/// limit of 2·10⁷ samples per channel is a memory bound (nine columns of 2·10⁷ f64 are
+/// 1.4 GB before any derivative), too close to libFuzzer's 2 GB allowance to fuzz.
 fn resampled_at_1_khz(table: &motion::Table) {
+    const RATE_HZ: f64 = 1000.0;
     let Ok(t) = table.column("t") else { return };
     let (Some(first), Some(last)) = (t.first(), t.last()) else { return };
-    let grid_samples = (last - first).abs() * 1000.0;
+    let grid_samples = (last - first).abs() * RATE_HZ;
     if grid_samples.is_nan() || grid_samples >= 1e5 {
         return;
     }
     let opts = motion::ReadOptions {
-        resample: Some(motion::Resampling::new(1000.0)),
+        resample: Some(motion::Resampling::new(RATE_HZ)),
         ..Default::default()
     };
     let _ = motion::trajectory_from_table(table, &opts);
     if let Ok(demo) = motion::demonstration_from_table(table, &opts) {
-        assert!((demo.dt() * 1000.0 - 1.0).abs() < 1e-9, "step {} s at 1 kHz", demo.dt());
+        assert!((demo.dt() * RATE_HZ - 1.0).abs() < 1e-9, "step {} s at 1 kHz", demo.dt());
         motion::demonstration_table(&demo, &Default::default())
             .to_csv_string()
             .expect("a resampled demonstration is finite");
