@@ -6,7 +6,7 @@ use std::process::Command;
 
 use std::time::Instant;
 
-use bench_suite::{CASES, Outcome, SuiteConfig, closed_loop, figures, reproduce, tuned};
+use bench_suite::{CASES, FullOutcome, Outcome, SuiteConfig, figures, reproduce, reproduce_all};
 
 /// Arguments of `reproduce-table1`.
 #[derive(clap::Args)]
@@ -80,7 +80,7 @@ pub fn run(args: Args) -> crate::TaskResult {
         b
     });
     let started = Instant::now();
-    let outcome = reproduce(&config, commit, rustc, |p| {
+    let full = reproduce_all(&config, commit, rustc, |p| {
         if let Some(b) = &bar {
             b.set_position(u64::from(p.done));
         }
@@ -88,6 +88,7 @@ pub fn run(args: Args) -> crate::TaskResult {
     if let Some(b) = bar {
         b.finish_and_clear();
     }
+    let outcome = &full.outcome;
     let report = &outcome.report;
 
     println!("Choices behind the LWPR and DLWR columns:\n");
@@ -101,39 +102,25 @@ pub fn run(args: Args) -> crate::TaskResult {
     println!("Eq. 15 on the fixtures:\n");
     println!("{}", report.relevance_markdown());
 
-    write_outputs(&outcome, &args.out)?;
-    let table1_s = started.elapsed().as_secs_f64();
+    write_outputs(outcome, &args.out)?;
     println!(
         "Wrote {0}/table1.md, {0}/table1.csv, {0}/table1.json and {0}/figures/*.svg",
         args.out.display()
     );
-    let beyond_s = beyond_table1(&config, &outcome, &args.out)?;
+    write_beyond_table1(&full, &args.out)?;
     eprintln!(
-        "wall time: Table 1 {table1_s:.2} s, closed loop and tuned (side by side) {beyond_s:.2} s"
+        "wall time: {:.2} s (Table 1 with the tuned table beside it, then the closed loop)",
+        started.elapsed().as_secs_f64()
     );
     Ok(())
 }
 
-/// The closed-loop table and the tuned variant of Table 1, written beside Table 1
+/// Writes the closed-loop table and the tuned variant of Table 1 beside Table 1
 /// (closed-loop.{md,csv,json}, tuned.{md,csv,json}, `figures/closed-loop-<case>.svg`,
-/// and the figure tuning.svg); returns their wall time in seconds. The two are computed
-/// side by side (neither reads the other), so that each fills the cores the other leaves
-/// idle.
-fn beyond_table1(
-    config: &SuiteConfig,
-    outcome: &Outcome,
-    out: &Path,
-) -> Result<f64, Box<dyn std::error::Error>> {
-    let plant = plant::Plant::new(config.plant.clone())?;
+/// and the figure tuning.svg).
+fn write_beyond_table1(full: &FullOutcome, out: &Path) -> crate::TaskResult {
     let figures_dir = out.join("figures");
-    let started = Instant::now();
-    let fixtures = bench_suite::load_fixtures(&config.fixtures_dir)?;
-    let raw: Vec<motion::Demonstration> = fixtures.into_iter().map(|f| f.demonstration).collect();
-    let (closed, tuned) = rayon::join(
-        || closed_loop::closed_loop_table(&plant, &outcome.main, config.noisy_runs),
-        || tuned::tuned_table(&plant, config, &raw, &outcome.main, config.noisy_runs),
-    );
-    let (closed, tuned) = (closed?, tuned?);
+    let (closed, tuned) = (&full.closed_loop, &full.tuned);
     for (name, text) in [
         ("closed-loop.md", closed.to_markdown()),
         ("closed-loop.csv", closed.to_csv()),
@@ -141,7 +128,7 @@ fn beyond_table1(
     ] {
         motion::write_atomic(&out.join(name), text.as_bytes())?;
     }
-    for (c, case) in outcome.main.cases.iter().enumerate() {
+    for (c, case) in full.outcome.main.cases.iter().enumerate() {
         let svg = closed.case_figure(c)?;
         let path = figures_dir.join(format!("closed-loop-{}.svg", case.name));
         motion::write_atomic(&path, svg.as_bytes())?;
@@ -161,7 +148,7 @@ fn beyond_table1(
          {0}/figures/closed-loop-*.svg and {0}/figures/tuning.svg",
         out.display()
     );
-    Ok(started.elapsed().as_secs_f64())
+    Ok(())
 }
 
 /// `cargo xtask refresh-docs-figures`: runs the benchmark on the fixtures (ideal sensors)

@@ -61,20 +61,86 @@ pub fn reproduce(
     config: &SuiteConfig,
     git_commit: String,
     rustc: String,
-    mut progress: impl FnMut(Progress),
+    progress: impl FnMut(Progress),
 ) -> Result<Outcome> {
     let plant = Plant::new(config.plant.clone())?;
     let fixtures = load_fixtures(&config.fixtures_dir)?;
     let raw: Vec<motion::Demonstration> =
         fixtures.iter().map(|f| f.demonstration.clone()).collect();
-    let total = 1 + config.demo_sets;
-    let relevance = relevance_entries(&generalize::relevance(&raw)?);
     let main = run_set(&plant, config, 0, &raw, true, config.noisy_runs)?;
+    finish(&plant, config, &fixtures, &raw, main, git_commit, rustc, progress)
+}
+
+/// What [`reproduce_all`] produced: Table 1's outcome, the closed-loop table and the
+/// tuned variant of Table 1.
+pub struct FullOutcome {
+    /// The report and the fixtures' set.
+    pub outcome: Outcome,
+    /// Every case × feedforward row under PD feedback.
+    pub closed_loop: closed_loop::ClosedLoopTable,
+    /// LWR and DLWR with hyperparameters chosen by leave-one-demonstration-out validation.
+    pub tuned: tuned::TunedTable,
+}
+
+/// [`reproduce`], the closed-loop table ([`closed_loop::closed_loop_table`]) and the tuned
+/// table ([`tuned::tuned_table`]) on the fixtures' set, each the same, bit for bit, as
+/// computed on its own. The tuned table's validation and executions do not read Table 1,
+/// so they run beside it and fill the cores Table 1's longest fits leave idle; the closed
+/// loop, which executes Table 1's profiles, runs after it.
+pub fn reproduce_all(
+    config: &SuiteConfig,
+    git_commit: String,
+    rustc: String,
+    progress: impl FnMut(Progress),
+) -> Result<FullOutcome> {
+    let plant = Plant::new(config.plant.clone())?;
+    let fixtures = load_fixtures(&config.fixtures_dir)?;
+    let raw: Vec<motion::Demonstration> =
+        fixtures.iter().map(|f| f.demonstration.clone()).collect();
+    let prepared = run::Prepared::new(config, &raw, CASES)?;
+    let (main, tuned_runs) = rayon::join(
+        || run::run_prepared(&plant, config, 0, &raw, true, config.noisy_runs, prepared.clone()),
+        || {
+            tuned::tune_and_execute(
+                &plant,
+                config,
+                &raw,
+                &prepared.aligned,
+                &prepared.desired,
+                config.noisy_runs,
+            )
+        },
+    );
+    let main = main?;
+    let (closed_loop, tuned) = rayon::join(
+        || closed_loop::closed_loop_table(&plant, &main, config.noisy_runs),
+        || tuned_runs.and_then(|runs| runs.beside(&main)),
+    );
+    let (closed_loop, tuned) = (closed_loop?, tuned?);
+    let outcome = finish(&plant, config, &fixtures, &raw, main, git_commit, rustc, progress)?;
+    Ok(FullOutcome { outcome, closed_loop, tuned })
+}
+
+/// The rest of [`reproduce`] once the fixtures' set has run: the relevance, the generated
+/// demonstration sets and the report.
+#[allow(clippy::too_many_arguments)]
+fn finish(
+    plant: &Plant,
+    config: &SuiteConfig,
+    fixtures: &[run::Fixture],
+    raw: &[motion::Demonstration],
+    main: SetResult,
+    git_commit: String,
+    rustc: String,
+    mut progress: impl FnMut(Progress),
+) -> Result<Outcome> {
+    let total = 1 + config.demo_sets;
+    let relevance = relevance_entries(&generalize::relevance(raw)?);
     progress(Progress { done: 1, total });
     let mut sweep = Vec::with_capacity(config.demo_sets as usize);
     for set in 1..=config.demo_sets {
-        let (demos, accepted) = run::generate_demo_set(&plant, set)?;
-        sweep.push(run_set(&plant, config, set, &demos, accepted, 0)?);
+        let (demos, accepted) = run::generate_demo_set(plant, set)?;
+        sweep.push(run_set(plant, config, set, &demos, accepted, 0)?);
         progress(Progress { done: 1 + set, total });
     }
     let specs = plant::standard_demonstrations();

@@ -273,28 +273,70 @@ pub fn run_cases(
     noisy_runs: u32,
     cases: &[TestCase],
 ) -> Result<SetResult> {
-    if raw.len() != 3 {
-        return Err(Error::Setup(format!("three demonstrations expected, got {}", raw.len())));
-    }
-    let reference = &raw[REFERENCE_DEMO];
-    let axes = reference.axes().to_vec();
-    let reference_x: Vec<Vec<f64>> =
-        (0..axes.len()).map(|i| reference.trajectory().position(i).to_vec()).collect();
-    let desired: Vec<Trajectory> = cases
-        .iter()
-        .map(|c| desired_trajectory(c, &axes, reference.t(), &reference_x, &config.savgol))
-        .collect::<Result<_>>()?;
-    let phases: Vec<Phases> = desired
-        .iter()
-        .map(|d| Phases::detect(d.position(0), d.position(1)))
-        .collect::<Result<_>>()?;
+    let prepared = Prepared::new(config, raw, cases)?;
+    run_prepared(plant, config, set, raw, accepted, noisy_runs, prepared)
+}
 
-    let aligned = align::align_demonstrations(
-        raw,
-        align::Reference::Index(REFERENCE_DEMO),
-        &align::AlignOptions::default(),
-    )
-    .map_err(|e| Error::Setup(format!("aligning the demonstrations: {e}")))?;
+/// What every computation on a demonstration set starts from: the desired trajectory of
+/// every case (read along the reference demonstration) and the demonstrations aligned
+/// onto it. Table 1, the tuned table's folds and its executions all read these, so they
+/// are made once and shared.
+#[derive(Debug, Clone)]
+pub(crate) struct Prepared {
+    pub(crate) cases: Vec<TestCase>,
+    pub(crate) desired: Vec<Trajectory>,
+    pub(crate) phases: Vec<Phases>,
+    pub(crate) aligned: align::Aligned,
+}
+
+impl Prepared {
+    pub(crate) fn new(
+        config: &SuiteConfig,
+        raw: &[Demonstration],
+        cases: &[TestCase],
+    ) -> Result<Self> {
+        if raw.len() != 3 {
+            return Err(Error::Setup(format!(
+                "three demonstrations expected, got {}",
+                raw.len()
+            )));
+        }
+        let reference = &raw[REFERENCE_DEMO];
+        let axes = reference.axes().to_vec();
+        let reference_x: Vec<Vec<f64>> =
+            (0..axes.len()).map(|i| reference.trajectory().position(i).to_vec()).collect();
+        let desired: Vec<Trajectory> = cases
+            .iter()
+            .map(|c| desired_trajectory(c, &axes, reference.t(), &reference_x, &config.savgol))
+            .collect::<Result<_>>()?;
+        let phases: Vec<Phases> = desired
+            .iter()
+            .map(|d| Phases::detect(d.position(0), d.position(1)))
+            .collect::<Result<_>>()?;
+        let aligned = align::align_demonstrations(
+            raw,
+            align::Reference::Index(REFERENCE_DEMO),
+            &align::AlignOptions::default(),
+        )
+        .map_err(|e| Error::Setup(format!("aligning the demonstrations: {e}")))?;
+        Ok(Self { cases: cases.to_vec(), desired, phases, aligned })
+    }
+}
+
+/// [`run_cases`] from its [`Prepared`] start.
+pub(crate) fn run_prepared(
+    plant: &Plant,
+    config: &SuiteConfig,
+    set: u32,
+    raw: &[Demonstration],
+    accepted: bool,
+    noisy_runs: u32,
+    prepared: Prepared,
+) -> Result<SetResult> {
+    let Prepared { cases, desired, phases, aligned } = prepared;
+    let reference = raw.get(REFERENCE_DEMO).ok_or_else(|| {
+        Error::Setup(format!("three demonstrations expected, got {}", raw.len()))
+    })?;
     // LWPR rows that differ only in their prediction cutoff share one training (the
     // cutoff acts on predictions only): the first of them is fitted, the others read that
     // fit with their own cutoff.
@@ -486,7 +528,7 @@ pub fn run_cases(
     Ok(SetResult {
         set,
         accepted,
-        cases: cases.to_vec(),
+        cases,
         desired,
         phases,
         reference_force,

@@ -7,7 +7,7 @@
 //! lwpr` runs it).
 
 use generalize::{Eq12Weights, MethodParams, TuneGrid, TuneReport};
-use motion::Demonstration;
+use motion::{Demonstration, Trajectory};
 use plant::{ExecOptions, ForceProfile, Plant};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -78,6 +78,30 @@ pub fn tuned_table(
     set: &SetResult,
     noisy_runs: u32,
 ) -> Result<TunedTable> {
+    let runs = tune_and_execute(plant, config, raw, &set.aligned, &set.desired, noisy_runs)?;
+    runs.beside(set)
+}
+
+/// The tuned rows and their executions, before they are set beside Table 1's defaults.
+pub(crate) struct TunedRuns {
+    demonstrations_per_fit: usize,
+    rows: Vec<TunedRow>,
+    /// Per (case, row) job, the ideal run then the noisy ones: E_n, E_p.
+    scores: Vec<[f64; 2]>,
+    runs_per_job: usize,
+}
+
+/// Everything of [`tuned_table`] that does not read Table 1's scores: the validation, the
+/// refits on `aligned` and the executions of every case in `desired`. It can therefore run
+/// beside Table 1.
+pub(crate) fn tune_and_execute(
+    plant: &Plant,
+    config: &SuiteConfig,
+    raw: &[Demonstration],
+    aligned: &align::Aligned,
+    desired: &[Trajectory],
+    noisy_runs: u32,
+) -> Result<TunedRuns> {
     let training = |row: Row| {
         config
             .fits
@@ -90,7 +114,7 @@ pub fn tuned_table(
         .reference(align::Reference::Index(REFERENCE_DEMO))
         .check()?;
     // The folds that keep demonstration 3 are Table 1's alignment without the held-out one.
-    let folds = generalize::LeaveOneOut::with_alignment(&fold_params, raw, &set.aligned)?;
+    let folds = generalize::LeaveOneOut::with_alignment(&fold_params, raw, aligned)?;
     // Both rows are tuned in one pass, so that an LWR and a DLWR candidate with the same
     // options fit their π once.
     let requests: Vec<(generalize::CheckedPolicyParams, TuneGrid)> = TUNED_ROWS
@@ -115,7 +139,7 @@ pub fn tuned_table(
             let mut policy = generalize::PolicyParams::from(training.clone())
                 .method(chosen.clone())
                 .check()?
-                .fit_aligned(&set.aligned.demonstrations)?;
+                .fit_aligned(&aligned.demonstrations)?;
             policy.set_limits(config.limits)?;
             Ok((TunedRow { row: row.name(), default: training.method, chosen, validation }, policy))
         })
@@ -124,13 +148,13 @@ pub fn tuned_table(
     let dt = plant.params().device.dt;
     let runs: Vec<Option<u32>> = std::iter::once(None).chain((0..noisy_runs).map(Some)).collect();
     let jobs: Vec<(usize, usize)> =
-        (0..set.desired.len()).flat_map(|c| (0..rows.len()).map(move |r| (c, r))).collect();
+        (0..desired.len()).flat_map(|c| (0..rows.len()).map(move |r| (c, r))).collect();
     let profiles: Vec<ForceProfile> = jobs
         .par_iter()
         .map(|&(c, r)| {
             let weights =
                 if TUNED_ROWS[r] == Row::Dlwr { config.eq12 } else { Eq12Weights::AtNearest };
-            let fp = generalize::force_profile_eq12(&rows[r].1, &set.desired[c], weights)?;
+            let fp = generalize::force_profile_eq12(&rows[r].1, &desired[c], weights)?;
             let mut f = fp.force.into_iter();
             let f = [f.next().unwrap_or_default(), f.next().unwrap_or_default()];
             Ok(ForceProfile::new(dt, f)?)
@@ -149,7 +173,7 @@ pub fn tuned_table(
                 },
             };
             let rec = plant.execute(&profiles[j], &opts)?;
-            let d = &set.desired[jobs[j].0];
+            let d = &desired[jobs[j].0];
             Ok([
                 tracking_error(d.position(0), &rec.measured.x[0])?,
                 tracking_error(d.position(1), &rec.measured.x[1])?,
@@ -157,28 +181,50 @@ pub fn tuned_table(
         })
         .collect::<Result<_>>()?;
 
-    let mut records = Vec::with_capacity(jobs.len());
-    for (j, &(c, r)) in jobs.iter().enumerate() {
-        let mine = &scores[j * runs.len()..(j + 1) * runs.len()];
-        let row = TUNED_ROWS[r];
-        let cell = set.cells[c].iter().find(|cell| cell.row == row).ok_or_else(|| {
-            Error::Setup(format!("row {} is missing from the open-loop table", row.name()))
-        })?;
-        let noisy = &mine[1..];
-        let pick = |a: usize| Summary::of(&noisy.iter().map(|e| e[a]).collect::<Vec<_>>());
-        records.push(TunedRecord {
-            case: set.cases[c].name,
-            row: row.name(),
-            default_e: [cell.ideal.e_n, cell.ideal.e_p],
-            tuned_e: mine[0],
-            tuned_noisy_e: pick(0).zip(pick(1)).map(|(a, b)| [a, b]),
-        });
-    }
-    Ok(TunedTable {
+    Ok(TunedRuns {
         demonstrations_per_fit: raw.len().saturating_sub(1),
         rows: rows.into_iter().map(|(r, _)| r).collect(),
-        records,
+        scores,
+        runs_per_job: runs.len(),
     })
+}
+
+impl TunedRuns {
+    /// The tuned table: these runs beside `set`'s default rows, case by case.
+    pub(crate) fn beside(self, set: &SetResult) -> Result<TunedTable> {
+        let jobs: Vec<(usize, usize)> = (0..set.desired.len())
+            .flat_map(|c| (0..self.rows.len()).map(move |r| (c, r)))
+            .collect();
+        if self.scores.len() != jobs.len() * self.runs_per_job {
+            return Err(Error::Setup(format!(
+                "the tuned runs cover {} executions, the set's cases need {}",
+                self.scores.len(),
+                jobs.len() * self.runs_per_job
+            )));
+        }
+        let mut records = Vec::with_capacity(jobs.len());
+        for (j, &(c, r)) in jobs.iter().enumerate() {
+            let mine = &self.scores[j * self.runs_per_job..(j + 1) * self.runs_per_job];
+            let row = TUNED_ROWS[r];
+            let cell = set.cells[c].iter().find(|cell| cell.row == row).ok_or_else(|| {
+                Error::Setup(format!("row {} is missing from the open-loop table", row.name()))
+            })?;
+            let noisy = &mine[1..];
+            let pick = |a: usize| Summary::of(&noisy.iter().map(|e| e[a]).collect::<Vec<_>>());
+            records.push(TunedRecord {
+                case: set.cases[c].name,
+                row: row.name(),
+                default_e: [cell.ideal.e_n, cell.ideal.e_p],
+                tuned_e: mine[0],
+                tuned_noisy_e: pick(0).zip(pick(1)).map(|(a, b)| [a, b]),
+            });
+        }
+        Ok(TunedTable {
+            demonstrations_per_fit: self.demonstrations_per_fit,
+            rows: self.rows,
+            records,
+        })
+    }
 }
 
 fn sci(v: f64) -> String {
