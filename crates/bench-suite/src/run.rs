@@ -296,10 +296,7 @@ impl Prepared {
         cases: &[TestCase],
     ) -> Result<Self> {
         if raw.len() != 3 {
-            return Err(Error::Setup(format!(
-                "three demonstrations expected, got {}",
-                raw.len()
-            )));
+            return Err(Error::Setup(format!("three demonstrations expected, got {}", raw.len())));
         }
         let reference = &raw[REFERENCE_DEMO];
         let axes = reference.axes().to_vec();
@@ -334,9 +331,9 @@ pub(crate) fn run_prepared(
     prepared: Prepared,
 ) -> Result<SetResult> {
     let Prepared { cases, desired, phases, aligned } = prepared;
-    let reference = raw.get(REFERENCE_DEMO).ok_or_else(|| {
-        Error::Setup(format!("three demonstrations expected, got {}", raw.len()))
-    })?;
+    let reference = raw
+        .get(REFERENCE_DEMO)
+        .ok_or_else(|| Error::Setup(format!("three demonstrations expected, got {}", raw.len())))?;
     // LWPR rows that differ only in their prediction cutoff share one training (the
     // cutoff acts on predictions only): the first of them is fitted, the others read that
     // fit with their own cutoff.
@@ -411,9 +408,27 @@ pub(crate) fn run_prepared(
 
     let jobs: Vec<(usize, Row)> =
         (0..cases.len()).flat_map(|c| ROWS.iter().map(move |r| (c, *r))).collect();
+    // The learned rows of a case are profiled in one call, which runs Eq. 9's search once
+    // for the rows whose policies share average paths (all of them at the defaults).
+    let learned: Vec<Row> = ROWS.iter().copied().filter(|r| r.method().is_some()).collect();
+    let mut learned_profiles = desired
+        .par_iter()
+        .map(|d| {
+            let requests = learned
+                .iter()
+                .map(|&row| Ok((policy_of(&policies, row)?, eq12_weights(config, row))))
+                .collect::<Result<Vec<_>>>()?;
+            Ok(generalize::force_profiles_eq12(&requests, d).into_iter())
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let pending: Vec<Option<generalize::Result<generalize::ForceProfile>>> = jobs
+        .iter()
+        .map(|&(c, row)| if learned.contains(&row) { learned_profiles[c].next() } else { None })
+        .collect();
     let profiles: Vec<Profile> = jobs
         .par_iter()
-        .map(|&(c, row)| match row {
+        .zip(pending)
+        .map(|(&(c, row), fp)| match row {
             Row::Rfwr => {
                 let f = rfwr.forces(&desired[c], plant.params().device.force_limit)?;
                 let count = |m: &[bool]| m.iter().filter(|b| **b).count();
@@ -426,7 +441,14 @@ pub(crate) fn run_prepared(
                     out_of_range: [Vec::new(), Vec::new()],
                 })
             }
-            _ => profile_for(plant, config, row, &policies, &desired[c], reference),
+            Row::Oracle => Ok(Profile::given(plant.oracle_discrete(&desired[c])?.f)),
+            Row::Replay => replay_profile(reference, &desired[c]),
+            learned => {
+                let fp = fp.ok_or_else(|| {
+                    Error::Setup(format!("row {} was not profiled", learned.name()))
+                })??;
+                learned_profile(policy_of(&policies, learned)?, fp, &desired[c])
+            }
         })
         .collect::<Result<_>>()?;
     let oracle_job = |c: usize| {
@@ -525,115 +547,105 @@ pub(crate) fn run_prepared(
             diagnostics,
         });
     }
-    Ok(SetResult {
-        set,
-        accepted,
-        cases,
-        desired,
-        phases,
-        reference_force,
-        cells,
-        aligned,
-    })
+    Ok(SetResult { set, accepted, cases, desired, phases, reference_force, cells, aligned })
 }
 
-fn profile_for(
-    plant: &Plant,
-    config: &SuiteConfig,
-    row: Row,
+/// The policy behind a learned row: its own fit, or for a sensitivity row without one the
+/// fit of the row it varies.
+fn policy_of(
     policies: &[(Row, generalize::TaskPolicy)],
-    desired: &Trajectory,
-    reference_demo: &Demonstration,
-) -> Result<Profile> {
+    row: Row,
+) -> Result<&generalize::TaskPolicy> {
+    let fitted = if row.has_own_fit() { row } else { row.sensitivity_of().unwrap_or(row) };
+    policies
+        .iter()
+        .find(|(r, _)| *r == fitted)
+        .map(|(_, p)| p)
+        .ok_or_else(|| Error::Setup(format!("no fit options for row {}", fitted.name())))
+}
+
+/// The reading of Eq. 12 a learned row uses.
+fn eq12_weights(config: &SuiteConfig, row: Row) -> Eq12Weights {
     match row {
-        Row::Oracle => Ok(Profile::given(plant.oracle_discrete(desired)?.f)),
-        Row::Replay => {
-            if reference_demo.len() != desired.len() {
-                return Err(Error::Setup(format!(
-                    "REPLAY needs the reference demonstration ({} samples) to be as long as the \
-                     desired trajectory ({})",
-                    reference_demo.len(),
-                    desired.len()
-                )));
-            }
-            Ok(Profile::given([reference_demo.force(0).to_vec(), reference_demo.force(1).to_vec()]))
-        }
-        learned => {
-            let fitted = if learned.has_own_fit() {
-                learned
-            } else {
-                learned.sensitivity_of().unwrap_or(learned)
-            };
-            let policy =
-                policies.iter().find(|(r, _)| *r == fitted).map(|(_, p)| p).ok_or_else(|| {
-                    Error::Setup(format!("no fit options for row {}", fitted.name()))
-                })?;
-            let weights = match learned {
-                Row::Dlwr => config.eq12,
-                Row::DlwrOtherEq12 => config.eq12_sensitivity,
-                _ => Eq12Weights::AtNearest,
-            };
-            let fp = generalize::force_profile_eq12(policy, desired, weights)?;
-            let two =
-                |v: &[usize]| [v.first().copied().unwrap_or(0), v.get(1).copied().unwrap_or(0)];
-            let (flagged, clamped) = (two(&fp.count(Status::FAR)), two(&fp.count(Status::CLAMPED)));
-            let mask = |axis: usize, flag: Status| -> Vec<bool> {
-                fp.status
-                    .get(axis)
-                    .map_or(Vec::new(), |s| s.iter().map(|s| s.contains(flag)).collect())
-            };
-            let clamped_mask = [mask(0, Status::CLAMPED), mask(1, Status::CLAMPED)];
-            let no_support_mask = [mask(0, Status::NO_SUPPORT), mask(1, Status::NO_SUPPORT)];
-            let mut force = fp.force.into_iter();
-            let force = [force.next().unwrap_or_default(), force.next().unwrap_or_default()];
-            let inputs = generalize::desired_inputs(policy.layout(), desired)?;
-            let out_of_range = |axis: usize| -> Vec<Excursion> {
-                let (Some(rows), Some(ranges)) =
-                    (inputs.get(axis), policy.training_ranges().get(axis))
-                else {
-                    return Vec::new();
-                };
-                let names = policy.layout().input_names(axis);
-                let mut out = Vec::new();
-                for (j, &(lo, hi)) in ranges.iter().enumerate().take(rows.cols) {
-                    let mut found: Option<Excursion> = None;
-                    for k in 0..rows.rows {
-                        let v = rows.row(k)[j];
-                        if v >= lo && v <= hi {
-                            continue;
-                        }
-                        let beyond = |x: f64| if x > hi { x - hi } else { lo - x };
-                        match found.as_mut() {
-                            None => {
-                                found = Some(Excursion {
-                                    input: names.get(j).cloned().unwrap_or_default(),
-                                    first_s: desired.t()[k],
-                                    depth_mm: 1e3 * desired.position(0)[k],
-                                    extreme: v,
-                                    range: (lo, hi),
-                                    samples: 1,
-                                })
-                            }
-                            Some(e) => {
-                                e.samples += 1;
-                                if beyond(v) > beyond(e.extreme) {
-                                    e.extreme = v;
-                                }
-                            }
+        Row::Dlwr => config.eq12,
+        Row::DlwrOtherEq12 => config.eq12_sensitivity,
+        _ => Eq12Weights::AtNearest,
+    }
+}
+
+/// The REPLAY row: the reference demonstration's logged force, sample for sample.
+fn replay_profile(reference_demo: &Demonstration, desired: &Trajectory) -> Result<Profile> {
+    if reference_demo.len() != desired.len() {
+        return Err(Error::Setup(format!(
+            "REPLAY needs the reference demonstration ({} samples) to be as long as the \
+             desired trajectory ({})",
+            reference_demo.len(),
+            desired.len()
+        )));
+    }
+    Ok(Profile::given([reference_demo.force(0).to_vec(), reference_demo.force(1).to_vec()]))
+}
+
+/// A learned row's [`Profile`] from the policy's force profile `fp` along `desired`.
+fn learned_profile(
+    policy: &generalize::TaskPolicy,
+    fp: generalize::ForceProfile,
+    desired: &Trajectory,
+) -> Result<Profile> {
+    let two = |v: &[usize]| [v.first().copied().unwrap_or(0), v.get(1).copied().unwrap_or(0)];
+    let (flagged, clamped) = (two(&fp.count(Status::FAR)), two(&fp.count(Status::CLAMPED)));
+    let mask = |axis: usize, flag: Status| -> Vec<bool> {
+        fp.status.get(axis).map_or(Vec::new(), |s| s.iter().map(|s| s.contains(flag)).collect())
+    };
+    let clamped_mask = [mask(0, Status::CLAMPED), mask(1, Status::CLAMPED)];
+    let no_support_mask = [mask(0, Status::NO_SUPPORT), mask(1, Status::NO_SUPPORT)];
+    let mut force = fp.force.into_iter();
+    let force = [force.next().unwrap_or_default(), force.next().unwrap_or_default()];
+    let inputs = generalize::desired_inputs(policy.layout(), desired)?;
+    let out_of_range = |axis: usize| -> Vec<Excursion> {
+        let (Some(rows), Some(ranges)) = (inputs.get(axis), policy.training_ranges().get(axis))
+        else {
+            return Vec::new();
+        };
+        let names = policy.layout().input_names(axis);
+        let mut out = Vec::new();
+        for (j, &(lo, hi)) in ranges.iter().enumerate().take(rows.cols) {
+            let mut found: Option<Excursion> = None;
+            for k in 0..rows.rows {
+                let v = rows.row(k)[j];
+                if v >= lo && v <= hi {
+                    continue;
+                }
+                let beyond = |x: f64| if x > hi { x - hi } else { lo - x };
+                match found.as_mut() {
+                    None => {
+                        found = Some(Excursion {
+                            input: names.get(j).cloned().unwrap_or_default(),
+                            first_s: desired.t()[k],
+                            depth_mm: 1e3 * desired.position(0)[k],
+                            extreme: v,
+                            range: (lo, hi),
+                            samples: 1,
+                        })
+                    }
+                    Some(e) => {
+                        e.samples += 1;
+                        if beyond(v) > beyond(e.extreme) {
+                            e.extreme = v;
                         }
                     }
-                    out.extend(found);
                 }
-                out
-            };
-            Ok(Profile {
-                force,
-                flagged,
-                clamped,
-                clamped_mask,
-                no_support_mask,
-                out_of_range: [out_of_range(0), out_of_range(1)],
-            })
+            }
+            out.extend(found);
         }
-    }
+        out
+    };
+    Ok(Profile {
+        force,
+        flagged,
+        clamped,
+        clamped_mask,
+        no_support_mask,
+        out_of_range: [out_of_range(0), out_of_range(1)],
+    })
 }

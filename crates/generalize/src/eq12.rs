@@ -11,6 +11,7 @@
 //! `docs/decisions/0021-eq12-weights.md`.
 
 use motion::Trajectory;
+use rayon::prelude::*;
 use regress::{LWR_MIN_WEIGHT, LwrModel, Predict};
 use serde::{Deserialize, Serialize};
 
@@ -94,10 +95,87 @@ pub fn force_profile_eq12(
     desired: &Trajectory,
     weights: Eq12Weights,
 ) -> Result<ForceProfile> {
-    let mut prof = policy.force_profile(desired)?;
+    let prof = policy.force_profile(desired)?;
     if weights == Eq12Weights::AtNearest {
         return Ok(prof);
     }
+    at_query(policy, desired, prof, None)
+}
+
+/// [`force_profile_eq12`] of every `(policy, weights)` request along one `desired`, in
+/// request order, each result that function's bit for bit (its error included), with the
+/// work requests share done once: Eq. 9's search for every set of policies with the same
+/// input layout and average paths (policies of several methods fitted on one training set
+/// with one nearest-point metric have them), and the profile at `s_min` of a policy asked
+/// for with both readings. Requests run in parallel.
+///
+/// ```no_run
+/// use forcegen_generalize::{Eq12Weights, Method, PolicyParams, force_profiles_eq12};
+/// use motion::{ReadOptions, read_demonstration};
+/// let demos = ["demo1.csv", "demo2.csv", "demo3.csv"]
+///     .map(|p| read_demonstration(p.as_ref(), &ReadOptions::default()))
+///     .into_iter()
+///     .collect::<Result<Vec<_>, _>>()?;
+/// let fit = |m: Method| PolicyParams::new(m).check()?.fit(&demos);
+/// let (lwr, dlwr) = (fit(Method::Lwr)?.policy, fit(Method::Dlwr)?.policy);
+/// let desired = demos[2].trajectory();
+/// // One Eq. 9 search along `desired` serves all three profiles.
+/// let profiles = force_profiles_eq12(
+///     &[(&lwr, Eq12Weights::AtNearest), (&dlwr, Eq12Weights::AtNearest), (&dlwr, Eq12Weights::AtQuery)],
+///     desired,
+/// );
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn force_profiles_eq12(
+    requests: &[(&TaskPolicy, Eq12Weights)],
+    desired: &Trajectory,
+) -> Vec<Result<ForceProfile>> {
+    // The first request of each set of policies that would search alike leads it.
+    let leader: Vec<usize> = (0..requests.len())
+        .map(|r| (0..r).find(|&l| requests[l].0.searches_like(requests[r].0)).unwrap_or(r))
+        .collect();
+    let nearest: Vec<Option<Vec<Vec<usize>>>> = (0..requests.len())
+        .into_par_iter()
+        .map(|r| (leader[r] == r).then(|| requests[r].0.nearest_along(desired).ok()).flatten())
+        .collect();
+    // One profile at s_min per distinct policy; an AtQuery request starts from it.
+    let first_of_policy: Vec<usize> = (0..requests.len())
+        .map(|r| (0..r).find(|&l| std::ptr::eq(requests[l].0, requests[r].0)).unwrap_or(r))
+        .collect();
+    let base: Vec<Option<Result<ForceProfile>>> = (0..requests.len())
+        .into_par_iter()
+        .map(|r| {
+            (first_of_policy[r] == r).then(|| match &nearest[leader[r]] {
+                Some(n) => requests[r].0.force_profile_given_nearest(desired, n),
+                // The search failed: the policy's own profile says why.
+                None => requests[r].0.force_profile(desired),
+            })
+        })
+        .collect();
+    (0..requests.len())
+        .into_par_iter()
+        .map(|r| {
+            let (policy, weights) = requests[r];
+            let prof = match &base[first_of_policy[r]] {
+                Some(Ok(prof)) => prof.clone(),
+                Some(Err(_)) | None => policy.force_profile(desired)?,
+            };
+            if weights == Eq12Weights::AtNearest {
+                return Ok(prof);
+            }
+            at_query(policy, desired, prof, nearest[leader[r]].as_deref())
+        })
+        .collect()
+}
+
+/// DLWR's profile `prof` (at `s_min`) with its first term reweighted at the query;
+/// `nearest`, when given, are Eq. 9's answers of [`TaskPolicy::nearest_along`] for it.
+fn at_query(
+    policy: &TaskPolicy,
+    desired: &Trajectory,
+    mut prof: ForceProfile,
+    nearest: Option<&[Vec<usize>]>,
+) -> Result<ForceProfile> {
     for i in 0..policy.axes().len() {
         let pol = policy.axis(i)?;
         let (lo, hi) = policy.force_bounds(i)?;
@@ -110,10 +188,14 @@ pub fn force_profile_eq12(
         let p = rows.cols;
         let (mut zq, mut zmin, mut d) = ([0.0; MAX_INPUTS], [0.0; MAX_INPUTS], [0.0; MAX_INPUTS]);
         let mut cursor = Cursor::default();
+        let given = nearest.and_then(|n| n.get(i)).filter(|n| n.len() == rows.rows);
         for k in 0..rows.rows {
             let s = rows.row(k);
-            let q = pol.query_tracked_unchecked(s, &mut cursor);
-            let smin = pol.average_path().point(q.nearest);
+            let nearest = match given {
+                Some(n) => n[k],
+                None => pol.query_tracked_unchecked(s, &mut cursor).nearest,
+            };
+            let smin = pol.average_path().point(nearest);
             st.transform_into(s, &mut zq[..p]);
             st.transform_into(smin, &mut zmin[..p]);
             for j in 0..p {
@@ -198,6 +280,59 @@ mod tests {
                 force_profile_eq12(&policy, d.trajectory(), Eq12Weights::AtQuery).unwrap(),
                 policy.force_profile(d.trajectory()).unwrap()
             );
+        }
+    }
+
+    #[test]
+    fn shared_profiles_are_the_profiles_one_by_one() {
+        use crate::NearestMetric;
+        use Eq12Weights::{AtNearest, AtQuery};
+        let demos = [demo(1.0), demo(1.2), demo(0.8)];
+        let (lwr, dlwr, gwdl) =
+            (fit(&demos, Method::Lwr), fit(&demos, Method::Dlwr), fit(&demos, Method::Gwdl));
+        // Another metric, and other demonstrations: other average paths, searched apart.
+        let z = PolicyParams::new(Method::Dlwr)
+            .nearest(NearestMetric::Standardized)
+            .check()
+            .unwrap()
+            .fit_aligned(&demos)
+            .unwrap();
+        let other = fit(&[demo(1.0), demo(1.3), demo(0.7)], Method::Lwr);
+        assert!(lwr.searches_like(&dlwr) && lwr.searches_like(&gwdl));
+        assert!(!dlwr.searches_like(&z) && !lwr.searches_like(&other));
+        let requests = [
+            (&dlwr, AtQuery),
+            (&lwr, AtNearest),
+            (&dlwr, AtNearest),
+            (&gwdl, AtQuery),
+            (&z, AtQuery),
+            (&z, AtNearest),
+            (&other, AtNearest),
+        ];
+        for d in [demo(1.1), demo(0.9)] {
+            let shared = force_profiles_eq12(&requests, d.trajectory());
+            assert_eq!(shared.len(), requests.len());
+            for ((policy, weights), got) in requests.iter().zip(shared) {
+                let alone = force_profile_eq12(policy, d.trajectory(), *weights).unwrap();
+                assert_eq!(got.unwrap(), alone, "{:?} {weights:?}", policy.method());
+            }
+        }
+        // A trajectory the policies cannot read: each request has its own error.
+        let d = demo(1.1);
+        let t = d.trajectory();
+        let renamed = Trajectory::new(
+            vec!["a".into(), "b".into()],
+            t.t().to_vec(),
+            (0..2).map(|i| t.position(i).to_vec()).collect(),
+            (0..2).map(|i| t.velocity(i).to_vec()).collect(),
+            (0..2).map(|i| t.acceleration(i).to_vec()).collect(),
+        )
+        .unwrap();
+        for ((policy, weights), got) in
+            requests.iter().zip(force_profiles_eq12(&requests, &renamed))
+        {
+            let alone = force_profile_eq12(policy, &renamed, *weights).unwrap_err();
+            assert_eq!(got.unwrap_err().to_string(), alone.to_string());
         }
     }
 }

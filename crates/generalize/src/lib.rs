@@ -45,7 +45,7 @@ mod relevance;
 mod training;
 mod tune;
 
-pub use eq12::{Eq12Weights, force_profile_eq12};
+pub use eq12::{Eq12Weights, force_profile_eq12, force_profiles_eq12};
 pub use error::{Error, ModelFileError, Result};
 pub use inputs::{Channel, Coupling, InputLayout, InputMatrix, MAX_INPUTS, Slot, desired_inputs};
 pub use limits::{

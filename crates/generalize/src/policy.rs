@@ -748,6 +748,16 @@ impl TaskPolicy {
             .collect())
     }
 
+    /// Whether Eq. 9's search along any desired trajectory gives `other`'s answers: the
+    /// same input layout and, axis by axis, the same average path (points, metric and
+    /// standardizer).
+    pub(crate) fn searches_like(&self, other: &TaskPolicy) -> bool {
+        std::ptr::eq(self, other)
+            || (self.p.layout == other.p.layout
+                && self.p.axes.len() == other.p.axes.len()
+                && self.p.axes.iter().zip(&other.p.axes).all(|(a, b)| a.path == b.path))
+    }
+
     /// [`TaskPolicy::force_profile`] with Eq. 9's answers given: `nearest` from
     /// [`TaskPolicy::nearest_along`] of a policy fitted on the same training set with the
     /// same nearest-point metric (so with the same average paths), on the same `desired`.

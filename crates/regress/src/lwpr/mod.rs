@@ -44,6 +44,12 @@ use crate::{Predict, Prediction};
 /// constant).
 const W_UPDATE: f64 = 0.001;
 
+/// The squared distance q at and beyond which a receptive field's activation
+/// `exp(−q / 2)` is 0 in f64: e^−750 is below half the smallest subnormal (about e^−745.1),
+/// so it rounds to 0. A field there is inactive at every cutoff, and its exponential need
+/// not be computed.
+const ACTIVATION_UNDERFLOW_Q: f64 = 1500.0;
+
 /// The most inputs an LWPR model takes. Every receptive field holds about 10 n² numbers for
 /// n inputs, and predictions work in a stack buffer of this size so that they never allocate.
 pub const LWPR_MAX_INPUTS: usize = 32;
@@ -509,9 +515,14 @@ impl LwprValidParams {
 
     /// The squared distance at and beyond which the activation is at or below the cutoff
     /// (with a relative margin, so that rounding cannot drop a receptive field the cutoff
-    /// keeps).
+    /// keeps). At cutoff 0 it is where the activation underflows to 0, which no cutoff
+    /// keeps either.
     fn dist_bound(&self) -> f64 {
-        if self.cutoff > 0.0 { -2.0 * self.cutoff.ln() * (1.0 + 1e-12) } else { f64::INFINITY }
+        if self.cutoff > 0.0 {
+            -2.0 * self.cutoff.ln() * (1.0 + 1e-12)
+        } else {
+            ACTIVATION_UNDERFLOW_Q
+        }
     }
 
     /// The squared distance beyond which an update can leave a receptive field's activation
@@ -994,6 +1005,15 @@ mod tests {
             assert!((a - b).abs() < 1e-9, "{a} vs {b}");
             assert!(conf.is_finite() && conf >= 0.0);
         }
+    }
+
+    #[test]
+    fn an_activation_beyond_the_underflow_bound_is_zero() {
+        // What lets a prediction at cutoff 0 skip the exponential of a field that far away.
+        assert_eq!((-0.5 * ACTIVATION_UNDERFLOW_Q).exp(), 0.0);
+        assert!((-0.5 * f64::from(1489u16)).exp() > 0.0);
+        let params = LwprParams::default().cutoff(0.0).check().unwrap();
+        assert_eq!(params.dist_bound(), ACTIVATION_UNDERFLOW_Q);
     }
 
     #[test]
