@@ -1,12 +1,14 @@
 //! n = m = 5000, 6 channels: full and banded (w = 500) DTW, distance only and with path,
 //! single-threaded. Goal: at least 3× faster than dtaidistance's C implementation on the
 //! same arrays in the same run, which `cargo xtask bench-peers --only dtw` measures
-//! (docs/methods.md, "DTW and alignment", has its figures).
+//! (docs/methods.md, "DTW and alignment", has its figures). The group `dtw_5000x5000x6_2_threads`
+//! runs the same four on two threads (`dtw_parallel`, `dtw_distance_parallel`), reported
+//! apart from the single-thread figures.
 
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use forcegen_align::{DtwOptions, dtw, dtw_distance};
+use forcegen_align::{DtwOptions, dtw, dtw_distance, dtw_distance_parallel, dtw_parallel};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -42,6 +44,24 @@ fn bench(c: &mut Criterion) {
         bch.iter(|| dtw_distance(&a, &b, C, &banded).unwrap())
     });
     g.bench_function("band500_path", |bch| bch.iter(|| dtw(&a, &b, C, &banded).unwrap().cost));
+    g.finish();
+
+    let mut g = c.benchmark_group("dtw_5000x5000x6_2_threads");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements((N * N) as u64));
+    g.bench_function("full_distance", |bch| {
+        bch.iter(|| dtw_distance_parallel(&a, &b, C, &full, 2).unwrap())
+    });
+    g.bench_function("full_path", |bch| {
+        bch.iter(|| dtw_parallel(&a, &b, C, &full, 2).unwrap().cost)
+    });
+    g.throughput(Throughput::Elements(band_cells));
+    g.bench_function("band500_distance", |bch| {
+        bch.iter(|| dtw_distance_parallel(&a, &b, C, &banded, 2).unwrap())
+    });
+    g.bench_function("band500_path", |bch| {
+        bch.iter(|| dtw_parallel(&a, &b, C, &banded, 2).unwrap().cost)
+    });
     g.finish();
 }
 

@@ -4,6 +4,7 @@
 //! cost is a plain squared Euclidean distance between rows.
 
 use crate::error::{Error, Result};
+use crate::pipeline::CHUNK;
 use crate::series::{Normalization, check_series, prepare, weight_scales};
 
 /// Default of [`Limits::max_cells`]: 2·10¹⁰ DTW cells, about a minute of one core's
@@ -111,7 +112,7 @@ pub struct Alignment {
     pub path: Vec<(usize, usize)>,
 }
 
-const INF: f64 = f64::INFINITY;
+pub(crate) const INF: f64 = f64::INFINITY;
 
 /// `a < b ? a : b`, which is a single `minsd`; `f64::min` also handles NaN, which the
 /// kernels never see (inputs are checked finite), at the price of a longer dependency
@@ -221,6 +222,144 @@ pub fn dtw_distance(
     distance_prepared(&pa, &pb, channels, opts.band, opts.upper_bound, &|_| {})
 }
 
+/// [`dtw`] on `threads` threads, for long series: the same alignment, bit for bit
+/// (distance, cost and path), computed as a pipeline of row blocks (a block of eight rows
+/// starts as soon as the one above has finished its first columns), so it scales with the
+/// threads when n is many times 8 · `threads`. One thread, fewer than two blocks of rows,
+/// or more than 8 channels: the one-thread kernel. `threads` = 0 is an error.
+///
+/// ```
+/// let a: Vec<f64> = (0..400).map(|i| (i as f64 * 0.05).sin()).collect();
+/// let b: Vec<f64> = (0..300).map(|i| (i as f64 * 0.07).sin()).collect();
+/// let one = forcegen_align::dtw(&a, &b, 1, &Default::default())?;
+/// let two = forcegen_align::dtw_parallel(&a, &b, 1, &Default::default(), 2)?;
+/// assert_eq!(one, two);
+/// # Ok::<(), forcegen_align::Error>(())
+/// ```
+pub fn dtw_parallel(
+    a: &[f64],
+    b: &[f64],
+    channels: usize,
+    opts: &DtwOptions,
+    threads: usize,
+) -> Result<Alignment> {
+    check_threads(threads)?;
+    let [pa, pb] = check_pair(a, b, channels, opts)?;
+    let cells = band_cells(pa.len() / channels, pb.len() / channels, opts.band);
+    opts.limits.check(&Cost { cells, path_bytes: cells })?;
+    let (n, m) = (pa.len() / channels, pb.len() / channels);
+    let bd = Band::new(n, m, opts.band);
+    let cells: usize = (0..n).map(|i| bd.hi(i) - bd.lo(i) + 1).sum();
+    let mut dirs: Vec<u8> = Vec::new();
+    dirs.try_reserve_exact(cells).map_err(|_| Error::InvalidParameter {
+        name: "band",
+        value: format!("{:?}", opts.band),
+        reason: format!("the warping path of a {n} × {m} problem needs {cells} bytes"),
+    })?;
+    dirs.resize(cells, 0);
+    let cost = rows_threads(&pa, &pb, channels, n, m, opts.band, &mut dirs, threads, CHUNK);
+    path_from(cost, &dirs, n, m, bd)
+}
+
+/// [`dtw_distance`] on `threads` threads: the same distance, bit for bit, by the pipeline
+/// of [`dtw_parallel`] without the path. With `opts.upper_bound` the whole problem is
+/// computed and then compared with the bound (no early abandoning), so the answer is
+/// [`dtw_distance`]'s.
+///
+/// ```
+/// let a: Vec<f64> = (0..400).map(|i| (i as f64 * 0.05).sin()).collect();
+/// let b: Vec<f64> = (0..300).map(|i| (i as f64 * 0.07).sin()).collect();
+/// let one = forcegen_align::dtw_distance(&a, &b, 1, &Default::default())?;
+/// let two = forcegen_align::dtw_distance_parallel(&a, &b, 1, &Default::default(), 2)?;
+/// assert_eq!(one, two);
+/// # Ok::<(), forcegen_align::Error>(())
+/// ```
+pub fn dtw_distance_parallel(
+    a: &[f64],
+    b: &[f64],
+    channels: usize,
+    opts: &DtwOptions,
+    threads: usize,
+) -> Result<Option<f64>> {
+    check_threads(threads)?;
+    if let Some(ub) = opts.upper_bound
+        && ub.is_nan()
+    {
+        return Err(Error::InvalidParameter {
+            name: "upper_bound",
+            value: ub.to_string(),
+            reason: "must not be NaN".into(),
+        });
+    }
+    let [pa, pb] = check_pair(a, b, channels, opts)?;
+    let cells = band_cells(pa.len() / channels, pb.len() / channels, opts.band);
+    opts.limits.check(&Cost { cells, path_bytes: 0 })?;
+    // As in `distance_prepared`: the longer series along the rows (more blocks to share).
+    let (pa, pb) = if pa.len() < pb.len() { (pb, pa) } else { (pa, pb) };
+    let (n, m) = (pa.len() / channels, pb.len() / channels);
+    match rows_threads(&pa, &pb, channels, n, m, opts.band, &mut [], threads, CHUNK) {
+        Some(cost) if cost.is_finite() => {
+            let d = cost.sqrt();
+            Ok(opts.upper_bound.is_none_or(|ub| d <= ub).then_some(d))
+        }
+        _ => Err(Error::Overflow { n, m }),
+    }
+}
+
+fn check_threads(threads: usize) -> Result<()> {
+    if threads == 0 {
+        return Err(Error::InvalidParameter {
+            name: "threads",
+            value: "0".into(),
+            reason: "at least one thread".into(),
+        });
+    }
+    Ok(())
+}
+
+/// The whole dynamic program of prepared series on `threads` threads: the blocks through
+/// [`crate::pipeline`], the rows left over on this one.
+#[allow(clippy::too_many_arguments)]
+fn rows_threads(
+    a: &[f64],
+    b: &[f64],
+    c: usize,
+    n: usize,
+    m: usize,
+    band: Option<usize>,
+    dirs: &mut [u8],
+    threads: usize,
+    chunk: usize,
+) -> Option<f64> {
+    let tick = |_: u64| {};
+    if threads < 2 || n / LANES < 2 || !(1..=8).contains(&c) {
+        return rows_dispatch::<false>(a, b, c, n, m, band, INF, dirs, &tick);
+    }
+    let bd = Band::new(n, m, band);
+    let interior = Interior::detect();
+    let first = (n / LANES) * LANES;
+    let offset =
+        if dirs.is_empty() { 0 } else { (0..first).map(|i| bd.hi(i) - bd.lo(i) + 1).sum() };
+    macro_rules! pipeline {
+        ($c:literal) => {{
+            let row = crate::pipeline::blocks_on_threads::<$c>(
+                a, b, n, m, bd, dirs, &tick, interior, threads, chunk,
+            );
+            rows::<$c, false>(a, b, $c, n, m, bd, INF, dirs, &mut |_, _, _| {}, first, row, offset)
+        }};
+    }
+    match c {
+        1 => pipeline!(1),
+        2 => pipeline!(2),
+        3 => pipeline!(3),
+        4 => pipeline!(4),
+        5 => pipeline!(5),
+        6 => pipeline!(6),
+        7 => pipeline!(7),
+        _ => pipeline!(8),
+    }
+}
+
 /// Rows between two reports of progress to the `tick` callback of the kernels.
 const TICK_ROWS: usize = 1024;
 
@@ -274,10 +413,17 @@ pub(crate) fn dtw_prepared(
         reason: format!("the warping path of a {n} × {m} problem needs {cells} bytes"),
     })?;
     dirs.resize(cells, 0);
-    let cost = rows_dispatch::<false>(a, b, c, n, m, band, INF, &mut dirs, tick).unwrap_or(INF);
+    let cost = rows_dispatch::<false>(a, b, c, n, m, band, INF, &mut dirs, tick);
+    path_from(cost, &dirs, n, m, bd)
+}
+
+/// The alignment from the cost D(n−1, m−1) and the direction of every band cell.
+fn path_from(cost: Option<f64>, dirs: &[u8], n: usize, m: usize, bd: Band) -> Result<Alignment> {
+    let cost = cost.unwrap_or(INF);
     if !cost.is_finite() {
         return Err(Error::Overflow { n, m });
     }
+    let cells = dirs.len();
     let mut path = Vec::with_capacity(n + m);
     let (mut i, mut j) = (n - 1, m - 1);
     let mut row_start = cells - (bd.hi(i) - bd.lo(i) + 1);
@@ -382,7 +528,7 @@ fn scalar_only() -> bool {
 }
 
 /// Rows per block of the anti-diagonal kernel: its lanes.
-const LANES: usize = 8;
+pub(crate) const LANES: usize = 8;
 
 /// [`rows_wave`]'s arguments, for `pulp`'s dispatch, which compiles it for each SIMD
 /// level (the kernel is inlined into each).
@@ -412,7 +558,7 @@ impl<const C: usize, const ABANDON: bool> pulp::WithSimd for Wave<'_, '_, C, ABA
 /// when the processor has it, otherwise with the lane arrays of the other steps, which
 /// the compiler vectorizes only in part.
 #[derive(Clone, Copy, Default)]
-struct Interior(#[cfg(target_arch = "x86_64")] Option<pulp::x86::V3>);
+pub(crate) struct Interior(#[cfg(target_arch = "x86_64")] Option<pulp::x86::V3>);
 
 /// One block of [`rows_wave`] as the interior steps take it over and hand it back.
 struct Block<'s, const C: usize> {
@@ -436,6 +582,29 @@ struct Block<'s, const C: usize> {
 }
 
 impl Interior {
+    /// The explicit kernel if the processor has AVX2 (and a test has not turned it off).
+    pub(crate) fn detect() -> Self {
+        #[cfg(target_arch = "x86_64")]
+        return Interior(pulp::x86::V3::try_new().filter(|_| !scalar_only()));
+        #[cfg(not(target_arch = "x86_64"))]
+        Interior::default()
+    }
+
+    /// The SIMD level the explicit kernel needs, to compile its caller for.
+    #[cfg(target_arch = "x86_64")]
+    pub(crate) fn simd(self) -> Option<pulp::x86::V3> {
+        self.0
+    }
+
+    /// Whether there is an explicit kernel for the interior steps.
+    #[inline(always)]
+    fn available(self) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        return self.0.is_some();
+        #[cfg(not(target_arch = "x86_64"))]
+        false
+    }
+
     /// Runs `steps` of `block` (every lane in band at each), or returns false when there
     /// is no explicit kernel and the caller runs them.
     #[inline(always)]
@@ -588,55 +757,142 @@ fn rows_wave<const C: usize, const ABANDON: bool>(
     row_done: &mut dyn FnMut(usize, usize, bool),
     interior: Interior,
 ) -> Option<f64> {
-    const K: usize = LANES;
     let track = !dirs.is_empty();
-    // `b` reversed and channel-major, K padding entries on either side, so that the K
-    // lanes of one step read K consecutive entries of each channel.
-    let stride = m + 2 * K;
+    let br = reversed_channels::<C>(b, m);
+    let mut row = first_row(m);
+    let mut dblk = if track { vec![0u8; (m + LANES) * LANES] } else { Vec::new() };
+    let mut offset = 0;
+    let blocks = n / LANES;
+    for blk in 0..blocks {
+        let mut block = BlockState::<C>::new(a, bd, blk * LANES);
+        block.advance::<ABANDON>(&br, m, &mut row, &mut dblk, interior, block.steps());
+        if blk == 0 {
+            row[0] = INF;
+        }
+        if !block.finish::<ABANDON>(&dblk, dirs, &mut offset, n, ub2, row_done) {
+            return None;
+        }
+    }
+    row.truncate(m + 2);
+    rows::<C, ABANDON>(a, b, C, n, m, bd, ub2, dirs, row_done, blocks * LANES, row, offset)
+}
+
+/// `b` reversed and channel-major, [`LANES`] padding entries on either side, so that the
+/// lanes of one step of [`BlockState::advance`] read consecutive entries of each channel.
+pub(crate) fn reversed_channels<const C: usize>(b: &[f64], m: usize) -> Vec<f64> {
+    let stride = m + 2 * LANES;
     let mut br = vec![0.0; C * stride];
     for r in 0..m {
         for ch in 0..C {
-            br[ch * stride + K + r] = b[(m - 1 - r) * C + ch];
+            br[ch * stride + LANES + r] = b[(m - 1 - r) * C + ch];
         }
     }
-    // `row[j + 1]` = D(row above the block, j); `row[0]` is column −1, holding the
-    // virtual D(−1, −1) = 0 for the first block. Entries past the band are +∞.
-    let mut row = vec![INF; m + K + 2];
+    br
+}
+
+/// The row above the first block as [`BlockState::advance`] reads it: `row[j + 1]` =
+/// D(row above the block, j), `row[0]` is column −1, holding the virtual D(−1, −1) = 0 for
+/// the first block; entries past the band are +∞.
+pub(crate) fn first_row(m: usize) -> Vec<f64> {
+    let mut row = vec![INF; m + LANES + 2];
     row[0] = 0.0;
-    let mut dblk = if track { vec![0u8; (m + K) * K] } else { Vec::new() };
-    let mut offset = 0;
-    let blocks = n / K;
-    for blk in 0..blocks {
-        let i0 = blk * K;
+    row
+}
+
+/// One block of [`LANES`] rows while [`rows_wave`] computes it: where its lanes are in
+/// their bands and what they hold, so that its steps can run in several calls.
+pub(crate) struct BlockState<const C: usize> {
+    i0: usize,
+    lo: [usize; LANES],
+    hi: [usize; LANES],
+    /// Lane k is in its row's band at steps `tlo[k] ..= thi[k]`.
+    tlo: [usize; LANES],
+    thi: [usize; LANES],
+    /// Steps at which every lane is in its band.
+    all_in: (usize, usize),
+    /// The first column of the block's first row.
+    pub(crate) base: usize,
+    width: usize,
+    ablk: [[f64; LANES]; C],
+    cur: [f64; LANES],
+    prv: [f64; LANES],
+    row_min: [f64; LANES],
+    /// The next step to run.
+    pub(crate) t: usize,
+}
+
+impl<const C: usize> BlockState<C> {
+    /// The block of rows `i0 .. i0 + LANES`, before its first step.
+    #[inline(always)]
+    pub(crate) fn new(a: &[f64], bd: Band, i0: usize) -> Self {
+        const K: usize = LANES;
         let lo: [usize; K] = std::array::from_fn(|k| bd.lo(i0 + k));
         let hi: [usize; K] = std::array::from_fn(|k| bd.hi(i0 + k));
         let base = lo[0];
-        let width = hi[K - 1] - base + 1;
-        // Lane k is in its row's band at steps tlo[k] ..= thi[k].
         let tlo: [usize; K] = std::array::from_fn(|k| lo[k] - base + k);
         let thi: [usize; K] = std::array::from_fn(|k| hi[k] - base + k);
-        // Steps at which every lane is in its band.
-        let all_in =
-            (tlo.iter().copied().max().unwrap_or(0), thi.iter().copied().min().unwrap_or(0));
-        let ablk: [[f64; K]; C] =
-            std::array::from_fn(|ch| std::array::from_fn(|k| a[(i0 + k) * C + ch]));
-        let (mut cur, mut prv, mut row_min) = ([INF; K], [INF; K], [INF; K]);
-        let mut t = 0;
-        while t < width + K - 1 {
-            if t == all_in.0 && all_in.0 < all_in.1 {
+        Self {
+            i0,
+            lo,
+            hi,
+            tlo,
+            thi,
+            all_in: (
+                tlo.iter().copied().max().unwrap_or(0),
+                thi.iter().copied().min().unwrap_or(0),
+            ),
+            base,
+            width: hi[K - 1] - base + 1,
+            ablk: std::array::from_fn(|ch| std::array::from_fn(|k| a[(i0 + k) * C + ch])),
+            cur: [INF; K],
+            prv: [INF; K],
+            row_min: [INF; K],
+            t: 0,
+        }
+    }
+
+    /// The number of steps of the block.
+    pub(crate) fn steps(&self) -> usize {
+        self.width + LANES - 1
+    }
+
+    /// The entries of `row` that step t reads: `base + t` and `base + t + 1`; the one it
+    /// writes (from step `LANES − 1` on) is `base + t + 2 − LANES`.
+    ///
+    /// Runs steps `self.t .. t_end`, reading and writing `row` (see [`first_row`]) and,
+    /// with a path, `dblk` ([`LANES`] direction bytes per step).
+    #[inline(always)]
+    pub(crate) fn advance<const ABANDON: bool>(
+        &mut self,
+        br: &[f64],
+        m: usize,
+        row: &mut [f64],
+        dblk: &mut [u8],
+        interior: Interior,
+        t_end: usize,
+    ) {
+        const K: usize = LANES;
+        let track = !dblk.is_empty();
+        let stride = m + 2 * K;
+        let (base, tlo, thi, all_in) = (self.base, self.tlo, self.thi, self.all_in);
+        let t_end = t_end.min(self.steps());
+        while self.t < t_end {
+            let t = self.t;
+            if interior.available() && all_in.0 < all_in.1 && (all_in.0..=all_in.1).contains(&t) {
+                let last = all_in.1.min(t_end - 1);
                 let block = Block {
-                    br: &br,
+                    br,
                     m,
                     base,
-                    ablk: &ablk,
-                    row: &mut row,
-                    dblk: &mut dblk,
-                    cur: &mut cur,
-                    prv: &mut prv,
-                    row_min: &mut row_min,
+                    ablk: &self.ablk,
+                    row: &mut *row,
+                    dblk: &mut *dblk,
+                    cur: &mut self.cur,
+                    prv: &mut self.prv,
+                    row_min: &mut self.row_min,
                 };
-                if interior.run::<C, ABANDON>(block, t..=all_in.1) {
-                    t = all_in.1 + 1;
+                if interior.run::<C, ABANDON>(block, t..=last) {
+                    self.t = last + 1;
                     continue;
                 }
             }
@@ -645,7 +901,7 @@ fn rows_wave<const C: usize, const ABANDON: bool>(
             let mut cost = [0.0; K];
             for ch in 0..C {
                 let bs = &br[ch * stride + r0..ch * stride + r0 + K];
-                let ac = &ablk[ch];
+                let ac = &self.ablk[ch];
                 for k in 0..K {
                     let d = ac[k] - bs[k];
                     cost[k] += d * d;
@@ -660,6 +916,7 @@ fn rows_wave<const C: usize, const ABANDON: bool>(
             }
             let j0 = base + t;
             let (diag0, up0) = (row[j0], row[j0 + 1]);
+            let (cur, prv) = (self.cur, self.prv);
             let mut new = [0.0; K];
             for k in 0..K {
                 let (diag, up) = if k == 0 { (diag0, up0) } else { (prv[k - 1], cur[k - 1]) };
@@ -670,36 +927,48 @@ fn rows_wave<const C: usize, const ABANDON: bool>(
                     dblk[t * K + k] = if left < m1 { 2 } else { (up < diag) as u8 };
                 }
                 if ABANDON {
-                    row_min[k] = min(row_min[k], new[k]);
+                    self.row_min[k] = min(self.row_min[k], new[k]);
                 }
             }
             if t + 1 >= K {
                 row[j0 + 2 - K] = new[K - 1];
             }
-            prv = cur;
-            cur = new;
-            t += 1;
-        }
-        if blk == 0 {
-            row[0] = INF;
-        }
-        for k in 0..K {
-            let cells = hi[k] - lo[k] + 1;
-            if track {
-                let d = &mut dirs[offset..offset + cells];
-                for (q, o) in d.iter_mut().enumerate() {
-                    *o = dblk[(tlo[k] + q) * K + k];
-                }
-                offset += cells;
-            }
-            row_done(i0 + k, cells, i0 + k + 1 == n);
-            if ABANDON && row_min[k] > ub2 {
-                return None;
-            }
+            self.prv = cur;
+            self.cur = new;
+            self.t += 1;
         }
     }
-    row.truncate(m + 2);
-    rows::<C, ABANDON>(a, b, C, n, m, bd, ub2, dirs, row_done, blocks * K, row, offset)
+
+    /// After the last step: copies the block's directions from `dblk` into `dirs` at
+    /// `offset` (advanced past them), reports its rows, and returns false when early
+    /// abandoning stops the computation here.
+    #[inline(always)]
+    pub(crate) fn finish<const ABANDON: bool>(
+        &self,
+        dblk: &[u8],
+        dirs: &mut [u8],
+        offset: &mut usize,
+        n: usize,
+        ub2: f64,
+        row_done: &mut dyn FnMut(usize, usize, bool),
+    ) -> bool {
+        const K: usize = LANES;
+        for k in 0..K {
+            let cells = self.hi[k] - self.lo[k] + 1;
+            if !dblk.is_empty() {
+                let d = &mut dirs[*offset..*offset + cells];
+                for (q, o) in d.iter_mut().enumerate() {
+                    *o = dblk[(self.tlo[k] + q) * K + k];
+                }
+                *offset += cells;
+            }
+            row_done(self.i0 + k, cells, self.i0 + k + 1 == n);
+            if ABANDON && self.row_min[k] > ub2 {
+                return false;
+            }
+        }
+        true
+    }
 }
 
 #[inline(always)]
@@ -809,6 +1078,52 @@ mod tests {
 
     thread_local! {
         pub(super) static SCALAR_ONLY: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+    }
+
+    /// The pipeline on several threads gives the one-thread bits, paths included, with
+    /// rows handed on in runs as short as one entry, on shapes with bands and leftover
+    /// rows, with AVX2 and without.
+    #[test]
+    fn threads_are_bit_identical_to_one() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let tick = |_: u64| {};
+        for case in 0..240 {
+            SCALAR_ONLY.with(|s| s.set(case % 2 == 1));
+            let c = 1 + case % 8;
+            let n = rng.random_range(16..300);
+            let m = rng.random_range(1..140);
+            let band = match case % 3 {
+                0 => None,
+                1 => Some(rng.random_range(0..6)),
+                _ => Some(rng.random_range(0..50)),
+            };
+            let ties = case % 4 == 0;
+            let mut draw = |len: usize| -> Vec<f64> {
+                (0..len)
+                    .map(|_| {
+                        if ties {
+                            rng.random_range(0..3) as f64
+                        } else {
+                            rng.random_range(-2.0..2.0)
+                        }
+                    })
+                    .collect()
+            };
+            let (a, b) = (draw(n * c), draw(m * c));
+            let bd = Band::new(n, m, band);
+            let cells: usize = (0..n).map(|i| bd.hi(i) - bd.lo(i) + 1).sum();
+            let mut want_dirs = vec![0u8; cells];
+            let want = rows_dispatch::<false>(&a, &b, c, n, m, band, INF, &mut want_dirs, &tick);
+            let threads = 2 + case % 3;
+            let chunk = [1, 3, 17, CHUNK][case % 4];
+            let mut dirs = vec![0u8; cells];
+            let got = rows_threads(&a, &b, c, n, m, band, &mut dirs, threads, chunk);
+            let what = format!("case {case}: {n}×{m}×{c}, band {band:?}, {threads} threads");
+            assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits), "{what}");
+            assert_eq!(dirs, want_dirs, "{what}");
+            let got = rows_threads(&a, &b, c, n, m, band, &mut [], threads, chunk);
+            assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits), "{what}, distance only");
+        }
     }
 
     /// The blocked kernels, with AVX2 where the processor has it and without, give the same

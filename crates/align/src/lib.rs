@@ -39,6 +39,7 @@ mod demos;
 mod dtw;
 mod error;
 mod lb;
+mod pipeline;
 mod series;
 
 pub use demos::{
@@ -47,7 +48,7 @@ pub use demos::{
 };
 pub use dtw::{
     Alignment, Cost, DEFAULT_MAX_CELLS, DEFAULT_MAX_PATH_BYTES, DtwOptions, Limits, band_cells,
-    dtw, dtw_distance,
+    dtw, dtw_distance, dtw_distance_parallel, dtw_parallel,
 };
 pub use error::{Error, Result};
 pub use lb::lb_keogh;
