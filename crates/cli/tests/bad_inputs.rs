@@ -365,6 +365,8 @@ fn cases() -> Vec<Case> {
         ),
         case("dtw @nan.csv @d2.csv", &["nan.csv", "not finite"], None),
         case("dtw --band -3 @d1.csv @d2.csv", &["--band", "-3"], None),
+        case("dtw --threads 0 @d1.csv @d2.csv", &["threads", "at least one thread"], None),
+        case("dtw --threads -2 @d1.csv @d2.csv", &["--threads", "-2"], None),
         // regress
         case(
             "regress --method lr --train @train.csv --query @train.csv --out @train.csv",

@@ -89,3 +89,31 @@ fn errors_name_the_files_and_sizes() {
     let msg = String::from_utf8_lossy(&forcegen(&["dtw", &a, &bad]).stderr).to_string();
     assert!(msg.contains("bad.csv") && msg.contains("line 3"), "{msg}");
 }
+
+#[test]
+fn threads_print_the_one_thread_answer() {
+    let dir = tempfile::tempdir().unwrap();
+    // Long enough for several groups of row blocks, banded and not.
+    let series = |phase: f64, n: usize| -> String {
+        let mut s = String::from("x,y\n");
+        for i in 0..n {
+            let t = i as f64 * 0.01;
+            s.push_str(&format!("{},{}\n", (t + phase).sin(), (2.0 * t).cos() * phase));
+        }
+        s
+    };
+    let a = write(dir.path(), "a.csv", &series(0.3, 700));
+    let b = write(dir.path(), "b.csv", &series(0.5, 650));
+    for band in [None, Some("40")] {
+        let mut args = vec!["dtw", a.as_str(), b.as_str(), "--json", "--path"];
+        if let Some(w) = band {
+            args.extend(["--band", w]);
+        }
+        let one = stdout(&forcegen(&args));
+        for threads in ["2", "3"] {
+            let mut more = args.clone();
+            more.extend(["--threads", threads]);
+            assert_eq!(stdout(&forcegen(&more)), one, "band {band:?}, {threads} threads");
+        }
+    }
+}

@@ -35,6 +35,10 @@ pub struct Args {
     /// Also compute and print the warping path.
     #[arg(long)]
     path: bool,
+    /// Threads for the dynamic program: the same result on any number, faster on long
+    /// series where the machine's cores are real (docs/methods.md, DTW).
+    #[arg(long, value_name = "N", default_value_t = 1, allow_negative_numbers = true)]
+    threads: usize,
     /// The files have no header row.
     #[arg(long)]
     no_header: bool,
@@ -78,11 +82,12 @@ pub fn run(args: Args) -> CmdResult {
     };
     let explain = |e: align::Error| super::explain_align_error(&e);
     let (distance, cost, path) = if args.path {
-        let al = align::dtw(&a, &b, ca, &opts).map_err(explain)?;
+        let al = align::dtw_parallel(&a, &b, ca, &opts, args.threads).map_err(explain)?;
         (al.distance, al.cost, Some(al.path))
     } else {
-        let d =
-            align::dtw_distance(&a, &b, ca, &opts).map_err(explain)?.ok_or("DTW was abandoned")?;
+        let d = align::dtw_distance_parallel(&a, &b, ca, &opts, args.threads)
+            .map_err(explain)?
+            .ok_or("DTW was abandoned")?;
         (d, d * d, None)
     };
     let mut out = String::new();
