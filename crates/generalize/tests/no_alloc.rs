@@ -18,6 +18,10 @@ fn predict_and_predict_tracked_do_not_allocate() {
     let query = common::rich_demos(1, 120, 22, |_, _| 0.0);
     for method in Method::ALL {
         let policy = PolicyParams::new(method).check().unwrap().fit_aligned(&demos).unwrap();
+        // The fit runs on rayon's pool, whose threads start when it is first used and may
+        // still be allocating for themselves: every one of them has run this closure, and
+        // so is idle, before the region opens.
+        rayon::broadcast(|_| ());
         let s = policy.layout().inputs(0, query[0].trajectory()).unwrap();
         let ax = policy.axis(0).unwrap();
         let mut cursor = Cursor::default();

@@ -32,6 +32,10 @@ fn predict_and_evaluate_do_not_allocate() {
     // Far outside the data every weight underflows and the fallbacks answer.
     let far = [1e6; 5];
 
+    // The fits run on rayon's pool, whose threads start when it is first used and may
+    // still be allocating for themselves: every one of them has run this closure, and so
+    // is idle, before the region opens.
+    rayon::broadcast(|_| ());
     let region = Region::new(GLOBAL);
     let mut acc = 0.0;
     let mut supported = 0;
