@@ -342,10 +342,25 @@ fn rows_threads(
         if dirs.is_empty() { 0 } else { (0..first).map(|i| bd.hi(i) - bd.lo(i) + 1).sum() };
     macro_rules! pipeline {
         ($c:literal) => {{
-            let row = crate::pipeline::blocks_on_threads::<$c>(
+            match crate::pipeline::blocks_on_threads::<$c>(
                 a, b, n, m, bd, dirs, &tick, interior, threads, chunk,
-            );
-            rows::<$c, false>(a, b, $c, n, m, bd, INF, dirs, &mut |_, _, _| {}, first, row, offset)
+            ) {
+                Some(row) => rows::<$c, false>(
+                    a,
+                    b,
+                    $c,
+                    n,
+                    m,
+                    bd,
+                    INF,
+                    dirs,
+                    &mut |_, _, _| {},
+                    first,
+                    row,
+                    offset,
+                ),
+                None => rows_dispatch::<false>(a, b, c, n, m, band, INF, dirs, &tick),
+            }
         }};
     }
     match c {
@@ -1076,6 +1091,14 @@ mod tests {
         (cost, dirs)
     }
 
+    /// A random series of `len` values; with `ties`, small integers, which make ties
+    /// between predecessors common.
+    fn draw(rng: &mut ChaCha8Rng, len: usize, ties: bool) -> Vec<f64> {
+        (0..len)
+            .map(|_| if ties { rng.random_range(0..3) as f64 } else { rng.random_range(-2.0..2.0) })
+            .collect()
+    }
+
     thread_local! {
         pub(super) static SCALAR_ONLY: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
     }
@@ -1098,18 +1121,7 @@ mod tests {
                 _ => Some(rng.random_range(0..50)),
             };
             let ties = case % 4 == 0;
-            let mut draw = |len: usize| -> Vec<f64> {
-                (0..len)
-                    .map(|_| {
-                        if ties {
-                            rng.random_range(0..3) as f64
-                        } else {
-                            rng.random_range(-2.0..2.0)
-                        }
-                    })
-                    .collect()
-            };
-            let (a, b) = (draw(n * c), draw(m * c));
+            let (a, b) = (draw(&mut rng, n * c, ties), draw(&mut rng, m * c, ties));
             let bd = Band::new(n, m, band);
             let cells: usize = (0..n).map(|i| bd.hi(i) - bd.lo(i) + 1).sum();
             let mut want_dirs = vec![0u8; cells];
@@ -1145,20 +1157,8 @@ mod tests {
                 1 => Some(rng.random_range(0..6)),
                 _ => Some(rng.random_range(0..40)),
             };
-            // Integer-valued series make ties between predecessors common.
             let ties = case % 4 == 0;
-            let mut draw = |len: usize| -> Vec<f64> {
-                (0..len)
-                    .map(|_| {
-                        if ties {
-                            rng.random_range(0..3) as f64
-                        } else {
-                            rng.random_range(-2.0..2.0)
-                        }
-                    })
-                    .collect()
-            };
-            let (a, b) = (draw(n * c), draw(m * c));
+            let (a, b) = (draw(&mut rng, n * c, ties), draw(&mut rng, m * c, ties));
             let (want, want_dirs) = by_rows(&a, &b, c, band);
             let mut dirs = vec![0u8; want_dirs.len()];
             let got = rows_dispatch::<false>(&a, &b, c, n, m, band, INF, &mut dirs, &tick);

@@ -27,10 +27,13 @@ const GROUP: usize = 8;
 /// A run of final entries of a block's row: its first entry and the values.
 type Chunk = (usize, Vec<f64>);
 
-/// The blocks of an n × m problem (`n / LANES` of them) on `threads` threads (at most the
-/// number of blocks), handing rows on `chunk` entries (at least 1) at a time: the row below the last block in [`first_row`]'s layout
-/// (for the rows left over), after writing the directions of every block's rows to the
-/// front of `dirs` when it is not empty. `tick` receives the cells of every row done.
+/// The blocks of an n × m problem (`n / LANES` of them) on `threads` threads (at most one
+/// per group of blocks), handing rows on `chunk` entries (at least 1) at a time between
+/// groups. Returns the row below the last block in [`first_row`]'s layout (for the rows
+/// left over), after writing the directions of every block's rows to the front of `dirs`
+/// when it is not empty; `None` if a thread stopped before its blocks were done, which
+/// the hand-ons rule out (the caller then computes on one thread). `tick` receives the
+/// cells of every row done.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn blocks_on_threads<const C: usize>(
     a: &[f64],
@@ -43,9 +46,10 @@ pub(crate) fn blocks_on_threads<const C: usize>(
     interior: Interior,
     threads: usize,
     chunk: usize,
-) -> Vec<f64> {
+) -> Option<Vec<f64>> {
     let blocks = n / LANES;
-    let threads = threads.clamp(1, blocks.max(1));
+    // A thread without a group would only wait.
+    let threads = threads.clamp(1, blocks.div_ceil(GROUP).max(1));
     let br = reversed_channels::<C>(b, m);
     let track = !dirs.is_empty();
     // Each block's directions, in the row-major band layout of `dirs`.
@@ -60,7 +64,7 @@ pub(crate) fn blocks_on_threads<const C: usize>(
     let (senders, receivers): (Vec<_>, Vec<_>) =
         (0..threads).map(|_| mpsc::channel::<Chunk>()).unzip();
     let mut senders: Vec<Option<mpsc::Sender<Chunk>>> = senders.into_iter().map(Some).collect();
-    let last = std::thread::scope(|scope| {
+    std::thread::scope(|scope| {
         let handles: Vec<_> = receivers
             .into_iter()
             .zip(regions)
@@ -96,8 +100,7 @@ pub(crate) fn blocks_on_threads<const C: usize>(
             }
         }
         last
-    });
-    last.unwrap_or_else(|| first_row(m))
+    })
 }
 
 /// One thread of the pipeline: the groups `first`, `first + step`, … of [`GROUP`] blocks,
