@@ -183,9 +183,7 @@ fn check_pair(a: &[f64], b: &[f64], channels: usize, opts: &DtwOptions) -> Resul
 /// # Ok::<(), forcegen_align::Error>(())
 /// ```
 pub fn dtw(a: &[f64], b: &[f64], channels: usize, opts: &DtwOptions) -> Result<Alignment> {
-    let [pa, pb] = check_pair(a, b, channels, opts)?;
-    let cells = band_cells(pa.len() / channels, pb.len() / channels, opts.band);
-    opts.limits.check(&Cost { cells, path_bytes: cells })?;
+    let [pa, pb] = checked_for_path(a, b, channels, opts)?;
     dtw_prepared(&pa, &pb, channels, opts.band, &|_| {})
 }
 
@@ -207,18 +205,7 @@ pub fn dtw_distance(
     channels: usize,
     opts: &DtwOptions,
 ) -> Result<Option<f64>> {
-    if let Some(ub) = opts.upper_bound
-        && ub.is_nan()
-    {
-        return Err(Error::InvalidParameter {
-            name: "upper_bound",
-            value: ub.to_string(),
-            reason: "must not be NaN".into(),
-        });
-    }
-    let [pa, pb] = check_pair(a, b, channels, opts)?;
-    let cells = band_cells(pa.len() / channels, pb.len() / channels, opts.band);
-    opts.limits.check(&Cost { cells, path_bytes: 0 })?;
+    let [pa, pb] = checked_for_distance(a, b, channels, opts)?;
     distance_prepared(&pa, &pb, channels, opts.band, opts.upper_bound, &|_| {})
 }
 
@@ -244,19 +231,9 @@ pub fn dtw_parallel(
     threads: usize,
 ) -> Result<Alignment> {
     check_threads(threads)?;
-    let [pa, pb] = check_pair(a, b, channels, opts)?;
-    let cells = band_cells(pa.len() / channels, pb.len() / channels, opts.band);
-    opts.limits.check(&Cost { cells, path_bytes: cells })?;
+    let [pa, pb] = checked_for_path(a, b, channels, opts)?;
     let (n, m) = (pa.len() / channels, pb.len() / channels);
-    let bd = Band::new(n, m, opts.band);
-    let cells: usize = (0..n).map(|i| bd.hi(i) - bd.lo(i) + 1).sum();
-    let mut dirs: Vec<u8> = Vec::new();
-    dirs.try_reserve_exact(cells).map_err(|_| Error::InvalidParameter {
-        name: "band",
-        value: format!("{:?}", opts.band),
-        reason: format!("the warping path of a {n} × {m} problem needs {cells} bytes"),
-    })?;
-    dirs.resize(cells, 0);
+    let (bd, mut dirs) = path_directions(n, m, opts.band)?;
     let cost = rows_threads(&pa, &pb, channels, n, m, opts.band, &mut dirs, threads, CHUNK);
     path_from(cost, &dirs, n, m, bd)
 }
@@ -282,6 +259,41 @@ pub fn dtw_distance_parallel(
     threads: usize,
 ) -> Result<Option<f64>> {
     check_threads(threads)?;
+    let [pa, pb] = checked_for_distance(a, b, channels, opts)?;
+    // As in `distance_prepared`: the longer series along the rows (more blocks to share).
+    let (pa, pb) = if pa.len() < pb.len() { (pb, pa) } else { (pa, pb) };
+    let (n, m) = (pa.len() / channels, pb.len() / channels);
+    match rows_threads(&pa, &pb, channels, n, m, opts.band, &mut [], threads, CHUNK) {
+        Some(cost) if cost.is_finite() => {
+            let d = cost.sqrt();
+            Ok(opts.upper_bound.is_none_or(|ub| d <= ub).then_some(d))
+        }
+        _ => Err(Error::Overflow { n, m }),
+    }
+}
+
+/// The prepared pair of [`dtw`] and [`dtw_parallel`], after the limits on cells and path
+/// memory.
+fn checked_for_path(
+    a: &[f64],
+    b: &[f64],
+    channels: usize,
+    opts: &DtwOptions,
+) -> Result<[Vec<f64>; 2]> {
+    let [pa, pb] = check_pair(a, b, channels, opts)?;
+    let cells = band_cells(pa.len() / channels, pb.len() / channels, opts.band);
+    opts.limits.check(&Cost { cells, path_bytes: cells })?;
+    Ok([pa, pb])
+}
+
+/// The prepared pair of [`dtw_distance`] and [`dtw_distance_parallel`], after the checks of
+/// the upper bound and the limit on cells.
+fn checked_for_distance(
+    a: &[f64],
+    b: &[f64],
+    channels: usize,
+    opts: &DtwOptions,
+) -> Result<[Vec<f64>; 2]> {
     if let Some(ub) = opts.upper_bound
         && ub.is_nan()
     {
@@ -294,16 +306,22 @@ pub fn dtw_distance_parallel(
     let [pa, pb] = check_pair(a, b, channels, opts)?;
     let cells = band_cells(pa.len() / channels, pb.len() / channels, opts.band);
     opts.limits.check(&Cost { cells, path_bytes: 0 })?;
-    // As in `distance_prepared`: the longer series along the rows (more blocks to share).
-    let (pa, pb) = if pa.len() < pb.len() { (pb, pa) } else { (pa, pb) };
-    let (n, m) = (pa.len() / channels, pb.len() / channels);
-    match rows_threads(&pa, &pb, channels, n, m, opts.band, &mut [], threads, CHUNK) {
-        Some(cost) if cost.is_finite() => {
-            let d = cost.sqrt();
-            Ok(opts.upper_bound.is_none_or(|ub| d <= ub).then_some(d))
-        }
-        _ => Err(Error::Overflow { n, m }),
-    }
+    Ok([pa, pb])
+}
+
+/// The band of an n × m problem and one zeroed direction byte per band cell, or the error
+/// that says how many bytes could not be had.
+fn path_directions(n: usize, m: usize, band: Option<usize>) -> Result<(Band, Vec<u8>)> {
+    let bd = Band::new(n, m, band);
+    let cells: usize = (0..n).map(|i| bd.hi(i) - bd.lo(i) + 1).sum();
+    let mut dirs: Vec<u8> = Vec::new();
+    dirs.try_reserve_exact(cells).map_err(|_| Error::InvalidParameter {
+        name: "band",
+        value: format!("{band:?}"),
+        reason: format!("the warping path of a {n} × {m} problem needs {cells} bytes"),
+    })?;
+    dirs.resize(cells, 0);
+    Ok((bd, dirs))
 }
 
 fn check_threads(threads: usize) -> Result<()> {
@@ -419,15 +437,7 @@ pub(crate) fn dtw_prepared(
     tick: &(dyn Fn(u64) + Sync),
 ) -> Result<Alignment> {
     let (n, m) = (a.len() / c, b.len() / c);
-    let bd = Band::new(n, m, band);
-    let cells: usize = (0..n).map(|i| bd.hi(i) - bd.lo(i) + 1).sum();
-    let mut dirs: Vec<u8> = Vec::new();
-    dirs.try_reserve_exact(cells).map_err(|_| Error::InvalidParameter {
-        name: "band",
-        value: format!("{band:?}"),
-        reason: format!("the warping path of a {n} × {m} problem needs {cells} bytes"),
-    })?;
-    dirs.resize(cells, 0);
+    let (bd, mut dirs) = path_directions(n, m, band)?;
     let cost = rows_dispatch::<false>(a, b, c, n, m, band, INF, &mut dirs, tick);
     path_from(cost, &dirs, n, m, bd)
 }

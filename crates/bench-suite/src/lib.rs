@@ -63,10 +63,7 @@ pub fn reproduce(
     rustc: String,
     progress: impl FnMut(Progress),
 ) -> Result<Outcome> {
-    let plant = Plant::new(config.plant.clone())?;
-    let fixtures = load_fixtures(&config.fixtures_dir)?;
-    let raw: Vec<motion::Demonstration> =
-        fixtures.iter().map(|f| f.demonstration.clone()).collect();
+    let (plant, fixtures, raw) = plant_and_fixtures(config)?;
     let main = run_set(&plant, config, 0, &raw, true, config.noisy_runs)?;
     finish(&plant, config, &fixtures, &raw, main, git_commit, rustc, progress)
 }
@@ -93,10 +90,7 @@ pub fn reproduce_all(
     rustc: String,
     progress: impl FnMut(Progress),
 ) -> Result<FullOutcome> {
-    let plant = Plant::new(config.plant.clone())?;
-    let fixtures = load_fixtures(&config.fixtures_dir)?;
-    let raw: Vec<motion::Demonstration> =
-        fixtures.iter().map(|f| f.demonstration.clone()).collect();
+    let (plant, fixtures, raw) = plant_and_fixtures(config)?;
     let prepared = run::Prepared::new(config, &raw, CASES)?;
     let (main, tuned_runs) = rayon::join(
         || run::run_prepared(&plant, config, 0, &raw, true, config.noisy_runs, prepared.clone()),
@@ -119,6 +113,16 @@ pub fn reproduce_all(
     let (closed_loop, tuned) = (closed_loop?, tuned?);
     let outcome = finish(&plant, config, &fixtures, &raw, main, git_commit, rustc, progress)?;
     Ok(FullOutcome { outcome, closed_loop, tuned })
+}
+
+/// The plant of `config` and its fixtures, as read and as demonstrations.
+fn plant_and_fixtures(
+    config: &SuiteConfig,
+) -> Result<(Plant, Vec<run::Fixture>, Vec<motion::Demonstration>)> {
+    let plant = Plant::new(config.plant.clone())?;
+    let fixtures = load_fixtures(&config.fixtures_dir)?;
+    let raw = fixtures.iter().map(|f| f.demonstration.clone()).collect();
+    Ok((plant, fixtures, raw))
 }
 
 /// The rest of [`reproduce`] once the fixtures' set has run: the relevance, the generated
