@@ -29,6 +29,7 @@
 //! # Ok::<(), forcegen_regress::Error>(())
 //! ```
 
+mod activations;
 mod centres;
 mod data;
 mod error;

@@ -35,6 +35,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use self::field::{Field, Workspace, dot};
+use crate::activations::{ACT_LANES, Activations};
 use crate::data::{Dataset, check_query};
 use crate::error::{Error, Result, bad_model, invalid};
 use crate::params::{Fit, param_guard};
@@ -577,42 +578,13 @@ pub struct LwprModel {
     act: Activations,
 }
 
-/// Centres and metric diagonals of the receptive fields side by side in two flat arrays,
-/// so that an update's pass over every field reads memory in order. Kept equal to the
-/// fields' own `c` and diagonal of `d` (derived, not serialized).
-#[derive(Clone, Debug, Default)]
-struct Activations {
-    c: Vec<f64>,
-    d: Vec<f64>,
-}
-
-impl Activations {
-    fn rebuild(rfs: &[Field], n: usize) -> Self {
-        let mut act = Self::default();
-        for rf in rfs {
-            act.push(rf, n);
-        }
-        act
+/// The activation pass's copy of `rfs` (n inputs).
+fn lwpr_activations(rfs: &[Field], n: usize) -> Activations {
+    let mut act = Activations::default();
+    for rf in rfs {
+        act.push(&rf.c, (0..n).map(|j| rf.d[j * n + j]));
     }
-    fn push(&mut self, rf: &Field, n: usize) {
-        self.c.extend_from_slice(&rf.c);
-        self.d.extend((0..n).map(|j| rf.d[j * n + j]));
-    }
-    fn set_metric(&mut self, k: usize, rf: &Field, n: usize) {
-        for (j, v) in self.d[k * n..(k + 1) * n].iter_mut().enumerate() {
-            *v = rf.d[j * n + j];
-        }
-    }
-    /// Mirrors `Vec::swap_remove(k)` of the fields.
-    fn swap_remove(&mut self, k: usize, n: usize) {
-        let last = self.c.len() / n - 1;
-        if k != last {
-            self.c.copy_within(last * n..(last + 1) * n, k * n);
-            self.d.copy_within(last * n..(last + 1) * n, k * n);
-        }
-        self.c.truncate(last * n);
-        self.d.truncate(last * n);
-    }
+    act
 }
 
 /// The serialized form of [`LwprModel`]: what was learned; the rest is derived on load.
@@ -656,7 +628,7 @@ impl TryFrom<LwprModelRepr> for LwprModel {
         }
         model.rfs = r.rfs;
         if model.params.diag_only {
-            model.act = Activations::rebuild(&model.rfs, model.n_in);
+            model.act = lwpr_activations(&model.rfs, model.n_in);
         }
         model.n_updates = r.n_updates;
         model.n_pruned = r.n_pruned;
@@ -762,16 +734,16 @@ impl LwprModel {
         let diag_only = params.diag_only;
         let skip = self.skip_bound;
         let (mut w_max, mut i_max, mut w_sec, mut i_sec) = (0.0, usize::MAX, 0.0, usize::MAX);
+        let mut group = [0.0; ACT_LANES];
         for (k, rf) in self.rfs.iter_mut().enumerate() {
             let q = if diag_only {
-                // The same products and sum, in the same order, as `Field::dist`.
-                let (c, d) = (&self.act.c[k * n..(k + 1) * n], &self.act.d[k * n..(k + 1) * n]);
-                let mut q = 0.0;
-                for j in 0..n {
-                    let v = ws.xn[j] - c[j];
-                    q += d[j] * (v * v);
+                // The same products and sum, in the same order, as `Field::dist`. A field's
+                // update changes only its own metric, so the distances of the rest of its
+                // group, computed before, are still current.
+                if k.is_multiple_of(ACT_LANES) {
+                    group = self.act.distances_d_vv(k / ACT_LANES, &ws.xn[..n]);
                 }
-                q
+                group[k % ACT_LANES]
             } else {
                 rf.dist(&ws.xn, n, false)
             };
@@ -792,7 +764,7 @@ impl LwprModel {
             if w > W_UPDATE {
                 rf.update(params, n, ws, y, w);
                 if diag_only && params.update_d {
-                    self.act.set_metric(k, rf, n);
+                    self.act.set_metric(k, n, (0..n).map(|j| rf.d[j * n + j]));
                 }
             }
         }
@@ -805,7 +777,7 @@ impl LwprModel {
                     .then(|| &self.rfs[i_max]);
             let field = Field::new(n, params, &ws.xn, y, template);
             if diag_only {
-                self.act.push(&field, n);
+                self.act.push(&field.c, (0..n).map(|j| field.d[j * n + j]));
             }
             self.rfs.push(field);
         } else if w_sec > params.w_prune && i_sec != usize::MAX {
@@ -870,18 +842,16 @@ impl LwprModel {
         for ((xn, x), s) in xn.iter_mut().zip(x).zip(&self.inv_norm) {
             *xn = x * s;
         }
+        let mut group = [0.0; ACT_LANES];
         self.rfs.iter().enumerate().filter_map(move |(k, rf)| {
             let q = if diag_only {
                 // From the contiguous copy of every centre and metric diagonal: a query
                 // tests every field, and with a cutoff most are too far for their own data
                 // to be read.
-                let (c, d) = (&self.act.c[k * n..(k + 1) * n], &self.act.d[k * n..(k + 1) * n]);
-                let mut q = 0.0;
-                for j in 0..n {
-                    let v = xn[j] - c[j];
-                    q += d[j] * v * v;
+                if k.is_multiple_of(ACT_LANES) {
+                    group = self.act.distances_dv_v(k / ACT_LANES, &xn[..n]);
                 }
-                q
+                group[k % ACT_LANES]
             } else {
                 rf.dist(&xn, n, false)
             };
@@ -1005,6 +975,53 @@ mod tests {
             assert!((a - b).abs() < 1e-9, "{a} vs {b}");
             assert!(conf.is_finite() && conf >= 0.0);
         }
+    }
+
+    /// Pushes, prunes (swap_remove across groups) and metric updates keep the grouped copy
+    /// equal to the fields, and its distances are each field's own, bit for bit.
+    #[test]
+    fn grouped_activations_follow_the_fields() {
+        let params = LwprParams::default().w_gen(0.2).w_prune(0.3).check().unwrap();
+        assert!(params.diag_only());
+        let n = 3;
+        let mut model = LwprModel::new(&params, n).unwrap();
+        let mut state = 7u64;
+        let mut next = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 2.0
+        };
+        let mut checked_odd_count = false;
+        for i in 0..4000 {
+            let x = [next(), next(), next()];
+            model.update(&x, x[0] * x[1] - x[2]).unwrap();
+            if i % 97 != 0 {
+                continue;
+            }
+            let k = model.rfs.len();
+            checked_odd_count |= !k.is_multiple_of(ACT_LANES);
+            assert_eq!(model.act.len, k);
+            assert_eq!(model.act.c.len(), k.div_ceil(ACT_LANES) * n);
+            let probe = [next(), next(), next()];
+            for g in 0..k.div_ceil(ACT_LANES) {
+                let q = model.act.distances_d_vv(g, &probe);
+                for (lane, ql) in q.iter().enumerate() {
+                    let f = g * ACT_LANES + lane;
+                    let Some(rf) = model.rfs.get(f) else {
+                        assert_eq!(model.act.c[g * n][lane], 0.0);
+                        continue;
+                    };
+                    for j in 0..n {
+                        assert_eq!(model.act.c[g * n + j][lane].to_bits(), rf.c[j].to_bits());
+                        assert_eq!(
+                            model.act.d[g * n + j][lane].to_bits(),
+                            rf.d[j * n + j].to_bits()
+                        );
+                    }
+                    assert_eq!(ql.to_bits(), rf.dist(&probe, n, true).to_bits(), "field {f}");
+                }
+            }
+        }
+        assert!(model.n_pruned() > 0 && checked_odd_count);
     }
 
     #[test]

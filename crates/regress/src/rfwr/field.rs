@@ -53,8 +53,9 @@ impl Field {
         }
     }
 
-    /// `(x − c)ᵀ D (x − c)` for the normalized input `xn`.
-    #[inline]
+    /// `(x − c)ᵀ D (x − c)` for the normalized input `xn`: what the model's grouped
+    /// activation pass computes for this field.
+    #[cfg(test)]
     pub(super) fn dist(&self, xn: &[f64]) -> f64 {
         let mut q = 0.0;
         for ((x, c), d) in xn.iter().zip(&self.c).zip(&self.d) {

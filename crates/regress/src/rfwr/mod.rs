@@ -37,6 +37,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use self::field::Field;
+use crate::activations::{ACT_LANES, Activations};
 use crate::data::{Dataset, check_query};
 use crate::error::{Error, Result, bad_model, invalid};
 use crate::params::{Fit, param_guard};
@@ -420,6 +421,8 @@ pub struct RfwrModel {
     n_pruned: u64,
     /// Scratch of one update: the normalized input, `x̃` and `P x̃`.
     ws: (Vec<f64>, Vec<f64>, Vec<f64>),
+    /// The activation pass's copy of every receptive field's centre and metric.
+    act: Activations,
 }
 
 /// The serialized form of [`RfwrModel`]: what was learned; the rest is derived on load.
@@ -462,6 +465,9 @@ impl TryFrom<RfwrModelRepr> for RfwrModel {
                 .map_err(|reason| bad_model(M, format!("receptive field {k}"), reason))?;
         }
         model.rfs = r.rfs;
+        for rf in &model.rfs {
+            model.act.push(&rf.c, rf.d.iter().copied());
+        }
         model.n_updates = r.n_updates;
         model.n_pruned = r.n_pruned;
         Ok(model)
@@ -481,6 +487,7 @@ impl RfwrModel {
             n_updates: 0,
             n_pruned: 0,
             ws: (vec![0.0; n_inputs], vec![0.0; q], vec![0.0; q]),
+            act: Activations::default(),
             params: params.clone(),
         })
     }
@@ -557,8 +564,12 @@ impl RfwrModel {
         // rounded activation could reach the bound.
         let skip = -2.0 * W_UPDATE.min(p.w_gen).ln() * (1.0 + 1e-9);
         let (mut w_max, mut i_max, mut w_sec, mut i_sec) = (0.0, usize::MAX, 0.0, usize::MAX);
+        let mut group = [0.0; ACT_LANES];
         for (k, rf) in self.rfs.iter_mut().enumerate() {
-            let q = rf.dist(xn);
+            if k.is_multiple_of(ACT_LANES) {
+                group = self.act.distances_dv_v(k / ACT_LANES, xn);
+            }
+            let q = group[k % ACT_LANES];
             if q > skip {
                 continue;
             }
@@ -578,12 +589,15 @@ impl RfwrModel {
         if w_max <= p.w_gen {
             if self.rfs.len() < p.max_fields {
                 let d = vec![p.init_d; self.n_in];
-                self.rfs.push(Field::new(xn, d, y, p.init_p, p.init_lambda));
+                let field = Field::new(xn, d, y, p.init_p, p.init_lambda);
+                self.act.push(&field.c, field.d.iter().copied());
+                self.rfs.push(field);
             }
         } else if w_sec > p.w_prune && i_sec != usize::MAX {
             // Every metric is the same, so LWPR's "remove the wider" has no say: the second
             // most activated goes.
             self.rfs.swap_remove(i_sec);
+            self.act.swap_remove(i_sec, self.n_in);
             self.n_pruned += 1;
         }
     }
@@ -601,8 +615,7 @@ impl RfwrModel {
             *v = xi * s;
         }
         let (mut sw, mut swy, mut swyy, mut sconf) = (0.0, 0.0, 0.0, 0.0);
-        for rf in self.rfs.iter().filter(|rf| rf.trustworthy) {
-            let Some(w) = self.activation(rf, xn) else { continue };
+        for (rf, w) in self.active(xn) {
             let yk = rf.local_prediction(xn);
             let sigma2 = rf.sum_e_cv2 / rf.sum_w * (1.0 + w * rf.leverage(xn, &mut tbuf[..n + 1]));
             sw += w;
@@ -618,11 +631,21 @@ impl RfwrModel {
         }
     }
 
-    /// Activation of `rf` at the normalized input, or `None` where it is not active.
+    /// The trusted receptive fields whose activation at the normalized input `xn` exceeds
+    /// the cutoff, with their activations.
     #[inline]
-    fn activation(&self, rf: &Field, xn: &[f64]) -> Option<f64> {
-        let w = (-0.5 * rf.dist(xn)).exp();
-        (w > self.params.cutoff).then_some(w)
+    fn active<'m>(&'m self, xn: &'m [f64]) -> impl Iterator<Item = (&'m Field, f64)> + 'm {
+        let mut group = [0.0; ACT_LANES];
+        self.rfs.iter().enumerate().filter_map(move |(k, rf)| {
+            if k.is_multiple_of(ACT_LANES) {
+                group = self.act.distances_dv_v(k / ACT_LANES, xn);
+            }
+            if !rf.trustworthy {
+                return None;
+            }
+            let w = (-0.5 * group[k % ACT_LANES]).exp();
+            (w > self.params.cutoff).then_some((rf, w))
+        })
     }
 
     /// The parameters the model was built with.
@@ -677,8 +700,7 @@ impl Predict for RfwrModel {
             *v = xi * s;
         }
         let (mut sw, mut swy) = (0.0, 0.0);
-        for rf in self.rfs.iter().filter(|rf| rf.trustworthy) {
-            let Some(w) = self.activation(rf, xn) else { continue };
+        for (rf, w) in self.active(xn) {
             sw += w;
             swy += w * rf.local_prediction(xn);
         }
@@ -718,6 +740,57 @@ mod tests {
         model.update(&[0.5], 0.0).unwrap();
         model.update(&[0.25], 0.0).unwrap(); // both above 0.4: one pruned
         assert_eq!((model.n_receptive_fields(), model.n_pruned()), (1, 1));
+    }
+
+    /// Field creation and pruning (swap_remove across groups) keep the grouped copy equal
+    /// to the fields, in a trained model and in one loaded from its file, and its distances
+    /// are each field's own, bit for bit.
+    #[test]
+    fn grouped_activations_follow_the_fields() {
+        let params = RfwrParams::default().w_gen(0.2).w_prune(0.3).check().unwrap();
+        let n = 3;
+        let mut model = RfwrModel::new(&params, n).unwrap();
+        let mut state = 11u64;
+        let mut next = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let check = |model: &RfwrModel, probe: &[f64]| {
+            let k = model.rfs.len();
+            assert_eq!(model.act.len, k);
+            assert_eq!(model.act.c.len(), k.div_ceil(ACT_LANES) * n);
+            for g in 0..k.div_ceil(ACT_LANES) {
+                let q = model.act.distances_dv_v(g, probe);
+                for (lane, ql) in q.iter().enumerate() {
+                    let f = g * ACT_LANES + lane;
+                    let Some(rf) = model.rfs.get(f) else {
+                        assert_eq!(model.act.c[g * n][lane], 0.0);
+                        continue;
+                    };
+                    for j in 0..n {
+                        assert_eq!(model.act.c[g * n + j][lane].to_bits(), rf.c[j].to_bits());
+                        assert_eq!(model.act.d[g * n + j][lane].to_bits(), rf.d[j].to_bits());
+                    }
+                    assert_eq!(ql.to_bits(), rf.dist(probe).to_bits(), "field {f}");
+                }
+            }
+            k
+        };
+        let mut saw_partial_group = false;
+        for i in 0..3000 {
+            let x = [next(), next(), next()];
+            model.update(&x, x[0] * x[1] - x[2]).unwrap();
+            if i % 89 == 0 {
+                let probe = [next(), next(), next()];
+                saw_partial_group |= !check(&model, &probe).is_multiple_of(ACT_LANES);
+            }
+        }
+        assert!(model.n_pruned() > 0 && saw_partial_group);
+        let loaded: RfwrModel =
+            postcard::from_bytes(&postcard::to_stdvec(&model).unwrap()).unwrap();
+        let probe = [0.1, -0.2, 0.3];
+        check(&loaded, &probe);
+        assert_eq!(loaded.predict(&probe).to_bits(), model.predict(&probe).to_bits());
     }
 
     #[test]

@@ -1,0 +1,92 @@
+//! The copy of every receptive field's centre and metric diagonal that LWPR's and RFWR's
+//! activation passes read: an update and a query each compute the distance of every field,
+//! and most fields are too far for their own data to be read.
+
+/// Receptive fields whose distances one step of the activation pass computes side by side.
+pub(crate) const ACT_LANES: usize = 4;
+
+/// Centres and metric diagonals of the receptive fields, contiguous and interleaved in
+/// groups of [`ACT_LANES`] fields (group g, input j: `c[g·n + j][lane]`), so that the pass
+/// over every field reads memory in order and computes a group's distances in one SIMD
+/// register. Each lane does exactly the operations of a field alone, so a distance does not
+/// depend on the field's group. Kept equal to the fields' own centre and metric diagonal
+/// by the model that owns it (derived, not serialized); lanes past the last field hold
+/// zeros and are never read.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Activations {
+    pub(crate) c: Vec<[f64; ACT_LANES]>,
+    pub(crate) d: Vec<[f64; ACT_LANES]>,
+    pub(crate) len: usize,
+}
+
+impl Activations {
+    /// Appends a field with centre `c` (n values) and metric diagonal `d`.
+    pub(crate) fn push(&mut self, c: &[f64], d: impl Iterator<Item = f64>) {
+        let n = c.len();
+        let (g, lane) = (self.len / ACT_LANES, self.len % ACT_LANES);
+        if lane == 0 {
+            self.c.resize((g + 1) * n, [0.0; ACT_LANES]);
+            self.d.resize((g + 1) * n, [0.0; ACT_LANES]);
+        }
+        for (j, (&cj, dj)) in c.iter().zip(d).enumerate() {
+            self.c[g * n + j][lane] = cj;
+            self.d[g * n + j][lane] = dj;
+        }
+        self.len += 1;
+    }
+
+    /// Replaces field `k`'s metric diagonal (n values).
+    pub(crate) fn set_metric(&mut self, k: usize, n: usize, d: impl Iterator<Item = f64>) {
+        let (g, lane) = (k / ACT_LANES, k % ACT_LANES);
+        for (j, dj) in d.take(n).enumerate() {
+            self.d[g * n + j][lane] = dj;
+        }
+    }
+
+    /// Mirrors `Vec::swap_remove(k)` of the fields.
+    pub(crate) fn swap_remove(&mut self, k: usize, n: usize) {
+        let last = self.len - 1;
+        let (g, lane) = (k / ACT_LANES, k % ACT_LANES);
+        let (gl, ll) = (last / ACT_LANES, last % ACT_LANES);
+        for j in 0..n {
+            self.c[g * n + j][lane] = self.c[gl * n + j][ll];
+            self.d[g * n + j][lane] = self.d[gl * n + j][ll];
+            self.c[gl * n + j][ll] = 0.0;
+            self.d[gl * n + j][ll] = 0.0;
+        }
+        self.len = last;
+        self.c.truncate(self.len.div_ceil(ACT_LANES) * n);
+        self.d.truncate(self.len.div_ceil(ACT_LANES) * n);
+    }
+
+    /// `Σ_j d_j · (v_j · v_j)`, `v = x − c`, of group `g`'s fields: LWPR's update distance.
+    #[inline]
+    pub(crate) fn distances_d_vv(&self, g: usize, x: &[f64]) -> [f64; ACT_LANES] {
+        let n = x.len();
+        let mut q = [0.0; ACT_LANES];
+        for (j, &xj) in x.iter().enumerate() {
+            let (c, d) = (&self.c[g * n + j], &self.d[g * n + j]);
+            for l in 0..ACT_LANES {
+                let v = xj - c[l];
+                q[l] += d[l] * (v * v);
+            }
+        }
+        q
+    }
+
+    /// `Σ_j (d_j · v_j) · v_j`, `v = x − c`, of group `g`'s fields: LWPR's query distance
+    /// and RFWR's.
+    #[inline]
+    pub(crate) fn distances_dv_v(&self, g: usize, x: &[f64]) -> [f64; ACT_LANES] {
+        let n = x.len();
+        let mut q = [0.0; ACT_LANES];
+        for (j, &xj) in x.iter().enumerate() {
+            let (c, d) = (&self.c[g * n + j], &self.d[g * n + j]);
+            for l in 0..ACT_LANES {
+                let v = xj - c[l];
+                q[l] += d[l] * v * v;
+            }
+        }
+        q
+    }
+}
