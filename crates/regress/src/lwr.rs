@@ -423,7 +423,18 @@ impl Fit for LwrValidParams {
                     .collect(),
             };
         }
-        Ok(LwrModel { params, standardizer, dim: p, centres, slopes, intercepts, skipped, inv2s2 })
+        let grouped = GroupedFields::new(&centres, &slopes, &intercepts, p);
+        Ok(LwrModel {
+            params,
+            standardizer,
+            dim: p,
+            centres,
+            slopes,
+            intercepts,
+            skipped,
+            inv2s2,
+            grouped,
+        })
     }
 }
 
@@ -697,6 +708,42 @@ pub struct LwrModel {
     skipped: Vec<SkippedField>,
     /// 1 / (2σ²).
     inv2s2: f64,
+    /// The used fields again, interleaved for prediction (derived, not serialized).
+    grouped: GroupedFields,
+}
+
+/// Receptive fields whose distances and local models a prediction computes side by side.
+const QUERY_LANES: usize = 4;
+
+/// The used fields' centres, slopes and intercepts interleaved in groups of
+/// [`QUERY_LANES`] (group g, input j: `c[g·p + j][lane]`), so that a query computes a
+/// group's distances and local models in one SIMD register, each lane with exactly the
+/// operations of its field alone. Lanes past the last field hold zeros and are never read.
+#[derive(Clone, Debug, PartialEq)]
+struct GroupedFields {
+    c: Vec<[f64; QUERY_LANES]>,
+    b: Vec<[f64; QUERY_LANES]>,
+    a: Vec<[f64; QUERY_LANES]>,
+}
+
+impl GroupedFields {
+    fn new(centres: &[f64], slopes: &[f64], intercepts: &[f64], p: usize) -> Self {
+        let groups = intercepts.len().div_ceil(QUERY_LANES);
+        let mut g = Self {
+            c: vec![[0.0; QUERY_LANES]; groups * p],
+            b: vec![[0.0; QUERY_LANES]; groups * p],
+            a: vec![[0.0; QUERY_LANES]; groups],
+        };
+        for (k, &a) in intercepts.iter().enumerate() {
+            let (group, lane) = (k / QUERY_LANES, k % QUERY_LANES);
+            for j in 0..p {
+                g.c[group * p + j][lane] = centres[k * p + j];
+                g.b[group * p + j][lane] = slopes[k * p + j];
+            }
+            g.a[group][lane] = a;
+        }
+        g
+    }
 }
 
 /// The serialized form of [`LwrModel`], checked on load so that a corrupted file gives an
@@ -782,6 +829,7 @@ impl TryFrom<LwrModelRepr> for LwrModel {
             return Err(bad_model(M, "params.bandwidth", "so small that 1/(2σ²) overflows"));
         }
         Ok(Self {
+            grouped: GroupedFields::new(&r.centres, &r.slopes, &r.intercepts, p),
             params: r.params,
             standardizer: r.standardizer,
             dim: p,
@@ -864,24 +912,31 @@ impl LwrModel {
 
     #[inline]
     fn predict_plain(&self, z: &[f64]) -> Prediction {
+        const G: usize = QUERY_LANES;
         let (mut wsum, mut ysum, mut wmax) = (0.0, 0.0, 0.0f64);
         let (mut near_d2, mut near_y) = (f64::INFINITY, 0.0);
-        let fields = self.centres.chunks_exact(self.dim).zip(self.slopes.chunks_exact(self.dim));
-        for ((c, b), &a) in fields.zip(&self.intercepts) {
-            let (mut d2, mut dot) = (0.0, 0.0);
-            for ((&zj, &cj), &bj) in z.iter().zip(c).zip(b) {
-                let u = zj - cj;
-                d2 += u * u;
-                dot += bj * u;
+        let (p, k) = (self.dim, self.intercepts.len());
+        let fields = &self.grouped;
+        for (g, a) in fields.a.iter().enumerate() {
+            let (mut d2, mut dot) = ([0.0; G], [0.0; G]);
+            for (j, &zj) in z.iter().enumerate() {
+                let (c, b) = (&fields.c[g * p + j], &fields.b[g * p + j]);
+                for l in 0..G {
+                    let u = zj - c[l];
+                    d2[l] += u * u;
+                    dot[l] += b[l] * u;
+                }
             }
-            let local = dot + a;
-            let w = (-d2 * self.inv2s2).exp();
-            wsum += w;
-            ysum += w * local;
-            wmax = wmax.max(w);
-            if d2 < near_d2 {
-                near_d2 = d2;
-                near_y = local;
+            for l in 0..G.min(k - g * G) {
+                let local = dot[l] + a[l];
+                let w = (-d2[l] * self.inv2s2).exp();
+                wsum += w;
+                ysum += w * local;
+                wmax = wmax.max(w);
+                if d2[l] < near_d2 {
+                    near_d2 = d2[l];
+                    near_y = local;
+                }
             }
         }
         if wmax >= LWR_MIN_WEIGHT {
@@ -895,34 +950,41 @@ impl LwrModel {
     /// negated sum at `z` term by term, bit for bit.
     #[inline]
     fn predict_odd(&self, z: &[f64]) -> Prediction {
+        const G: usize = QUERY_LANES;
         let (mut wsum, mut ysum, mut wmax) = (0.0, 0.0, 0.0f64);
         let (mut near_d2, mut near_y) = (f64::INFINITY, 0.0);
-        let fields = self.centres.chunks_exact(self.dim).zip(self.slopes.chunks_exact(self.dim));
-        for ((c, b), &a) in fields.zip(&self.intercepts) {
-            let (mut dp, mut dm, mut bp, mut bm) = (0.0, 0.0, 0.0, 0.0);
-            for ((&zj, &cj), &bj) in z.iter().zip(c).zip(b) {
-                let up = zj - cj;
-                let um = zj + cj;
-                dp += up * up;
-                dm += um * um;
-                bp += bj * up;
-                bm += bj * um;
+        let (p, k) = (self.dim, self.intercepts.len());
+        let fields = &self.grouped;
+        for (g, a) in fields.a.iter().enumerate() {
+            let (mut dp, mut dm, mut bp, mut bm) = ([0.0; G], [0.0; G], [0.0; G], [0.0; G]);
+            for (j, &zj) in z.iter().enumerate() {
+                let (c, b) = (&fields.c[g * p + j], &fields.b[g * p + j]);
+                for l in 0..G {
+                    let up = zj - c[l];
+                    let um = zj + c[l];
+                    dp[l] += up * up;
+                    dm[l] += um * um;
+                    bp[l] += b[l] * up;
+                    bm[l] += b[l] * um;
+                }
             }
-            let (lp, lm) = (bp + a, bm - a);
-            let (wp, wm) = ((-dp * self.inv2s2).exp(), (-dm * self.inv2s2).exp());
-            wsum += wp + wm;
-            ysum += wp * lp + wm * lm;
-            wmax = wmax.max(wp.max(wm));
-            let d2 = dp.min(dm);
-            if d2 < near_d2 {
-                near_d2 = d2;
-                near_y = if dp < dm {
-                    lp
-                } else if dm < dp {
-                    lm
-                } else {
-                    0.5 * (lp + lm)
-                };
+            for l in 0..G.min(k - g * G) {
+                let (lp, lm) = (bp[l] + a[l], bm[l] - a[l]);
+                let (wp, wm) = ((-dp[l] * self.inv2s2).exp(), (-dm[l] * self.inv2s2).exp());
+                wsum += wp + wm;
+                ysum += wp * lp + wm * lm;
+                wmax = wmax.max(wp.max(wm));
+                let d2 = dp[l].min(dm[l]);
+                if d2 < near_d2 {
+                    near_d2 = d2;
+                    near_y = if dp[l] < dm[l] {
+                        lp
+                    } else if dm[l] < dp[l] {
+                        lm
+                    } else {
+                        0.5 * (lp + lm)
+                    };
+                }
             }
         }
         if wmax >= LWR_MIN_WEIGHT {
@@ -970,6 +1032,78 @@ mod tests {
 
     fn grid(n: usize) -> Mat<f64> {
         Mat::from_fn(n * n, 2, |i, j| if j == 0 { (i % n) as f64 } else { (i / n) as f64 * 0.5 })
+    }
+
+    /// Eq. 6 with the fields one by one, in order (plain or odd), as the grouped
+    /// prediction must give it bit for bit.
+    fn one_by_one(m: &LwrModel, x: &[f64]) -> Prediction {
+        let p = m.dim;
+        let mut z = vec![0.0; p];
+        m.standardizer.transform_into(x, &mut z);
+        let (mut wsum, mut ysum, mut wmax) = (0.0, 0.0, 0.0f64);
+        let (mut near_d2, mut near_y) = (f64::INFINITY, 0.0);
+        for (k, &a) in m.intercepts.iter().enumerate() {
+            let (c, b) = (&m.centres[k * p..(k + 1) * p], &m.slopes[k * p..(k + 1) * p]);
+            let twins: &[f64] = if m.params.odd { &[1.0, -1.0] } else { &[1.0] };
+            let mut terms = Vec::new();
+            for &sign in twins {
+                let (mut d2, mut dot) = (0.0, 0.0);
+                for j in 0..p {
+                    let u = z[j] - sign * c[j];
+                    d2 += u * u;
+                    dot += b[j] * u;
+                }
+                let local = dot + sign * a;
+                terms.push(((-d2 * m.inv2s2).exp(), local, d2));
+            }
+            let (ws, ys, d_min, l_near) = match terms[..] {
+                [(w, l, d)] => (w, w * l, d, l),
+                [(wp, lp, dp), (wm, lm, dm)] => {
+                    let l_near = if dp < dm {
+                        lp
+                    } else if dm < dp {
+                        lm
+                    } else {
+                        0.5 * (lp + lm)
+                    };
+                    (wp + wm, wp * lp + wm * lm, dp.min(dm), l_near)
+                }
+                _ => unreachable!(),
+            };
+            wsum += ws;
+            ysum += ys;
+            wmax = terms.iter().fold(wmax, |acc, t| acc.max(t.0));
+            if d_min < near_d2 {
+                (near_d2, near_y) = (d_min, l_near);
+            }
+        }
+        if wmax >= LWR_MIN_WEIGHT {
+            Prediction { value: ysum / wsum, supported: true }
+        } else {
+            Prediction { value: near_y, supported: false }
+        }
+    }
+
+    #[test]
+    fn grouped_predictions_are_the_fields_one_by_one() {
+        let x =
+            Mat::from_fn(400, 3, |i, j| ((i * (j + 2)) as f64 * 0.173).sin() * (1.0 + j as f64));
+        let y: Vec<f64> = (0..400).map(|i| x[(i, 0)] * x[(i, 1)] - x[(i, 2)]).collect();
+        let data = Dataset::new(x.as_ref(), &y).unwrap();
+        for (fields, odd) in [(7, false), (9, true), (4, false), (1, true)] {
+            let m = LwrParams::default().fields(fields).odd(odd).check().unwrap().fit(&data);
+            let m = m.unwrap();
+            assert!(!m.n_receptive_fields().is_multiple_of(QUERY_LANES) || fields == 4);
+            for q in 0..200 {
+                let t = q as f64 * 0.37;
+                // Inside the data, and far out where no field supports the query.
+                let scale = if q % 5 == 0 { 50.0 } else { 1.0 };
+                let x = [t.sin() * scale, (1.3 * t).cos() * 2.0 * scale, t.cos() - 0.5];
+                let (got, want) = (m.evaluate(&x), one_by_one(&m, &x));
+                assert_eq!(got.supported, want.supported, "{fields} fields, odd {odd}, q {q}");
+                assert_eq!(got.value.to_bits(), want.value.to_bits(), "{fields}, {odd}, q {q}");
+            }
+        }
     }
 
     /// The grouped, blocked pass gives every field the sums of the plain formula, added in
