@@ -75,13 +75,36 @@ impl LowPass {
 
 /// `q·round(x/q)`; adding 0 turns −0 into +0 so logs never print `-0`.
 fn quantize(x: f64, q: f64) -> f64 {
-    let counts = (x / q).round();
+    let counts = round(x / q);
     let per_unit = 1.0 / q;
     // A step such as 1 µm is not a double but its inverse is an integer: dividing by it
     // gives the double nearest to counts·q, which prints as the short decimal an encoder
     // log holds (0.003703, not 0.0037029999999999997).
-    let value = if per_unit == per_unit.round() { counts / per_unit } else { counts * q };
+    let value = if per_unit == round(per_unit) { counts / per_unit } else { counts * q };
     value + 0.0
+}
+
+/// `f64::round` (halves away from 0), bit for bit. On x86-64 without SSE4.1 `f64::round`
+/// is a call into the C library, and every sensor reading rounds twice; a truncating
+/// conversion and one comparison do the same here for every |x| < 2⁵², where the
+/// difference from the truncation is exact.
+#[inline]
+fn round(x: f64) -> f64 {
+    const INTEGRAL: f64 = 4_503_599_627_370_496.0; // 2⁵²: every double at or above is an integer
+    if x.abs() < INTEGRAL {
+        let t = x as i64 as f64;
+        let d = x - t;
+        let r = if d >= 0.5 {
+            t + 1.0
+        } else if d <= -0.5 {
+            t - 1.0
+        } else {
+            t
+        };
+        r.copysign(x)
+    } else {
+        x.round()
+    }
 }
 
 /// One axis of an encoder: quantized position and the filtered difference quotient.
@@ -153,6 +176,46 @@ mod tests {
             lp.step(1.0);
         }
         assert!((lp.step(1.0) - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn round_is_the_standard_library_round() {
+        let mut special = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.5,
+            2.5,
+            -2.5,
+            0.49999999999999994,
+            -0.49999999999999994,
+            4503599627370495.5,
+            -4503599627370495.5,
+            4503599627370496.0,
+            9007199254740993.0,
+            1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MIN_POSITIVE,
+            -5e-324,
+        ];
+        let mut state = 3u64;
+        for _ in 0..100_000 {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let bits = state >> 1;
+            // Uniform bit patterns (every exponent) and values near halves of small integers.
+            special.push(f64::from_bits(bits ^ (state << 63)));
+            special.push(((bits % 20_000) as f64 - 10_000.0) * 0.5 + (bits % 3) as f64 * 1e-13);
+        }
+        for x in special {
+            let (got, want) = (round(x), x.round());
+            assert!(
+                got.to_bits() == want.to_bits() || (got.is_nan() && want.is_nan()),
+                "round({x:e}) = {got:e}, std gives {want:e}"
+            );
+        }
+        assert!(round(f64::NAN).is_nan());
     }
 
     #[test]
