@@ -1,6 +1,6 @@
-//! The copy of every receptive field's centre and metric diagonal that LWPR's and RFWR's
-//! activation passes read: an update and a query each compute the distance of every field,
-//! and most fields are too far for their own data to be read.
+//! The copy of every receptive field's centre and metric diagonal that the activation
+//! passes read (LWPR's updates and queries, RFWR's updates): each computes the distance of
+//! every field, and most fields are too far for their own data to be read.
 
 /// Receptive fields whose distances one step of the activation pass computes side by side.
 pub(crate) const ACT_LANES: usize = 4;
@@ -75,7 +75,7 @@ impl Activations {
     }
 
     /// `Σ_j (d_j · v_j) · v_j`, `v = x − c`, of group `g`'s fields: LWPR's query distance
-    /// and RFWR's.
+    /// and RFWR's distance.
     #[inline]
     pub(crate) fn distances_dv_v(&self, g: usize, x: &[f64]) -> [f64; ACT_LANES] {
         let n = x.len();

@@ -53,9 +53,11 @@ impl Field {
         }
     }
 
-    /// `(x − c)ᵀ D (x − c)` for the normalized input `xn`: what the model's grouped
-    /// activation pass computes for this field.
-    #[cfg(test)]
+    /// `(x − c)ᵀ D (x − c)` for the normalized input `xn`: what the update's grouped
+    /// activation pass computes for this field. A query computes it from the field's own
+    /// arrays, for the trusted fields only: with RFWR's few fields the grouped pass was
+    /// slower there (docs/methods.md, RFWR).
+    #[inline]
     pub(super) fn dist(&self, xn: &[f64]) -> f64 {
         let mut q = 0.0;
         for ((x, c), d) in xn.iter().zip(&self.c).zip(&self.d) {

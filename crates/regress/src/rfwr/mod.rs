@@ -635,15 +635,8 @@ impl RfwrModel {
     /// the cutoff, with their activations.
     #[inline]
     fn active<'m>(&'m self, xn: &'m [f64]) -> impl Iterator<Item = (&'m Field, f64)> + 'm {
-        let mut group = [0.0; ACT_LANES];
-        self.rfs.iter().enumerate().filter_map(move |(k, rf)| {
-            if k.is_multiple_of(ACT_LANES) {
-                group = self.act.distances_dv_v(k / ACT_LANES, xn);
-            }
-            if !rf.trustworthy {
-                return None;
-            }
-            let w = (-0.5 * group[k % ACT_LANES]).exp();
+        self.rfs.iter().filter(|rf| rf.trustworthy).filter_map(move |rf| {
+            let w = (-0.5 * rf.dist(xn)).exp();
             (w > self.params.cutoff).then_some((rf, w))
         })
     }
