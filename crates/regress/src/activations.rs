@@ -62,31 +62,58 @@ impl Activations {
     /// `Σ_j d_j · (v_j · v_j)`, `v = x − c`, of group `g`'s fields: LWPR's update distance.
     #[inline]
     pub(crate) fn distances_d_vv(&self, g: usize, x: &[f64]) -> [f64; ACT_LANES] {
-        let n = x.len();
-        let mut q = [0.0; ACT_LANES];
-        for (j, &xj) in x.iter().enumerate() {
-            let (c, d) = (&self.c[g * n + j], &self.d[g * n + j]);
-            for l in 0..ACT_LANES {
-                let v = xj - c[l];
-                q[l] += d[l] * (v * v);
-            }
-        }
-        q
+        self.distances(g, x, |d, v| d * (v * v))
     }
 
     /// `Σ_j (d_j · v_j) · v_j`, `v = x − c`, of group `g`'s fields: LWPR's query distance
     /// and RFWR's distance.
     #[inline]
     pub(crate) fn distances_dv_v(&self, g: usize, x: &[f64]) -> [f64; ACT_LANES] {
+        self.distances(g, x, |d, v| d * v * v)
+    }
+
+    /// `Σ_j term(d_j, x_j − c_j)` of group `g`'s fields, summed over j in order from 0.
+    #[inline(always)]
+    fn distances(&self, g: usize, x: &[f64], term: impl Fn(f64, f64) -> f64) -> [f64; ACT_LANES] {
         let n = x.len();
         let mut q = [0.0; ACT_LANES];
         for (j, &xj) in x.iter().enumerate() {
             let (c, d) = (&self.c[g * n + j], &self.d[g * n + j]);
             for l in 0..ACT_LANES {
-                let v = xj - c[l];
-                q[l] += d[l] * v * v;
+                q[l] += term(d[l], xj - c[l]);
             }
         }
         q
+    }
+
+    /// Asserts that this copy holds exactly `fields` (centre, metric diagonal), in order,
+    /// with zeros past the last, and that `distances(group, probe)` gives `dist(field)` for
+    /// every field, bit for bit.
+    #[cfg(test)]
+    pub(crate) fn assert_mirrors(
+        &self,
+        fields: &[(&[f64], Vec<f64>)],
+        probe: &[f64],
+        distances: fn(&Self, usize, &[f64]) -> [f64; ACT_LANES],
+        dist: impl Fn(usize) -> f64,
+    ) {
+        let n = probe.len();
+        assert_eq!(self.len, fields.len());
+        assert_eq!(self.c.len(), fields.len().div_ceil(ACT_LANES) * n);
+        for g in 0..fields.len().div_ceil(ACT_LANES) {
+            let q = distances(self, g, probe);
+            for (lane, ql) in q.iter().enumerate() {
+                let f = g * ACT_LANES + lane;
+                let Some((c, d)) = fields.get(f) else {
+                    assert_eq!((self.c[g * n][lane], self.d[g * n][lane]), (0.0, 0.0));
+                    continue;
+                };
+                for j in 0..n {
+                    assert_eq!(self.c[g * n + j][lane].to_bits(), c[j].to_bits(), "field {f}");
+                    assert_eq!(self.d[g * n + j][lane].to_bits(), d[j].to_bits(), "field {f}");
+                }
+                assert_eq!(ql.to_bits(), dist(f).to_bits(), "field {f}");
+            }
+        }
     }
 }

@@ -999,27 +999,15 @@ mod tests {
             }
             let k = model.rfs.len();
             checked_odd_count |= !k.is_multiple_of(ACT_LANES);
-            assert_eq!(model.act.len, k);
-            assert_eq!(model.act.c.len(), k.div_ceil(ACT_LANES) * n);
+            let fields: Vec<(&[f64], Vec<f64>)> = model
+                .rfs
+                .iter()
+                .map(|rf| (&rf.c[..], (0..n).map(|j| rf.d[j * n + j]).collect()))
+                .collect();
             let probe = [next(), next(), next()];
-            for g in 0..k.div_ceil(ACT_LANES) {
-                let q = model.act.distances_d_vv(g, &probe);
-                for (lane, ql) in q.iter().enumerate() {
-                    let f = g * ACT_LANES + lane;
-                    let Some(rf) = model.rfs.get(f) else {
-                        assert_eq!(model.act.c[g * n][lane], 0.0);
-                        continue;
-                    };
-                    for j in 0..n {
-                        assert_eq!(model.act.c[g * n + j][lane].to_bits(), rf.c[j].to_bits());
-                        assert_eq!(
-                            model.act.d[g * n + j][lane].to_bits(),
-                            rf.d[j * n + j].to_bits()
-                        );
-                    }
-                    assert_eq!(ql.to_bits(), rf.dist(&probe, n, true).to_bits(), "field {f}");
-                }
-            }
+            model.act.assert_mirrors(&fields, &probe, Activations::distances_d_vv, |f| {
+                model.rfs[f].dist(&probe, n, true)
+            });
         }
         assert!(model.n_pruned() > 0 && checked_odd_count);
     }

@@ -749,25 +749,12 @@ mod tests {
             (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
         };
         let check = |model: &RfwrModel, probe: &[f64]| {
-            let k = model.rfs.len();
-            assert_eq!(model.act.len, k);
-            assert_eq!(model.act.c.len(), k.div_ceil(ACT_LANES) * n);
-            for g in 0..k.div_ceil(ACT_LANES) {
-                let q = model.act.distances_dv_v(g, probe);
-                for (lane, ql) in q.iter().enumerate() {
-                    let f = g * ACT_LANES + lane;
-                    let Some(rf) = model.rfs.get(f) else {
-                        assert_eq!(model.act.c[g * n][lane], 0.0);
-                        continue;
-                    };
-                    for j in 0..n {
-                        assert_eq!(model.act.c[g * n + j][lane].to_bits(), rf.c[j].to_bits());
-                        assert_eq!(model.act.d[g * n + j][lane].to_bits(), rf.d[j].to_bits());
-                    }
-                    assert_eq!(ql.to_bits(), rf.dist(probe).to_bits(), "field {f}");
-                }
-            }
-            k
+            let fields: Vec<(&[f64], Vec<f64>)> =
+                model.rfs.iter().map(|rf| (&rf.c[..], rf.d.clone())).collect();
+            model.act.assert_mirrors(&fields, probe, Activations::distances_dv_v, |f| {
+                model.rfs[f].dist(probe)
+            });
+            fields.len()
         };
         let mut saw_partial_group = false;
         for i in 0..3000 {
