@@ -157,6 +157,11 @@ impl Field {
         if self.n_data[self.n_reg - 1] <= 2.0 * n as f64 { self.n_reg - 1 } else { self.n_reg }
     }
 
+    /// The diagonal of the distance metric D (n × n).
+    pub(super) fn metric_diagonal(&self, n: usize) -> impl Iterator<Item = f64> + '_ {
+        (0..n).map(move |j| self.d[j * n + j])
+    }
+
     /// `(x − c)ᵀ D (x − c)` for normalized `xn`.
     #[inline]
     pub(super) fn dist(&self, xn: &[f64], n: usize, diag_only: bool) -> f64 {

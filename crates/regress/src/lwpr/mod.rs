@@ -582,7 +582,7 @@ pub struct LwprModel {
 fn lwpr_activations(rfs: &[Field], n: usize) -> Activations {
     let mut act = Activations::default();
     for rf in rfs {
-        act.push(&rf.c, (0..n).map(|j| rf.d[j * n + j]));
+        act.push(&rf.c, rf.metric_diagonal(n));
     }
     act
 }
@@ -764,7 +764,7 @@ impl LwprModel {
             if w > W_UPDATE {
                 rf.update(params, n, ws, y, w);
                 if diag_only && params.update_d {
-                    self.act.set_metric(k, n, (0..n).map(|j| rf.d[j * n + j]));
+                    self.act.set_metric(k, n, rf.metric_diagonal(n));
                 }
             }
         }
@@ -777,11 +777,11 @@ impl LwprModel {
                     .then(|| &self.rfs[i_max]);
             let field = Field::new(n, params, &ws.xn, y, template);
             if diag_only {
-                self.act.push(&field.c, (0..n).map(|j| field.d[j * n + j]));
+                self.act.push(&field.c, field.metric_diagonal(n));
             }
             self.rfs.push(field);
         } else if w_sec > params.w_prune && i_sec != usize::MAX {
-            let trace = |rf: &Field| (0..n).map(|j| rf.d[j * n + j]).sum::<f64>();
+            let trace = |rf: &Field| rf.metric_diagonal(n).sum::<f64>();
             // The field with the smaller trace of D (the wider one) goes, as in the library.
             let victim =
                 if trace(&self.rfs[i_max]) < trace(&self.rfs[i_sec]) { i_max } else { i_sec };
@@ -999,11 +999,8 @@ mod tests {
             }
             let k = model.rfs.len();
             checked_odd_count |= !k.is_multiple_of(ACT_LANES);
-            let fields: Vec<(&[f64], Vec<f64>)> = model
-                .rfs
-                .iter()
-                .map(|rf| (&rf.c[..], (0..n).map(|j| rf.d[j * n + j]).collect()))
-                .collect();
+            let fields: Vec<(&[f64], Vec<f64>)> =
+                model.rfs.iter().map(|rf| (&rf.c[..], rf.metric_diagonal(n).collect())).collect();
             let probe = [next(), next(), next()];
             model.act.assert_mirrors(&fields, &probe, Activations::distances_d_vv, |f| {
                 model.rfs[f].dist(&probe, n, true)
