@@ -58,7 +58,25 @@ fn command_line() -> clap::Command {
     negative_numbers(Cli::command())
 }
 
+/// On SIGINT or SIGTERM, removes the temporary files of outputs being written (an existing
+/// output is never touched by it) and exits as the signal would (128 + its number).
+#[cfg(unix)]
+fn remove_temporaries_on_signals() {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) else {
+        return;
+    };
+    std::thread::spawn(move || {
+        if let Some(signal) = signals.forever().next() {
+            motion::remove_pending_temporaries();
+            std::process::exit(128 + signal);
+        }
+    });
+}
+
 fn main() -> ExitCode {
+    #[cfg(unix)]
+    remove_temporaries_on_signals();
     let cli = Cli::from_arg_matches(&command_line().get_matches()).unwrap_or_else(|e| e.exit());
     let result = match cli.command {
         Command::Regress(a) => commands::regress::run(a),

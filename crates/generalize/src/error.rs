@@ -243,6 +243,10 @@ pub enum ModelFileError {
     /// The payload decodes but its parts are inconsistent.
     #[error("inconsistent payload: {0}")]
     Inconsistent(String),
+    /// A policy about to be saved would not load again: a fault of the fitter, reported
+    /// instead of writing a file that cannot be used.
+    #[error("the fitted policy would not load again, so it was not saved: {0}")]
+    Unloadable(String),
 }
 
 /// The result type of this crate.

@@ -49,9 +49,16 @@ impl TaskPolicy {
     }
 
     /// Saves the model file: written to a temporary file beside `path`, then renamed, so a
-    /// failed save leaves an existing file untouched.
+    /// failed save leaves an existing file untouched (see [`motion::write_atomic`] for
+    /// symlinks, devices and FIFOs). The bytes are decoded again before anything is
+    /// written: a policy that would not load is an error, and no file is touched.
     pub fn save(&self, path: &Path) -> Result<()> {
-        motion::write_atomic(path, &self.to_bytes()).map_err(|e| match e {
+        let bytes = self.to_bytes();
+        decode(&bytes).map_err(|reason| Error::ModelFile {
+            path: Some(path.to_path_buf()),
+            reason: ModelFileError::Unloadable(reason.to_string()),
+        })?;
+        motion::write_atomic(path, &bytes).map_err(|e| match e {
             motion::Error::Io { path, source } => Error::Io { path, source },
             other => Error::Motion(other),
         })
@@ -107,8 +114,12 @@ fn decode(b: &[u8]) -> std::result::Result<TaskPolicy, ModelFileError> {
     }
     // Decoding the payload as plain data first keeps "does not decode" apart from "decodes
     // but is inconsistent"; `TaskPolicy`'s own deserialization runs the same check.
-    let p: Payload =
-        postcard::from_bytes(body).map_err(|e| ModelFileError::Decode(e.to_string()))?;
+    regress::take_refusal();
+    let p: Payload = postcard::from_bytes(body).map_err(|e| match regress::take_refusal() {
+        // A part decoded but its check refused it: the check says which part and why.
+        Some(reason) => ModelFileError::Inconsistent(reason),
+        None => ModelFileError::Decode(e.to_string()),
+    })?;
     if p.training.method.method() != method {
         return Err(ModelFileError::BadMethod(tag));
     }

@@ -90,8 +90,8 @@ struct AveragePathData {
 
 /// `s_av` (N × p, raw units) with a search structure for Eq. 9 and the standardizer of
 /// `s_d` (mean and standard deviation per input), which gives distances in z-units.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "AveragePathData", into = "AveragePathData")]
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(into = "AveragePathData")]
 pub struct AveragePath {
     p: usize,
     n: usize,
@@ -112,6 +112,8 @@ pub struct AveragePath {
     /// children's bounds are computed side by side.
     pair_boxes: Vec<f64>,
 }
+
+regress::checked_deserialize!(AveragePath, AveragePathData);
 
 impl From<AveragePath> for AveragePathData {
     fn from(a: AveragePath) -> Self {

@@ -30,8 +30,8 @@ pub struct Query {
 }
 
 /// The fitted policy of one axis: maps an Eq. 14 input to a force.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(try_from = "AxisPolicyData", into = "AxisPolicyData")]
+#[derive(Clone, Debug, Serialize)]
+#[serde(into = "AxisPolicyData")]
 pub struct AxisPolicy {
     axis: String,
     model: AxisModel,
@@ -41,6 +41,8 @@ pub struct AxisPolicy {
     /// computed once (derived, never stored in model files).
     at_path: Vec<f64>,
 }
+
+regress::checked_deserialize!(AxisPolicy, AxisPolicyData);
 
 /// The serialized form of [`AxisPolicy`]: the derived table is rebuilt on load.
 #[derive(Clone, Serialize, Deserialize)]
@@ -309,11 +311,13 @@ pub(crate) struct Payload {
 /// Serde serializes the whole policy (to embed one in a configuration) and checks it on
 /// deserialization as a model file is checked; the versioned model file is
 /// [`TaskPolicy::save`] / [`TaskPolicy::load`].
-#[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(try_from = "Payload", into = "Payload")]
+#[derive(Clone, Debug, Serialize)]
+#[serde(into = "Payload")]
 pub struct TaskPolicy {
     pub(crate) p: Payload,
 }
+
+regress::checked_deserialize!(TaskPolicy, Payload);
 
 impl TryFrom<Payload> for TaskPolicy {
     type Error = String;

@@ -7,7 +7,6 @@
 //! is the same `f64`.
 
 use std::borrow::Cow;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
@@ -251,16 +250,21 @@ impl Table {
         Ok(s)
     }
 
-    /// Writes the table to `path` atomically (see [`write_atomic`]); nothing is written
-    /// when a cell is not finite.
+    /// Writes the table to `path` atomically (see [`write_atomic`](crate::write_atomic));
+    /// nothing is written when a cell is not finite.
     pub fn write(&self, path: &Path) -> Result<()> {
-        let text = self.to_csv_string().map_err(|e| match e {
+        crate::output::write_atomic(path, self.to_csv_string_for(path)?.as_bytes())
+    }
+
+    /// [`Table::to_csv_string`] for the file `path`, whose name a non-finite cell's error
+    /// gives; for outputs written together ([`write_all_atomic`](crate::write_all_atomic)).
+    pub fn to_csv_string_for(&self, path: &Path) -> Result<String> {
+        self.to_csv_string().map_err(|e| match e {
             Error::NonFiniteOutput { column, row, value, .. } => {
                 Error::NonFiniteOutput { file: path.to_path_buf(), column, row, value }
             }
             other => other,
-        })?;
-        write_atomic(path, text.as_bytes())
+        })
     }
 }
 
@@ -282,27 +286,6 @@ pub fn push_number(s: &mut String, v: f64) {
     use std::fmt::Write as _;
     // Display for f64 prints the shortest digits that parse back to the same value.
     let _ = write!(s, "{v}");
-}
-
-/// Writes `bytes` to a temporary file beside `path`, then renames it over `path`, so an
-/// existing file is either replaced whole or left untouched.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let io = |source| Error::Io { path: path.to_path_buf(), source };
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name = path.file_name().ok_or_else(|| {
-        io(std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file path"))
-    })?;
-    let tmp = dir.join(format!(".{}.tmp-{}", name.to_string_lossy(), std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result.map_err(io)
 }
 
 /// How a demonstration CSV is read.
@@ -691,20 +674,17 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("motion-atomic-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let p = dir.join("a.csv");
-        write_atomic(&p, b"old contents").unwrap();
-        // Block the temporary file: a directory where it would be created, so creating
-        // it fails after the old file exists (as a full disk or a lost permission would).
-        let tmp = dir.join(format!(".a.csv.tmp-{}", std::process::id()));
-        std::fs::create_dir(&tmp).unwrap();
-        let e = write_atomic(&p, b"new").unwrap_err();
+        crate::write_atomic(&p, b"old contents").unwrap();
+        // Writing fails after the old file exists, as a full disk would.
+        let e = crate::output::with_failing_writes(|| crate::write_atomic(&p, b"new")).unwrap_err();
         assert!(matches!(&e, Error::Io { path, .. } if path == &p), "{e}");
         assert!(e.to_string().contains(&p.display().to_string()), "{e}");
         assert_eq!(std::fs::read(&p).unwrap(), b"old contents");
         // The same through the table writer, and a write succeeds once unblocked.
         let table = Table::new(vec!["t".into()], vec![vec![1.0]]).unwrap();
-        assert!(table.write(&p).is_err());
+        assert!(crate::output::with_failing_writes(|| table.write(&p)).is_err());
         assert_eq!(std::fs::read(&p).unwrap(), b"old contents");
-        std::fs::remove_dir(&tmp).unwrap();
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1, "no temporary is left");
         table.write(&p).unwrap();
         assert_eq!(std::fs::read(&p).unwrap(), b"t\n1\n");
         std::fs::remove_dir_all(&dir).unwrap();

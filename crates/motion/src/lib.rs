@@ -17,6 +17,7 @@ mod causal;
 mod csvio;
 mod error;
 mod inspect;
+mod output;
 mod resampling;
 mod savgol;
 mod schema;
@@ -32,11 +33,12 @@ pub use csvio::{
     ReadOptions, Table, WriteOptions, axes_of, demonstration_from_table,
     demonstration_from_table_with_report, demonstration_table, push_number, read_demonstration,
     read_demonstration_with_report, read_trajectory, read_trajectory_with_report,
-    trajectory_from_table, trajectory_from_table_with_report, trajectory_table, write_atomic,
+    trajectory_from_table, trajectory_from_table_with_report, trajectory_table,
     write_demonstration,
 };
 pub use error::{Error, Result};
 pub use inspect::{DataWarning, MOTIONLESS_FRACTION, inspect_demonstrations};
+pub use output::{TEMP_MARK, remove_pending_temporaries, write_all_atomic, write_atomic};
 pub use resampling::{
     DEFAULT_MAX_GAP_STEPS, GAP_WARNING_STEPS, MAX_RESAMPLED_SAMPLES, ResampleReport, Resampling,
     resample_table, resample_uniform,

@@ -31,6 +31,7 @@
 
 mod activations;
 mod centres;
+mod checked;
 mod data;
 mod error;
 mod linear;
@@ -45,6 +46,7 @@ mod standardize;
 /// `Mat`/`MatRef` values without naming faer themselves.
 pub use faer;
 
+pub use checked::{deserialize_checked, take_refusal};
 pub use data::{Dataset, check_matrix, check_query};
 pub use error::{Error, Result};
 pub use linear::{LinearModel, LrParams, LrValidParams, WlsParams, WlsValidParams};

@@ -14,12 +14,14 @@ use crate::standardize::Standardizer;
 /// A fitted affine model `f(x) = slopesᵀ x + intercept`, in the raw units of the training data.
 ///
 /// A loaded model is checked: at least one slope, every coefficient finite.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "LinearModelRepr", into = "LinearModelRepr")]
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(into = "LinearModelRepr")]
 pub struct LinearModel {
     slopes: Vec<f64>,
     intercept: f64,
 }
+
+crate::checked_deserialize!(LinearModel, LinearModelRepr);
 
 /// The serialized form of [`LinearModel`].
 #[derive(Clone, Serialize, Deserialize)]

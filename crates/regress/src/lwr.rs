@@ -72,8 +72,8 @@ impl Default for Centres {
 /// [`LwrParams`] for their meaning. Stored in every [`LwrModel`].
 ///
 /// Deserializing one checks it, so a stored value is as valid as a checked one.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "LwrParamsRepr", into = "LwrParamsRepr")]
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(into = "LwrParamsRepr")]
 pub struct LwrValidParams {
     fields: usize,
     bandwidth: f64,
@@ -81,6 +81,8 @@ pub struct LwrValidParams {
     centres: Centres,
     odd: bool,
 }
+
+crate::checked_deserialize!(LwrValidParams, LwrParamsRepr);
 
 /// The serialized form of [`LwrValidParams`].
 #[derive(Clone, Serialize, Deserialize)]
@@ -693,8 +695,8 @@ fn cholesky_solve(a: &mut [f64], r: &mut [f64], q: usize) -> Option<()> {
 /// A loaded model is checked: its parameters pass [`LwrParams`]'s check, 1 to
 /// [`LWR_MAX_INPUTS`] inputs, 1 to [`LWR_MAX_FIELDS`] receptive fields, centres and slopes of
 /// fields × inputs values, every value finite, the standardizer valid (zero means when odd).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "LwrModelRepr", into = "LwrModelRepr")]
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(into = "LwrModelRepr")]
 pub struct LwrModel {
     params: LwrValidParams,
     standardizer: Standardizer,
@@ -711,6 +713,8 @@ pub struct LwrModel {
     /// The used fields again, interleaved for prediction (derived, not serialized).
     grouped: GroupedFields,
 }
+
+crate::checked_deserialize!(LwrModel, LwrModelRepr);
 
 /// Receptive fields whose distances and local models a prediction computes side by side.
 const QUERY_LANES: usize = 4;

@@ -34,12 +34,14 @@ use crate::error::{Error, Result, bad_model};
 /// assert_eq!(z, [0.0, 0.0]);
 /// # Ok::<(), forcegen_regress::Error>(())
 /// ```
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "StandardizerRepr", into = "StandardizerRepr")]
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(into = "StandardizerRepr")]
 pub struct Standardizer {
     mean: Vec<f64>,
     scale: Vec<f64>,
 }
+
+crate::checked_deserialize!(Standardizer, StandardizerRepr);
 
 /// The serialized form of [`Standardizer`], checked on load.
 #[derive(Clone, Serialize, Deserialize)]

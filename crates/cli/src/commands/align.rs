@@ -1,6 +1,6 @@
 //! `forcegen align`: demonstrations onto one timeline, written as demonstration CSVs.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use align::{AlignOptions, Normalization, Reference};
 use motion::{DerivativeMode, WriteOptions};
@@ -116,10 +116,19 @@ pub fn run(args: Args) -> CmdResult {
         "reference: {reference_name} ({} samples)\n",
         aligned.reference_timeline.len()
     ));
-    for ((demo, out), (input, d)) in
-        aligned.demonstrations.iter().zip(&outputs).zip(args.demos.iter().zip(&aligned.distances))
-    {
-        motion::write_demonstration(out, demo, &WriteOptions::default())?;
+    // Every output is staged before any is renamed: a failure on one replaces none.
+    let texts = aligned
+        .demonstrations
+        .iter()
+        .zip(&outputs)
+        .map(|(demo, out)| {
+            motion::demonstration_table(demo, &WriteOptions::default()).to_csv_string_for(out)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let files: Vec<(&Path, &[u8])> =
+        outputs.iter().map(PathBuf::as_path).zip(texts.iter().map(String::as_bytes)).collect();
+    motion::write_all_atomic(&files)?;
+    for (out, (input, d)) in outputs.iter().zip(args.demos.iter().zip(&aligned.distances)) {
         let mut dist = String::new();
         motion::push_number(&mut dist, *d);
         report.push_str(&format!(

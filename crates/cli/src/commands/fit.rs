@@ -139,6 +139,18 @@ pub fn run(args: Args) -> CmdResult {
         }
     })?;
     policy.save(&args.out)?;
+    // `save` decoded the bytes before writing them; reading the file back checks what
+    // reached the disk. A device or FIFO cannot be read back.
+    if std::fs::metadata(&args.out).is_ok_and(|m| m.is_file()) {
+        let loaded = generalize::TaskPolicy::load(&args.out)?;
+        if loaded.to_bytes() != policy.to_bytes() {
+            return Err(format!(
+                "{}: the saved policy reads back different from the one fitted",
+                args.out.display()
+            )
+            .into());
+        }
+    }
     let (k, n) = policy.training_size();
     super::print_stdout(&format!(
         "{}: {} on axes [{}], {k} demonstrations × {n} aligned points, Δt = {} s, derivatives {}\n",

@@ -536,7 +536,7 @@ impl Field {
 
     /// Checks a loaded field for a model of `n` inputs: every array of its length, every
     /// value finite, the projection count in range, the statistics that are divided by
-    /// positive, and the distance metric `D` positive definite (its diagonal when
+    /// positive, and the distance metric `D` the product `MᵀM` of its factor (its diagonal when
     /// `diag_only`, which is all the activation reads then).
     pub(super) fn check_loaded(&self, n: usize, diag_only: bool) -> Result<(), String> {
         let vectors: [(&str, &Vec<f64>, usize); 23] = [
@@ -597,51 +597,46 @@ impl Field {
                 ));
             }
         }
-        if diag_only {
-            if let Some(j) = (0..n).find(|&j| self.d[j * n + j] <= 0.0) {
-                return Err(format!(
-                    "d: diagonal entry {j} = {} is not positive (the metric must be positive \
-                     definite)",
-                    self.d[j * n + j]
-                ));
-            }
-        } else if !positive_definite(&self.d, n) {
-            return Err("d: the metric is not symmetric positive definite".into());
-        }
-        Ok(())
+        metric_is_gram_of_factor(&self.d, &self.m, n, diag_only)
     }
 }
 
-/// Whether the symmetric n × n row-major matrix `a` is positive definite (Cholesky with
-/// pivots clearly above rounding).
-fn positive_definite(a: &[f64], n: usize) -> bool {
+/// Whether the metric `d` is `mᵀm` for its upper-triangular factor `m`, to the rounding of
+/// the sums that form it (the diagonal alone when `diag_only`, which is all the activation
+/// reads then). That is how training forms `d`, so it holds for every trained field, and
+/// it makes `d` positive semi-definite: every activation lies in (0, 1]. Positive
+/// definiteness is not required: the gradient step may drive an entry of `m` to zero (a
+/// field that no longer narrows along that input), as in the reference library.
+fn metric_is_gram_of_factor(d: &[f64], m: &[f64], n: usize, diag_only: bool) -> Result<(), String> {
+    // Each entry is a sum of at most n products, each rounded: n + 1 roundings of the
+    // sum of magnitudes bound the difference (a field's initial metric is init_d against
+    // sqrt(init_d)², one rounding apart).
+    let slack = (n as f64 + 1.0) * f64::EPSILON;
     for i in 0..n {
-        for j in 0..i {
-            if a[i * n + j] != a[j * n + i] {
-                return false;
+        for j in i..n {
+            if diag_only && i != j {
+                continue;
+            }
+            let (exact, magnitude) = if diag_only {
+                let v = m[i * n + i] * m[i * n + i];
+                (v, v)
+            } else {
+                (0..=i).fold((0.0, 0.0), |(sum, mag), k| {
+                    let v = m[k * n + i] * m[k * n + j];
+                    (sum + v, mag + v.abs())
+                })
+            };
+            let (dij, dji) = (d[i * n + j], d[j * n + i]);
+            if dij != dji || (dij - exact).abs() > slack * magnitude.max(dij.abs()) {
+                return Err(format!(
+                    "d[{i}][{j}] = {dij} is not the metric of its factor m (mᵀm gives {exact}{}): \
+                     the metric must be mᵀm, positive semi-definite",
+                    if dij != dji { format!(", and d[{j}][{i}] = {dji}") } else { String::new() }
+                ));
             }
         }
     }
-    let mut l = vec![0.0; n * n];
-    for j in 0..n {
-        let mut piv = a[j * n + j];
-        for k in 0..j {
-            piv -= l[j * n + k] * l[j * n + k];
-        }
-        if !(piv.is_finite() && piv > 1e-13 * a[j * n + j].abs()) {
-            return false;
-        }
-        let ljj = piv.sqrt();
-        l[j * n + j] = ljj;
-        for i in j + 1..n {
-            let mut v = a[i * n + j];
-            for k in 0..j {
-                v -= l[i * n + k] * l[j * n + k];
-            }
-            l[i * n + j] = v / ljj;
-        }
-    }
-    true
+    Ok(())
 }
 
 #[cfg(test)]
@@ -649,10 +644,23 @@ mod tests {
     use super::*;
 
     #[test]
-    fn positive_definite_accepts_spd_and_refuses_the_rest() {
-        assert!(positive_definite(&[4.0, 2.0, 2.0, 3.0], 2));
-        assert!(!positive_definite(&[1.0, 2.0, 2.0, 1.0], 2));
-        assert!(!positive_definite(&[1.0, 0.5, 0.4, 1.0], 2));
-        assert!(!positive_definite(&[0.0, 0.0, 0.0, 1.0], 2));
+    fn the_metric_must_be_the_gram_matrix_of_its_factor() {
+        // Full: m = [[2, 1], [0, 3]] gives d = [[4, 2], [2, 10]].
+        let m = [2.0, 1.0, 0.0, 3.0];
+        assert!(metric_is_gram_of_factor(&[4.0, 2.0, 2.0, 10.0], &m, 2, false).is_ok());
+        // A singular factor is a valid, positive semi-definite metric.
+        let singular = [2.0, 0.0, 0.0, 0.0];
+        assert!(metric_is_gram_of_factor(&[4.0, 0.0, 0.0, 0.0], &singular, 2, false).is_ok());
+        assert!(metric_is_gram_of_factor(&[4.0, 0.0, 0.0, 0.0], &singular, 2, true).is_ok());
+        // Not symmetric, not mᵀm, or indefinite: refused, naming the entry.
+        let e = metric_is_gram_of_factor(&[4.0, 2.0, 2.5, 10.0], &m, 2, false).unwrap_err();
+        assert!(e.contains("d[0][1] = 2") && e.contains("d[1][0] = 2.5"), "{e}");
+        let e = metric_is_gram_of_factor(&[4.0, 2.0, 2.0, -1.0], &m, 2, false).unwrap_err();
+        assert!(e.contains("d[1][1] = -1") && e.contains("gives 10"), "{e}");
+        // Diagonal: init_d against sqrt(init_d)² is one rounding apart and accepted.
+        let init_d = 50.0_f64;
+        let root = init_d.sqrt();
+        assert!(metric_is_gram_of_factor(&[init_d], &[root], 1, true).is_ok());
+        assert!(metric_is_gram_of_factor(&[init_d * 1.001], &[root], 1, true).is_err());
     }
 }

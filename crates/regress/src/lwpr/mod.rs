@@ -82,8 +82,8 @@ pub enum FitOrder {
 /// [`LwprParams`] for their meaning and defaults. Stored in every [`LwprModel`].
 ///
 /// Deserializing one checks it, so a stored value is as valid as a checked one.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "LwprParamsRepr", into = "LwprParamsRepr")]
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(into = "LwprParamsRepr")]
 pub struct LwprValidParams {
     init_d: f64,
     init_alpha: f64,
@@ -105,6 +105,8 @@ pub struct LwprValidParams {
     epochs: usize,
     order: FitOrder,
 }
+
+crate::checked_deserialize!(LwprValidParams, LwprParamsRepr);
 
 /// The serialized form of [`LwprValidParams`].
 #[derive(Clone, Serialize, Deserialize)]
@@ -557,9 +559,9 @@ impl Fit for LwprValidParams {
 /// A loaded model is checked: parameters in their domains, 1 to [`LWPR_MAX_INPUTS`] inputs,
 /// `norm_in` that fits them, at most `max_fields` receptive fields, each with arrays of the
 /// right lengths, finite values, a projection count in range, positive statistics where they
-/// are divided by, and a positive definite metric `D`.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(try_from = "LwprModelRepr", into = "LwprModelRepr")]
+/// are divided by, and a metric `D` that is `MᵀM` of its factor (positive semi-definite).
+#[derive(Clone, Debug, Serialize)]
+#[serde(into = "LwprModelRepr")]
 pub struct LwprModel {
     params: LwprValidParams,
     n_in: usize,
@@ -577,6 +579,8 @@ pub struct LwprModel {
     /// (n each, field after field), contiguous; only when `diag_only`.
     act: Activations,
 }
+
+crate::checked_deserialize!(LwprModel, LwprModelRepr);
 
 /// The activation pass's copy of `rfs` (n inputs).
 fn lwpr_activations(rfs: &[Field], n: usize) -> Activations {

@@ -61,8 +61,8 @@ pub const RFWR_MAX_FIELDS: usize = 10_000;
 /// Checked parameters of RFWR, built by [`RfwrParams::check`](crate::ParamGuard::check);
 /// see [`RfwrParams`] for their meaning and defaults. Stored in every [`RfwrModel`];
 /// deserializing one checks it.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "RfwrParamsRepr", into = "RfwrParamsRepr")]
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(into = "RfwrParamsRepr")]
 pub struct RfwrValidParams {
     init_d: f64,
     w_gen: f64,
@@ -77,6 +77,8 @@ pub struct RfwrValidParams {
     epochs: usize,
     order: FitOrder,
 }
+
+crate::checked_deserialize!(RfwrValidParams, RfwrParamsRepr);
 
 /// The serialized form of [`RfwrValidParams`] (the same fields, checked on the way in).
 #[derive(Clone, Serialize, Deserialize)]
@@ -410,8 +412,8 @@ impl Fit for RfwrValidParams {
 /// `norm_in` that fits them, at most `max_fields` receptive fields, each with arrays of the
 /// right lengths, finite values, a positive metric, a symmetric P, non-negative counts and
 /// λ in (0, 1].
-#[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(try_from = "RfwrModelRepr", into = "RfwrModelRepr")]
+#[derive(Clone, Debug, Serialize)]
+#[serde(into = "RfwrModelRepr")]
 pub struct RfwrModel {
     params: RfwrValidParams,
     n_in: usize,
@@ -424,6 +426,8 @@ pub struct RfwrModel {
     /// The activation pass's copy of every receptive field's centre and metric.
     act: Activations,
 }
+
+crate::checked_deserialize!(RfwrModel, RfwrModelRepr);
 
 /// The serialized form of [`RfwrModel`]: what was learned; the rest is derived on load.
 #[derive(Clone, Serialize, Deserialize)]
