@@ -102,12 +102,13 @@ fn a_failed_save_leaves_the_existing_model() {
     p.save(&path).unwrap();
     let before = std::fs::read(&path).unwrap();
     assert!(policy(Method::Gwdl).save(&dir.path().join("no/such/dir/m.fgp")).is_err());
-    // A save onto a path whose temporary file cannot be created fails without touching it.
-    std::fs::create_dir(
-        dir.path().join(".m.fgp.tmp-".to_string() + &std::process::id().to_string()),
-    )
-    .unwrap();
-    assert!(policy(Method::Gwdl).save(&path).is_err());
+    // A save onto a path whose temporary file cannot be created fails without touching it:
+    // a name of 240 bytes is a valid file, and its temporary's longer name is not.
+    let long = dir.path().join(format!("{}.fgp", "m".repeat(236)));
+    std::fs::write(&long, &before).unwrap();
+    let e = policy(Method::Gwdl).save(&long).unwrap_err().to_string();
+    assert!(e.contains("temporary file"), "{e}");
+    assert_eq!(std::fs::read(&long).unwrap(), before);
     assert_eq!(std::fs::read(&path).unwrap(), before);
 }
 
