@@ -558,7 +558,8 @@ impl PyPolicy {
 
     /// Sets run-time limits, as `forcegen predict`'s flags: `clamp` (±N on every axis) or
     /// `force_margin` (fraction of each axis's demonstrated span), `distance_threshold`
-    /// (z-units) and `strict` (raise `OutsideData` instead of extrapolating).
+    /// (z-units, in place of each axis's calibrated threshold) and `strict` (raise
+    /// `OutsideData` instead of extrapolating).
     #[pyo3(signature = (*, clamp=None, force_margin=None, distance_threshold=None, strict=None))]
     fn set_limits(
         &mut self,
@@ -577,7 +578,7 @@ impl PyPolicy {
             (None, None) => {}
         }
         if let Some(z) = distance_threshold {
-            limits.distance_threshold = z;
+            limits.distance_threshold = Some(z);
         }
         if let Some(s) = strict {
             limits.outside_data = if s { OutsideData::Error } else { OutsideData::Extrapolate };

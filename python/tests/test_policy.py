@@ -130,7 +130,7 @@ def test_step_follows_the_profile(demos):
 
 def test_limits_and_errors(tmp_path, demos):
     policy = forcegen.fit_policy(demos, "gwdl", reference=2)
-    assert policy.limits == {"clamp": None, "force_margin": 0.25, "distance_threshold": 3.0, "strict": False}
+    assert policy.limits == {"clamp": None, "force_margin": 0.25, "distance_threshold": None, "strict": False}
     t = demos[1].t
     far = demos[1].x + 1.0
     prof = policy.force_profile(t, far)

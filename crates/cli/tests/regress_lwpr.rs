@@ -52,10 +52,12 @@ fn lwpr_predicts_with_confidence_and_is_deterministic() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let text = String::from_utf8(out.stdout).unwrap();
     let mut lines = text.lines();
-    assert_eq!(lines.next(), Some("y_pred,confidence"));
+    assert_eq!(lines.next(), Some("y_pred,confidence,supported"));
     let rows: Vec<(f64, f64)> = lines
         .map(|l| {
-            let (a, b) = l.split_once(',').unwrap();
+            let (a, rest) = l.split_once(',').unwrap();
+            let (b, supported) = rest.split_once(',').unwrap();
+            assert_eq!(supported, "1", "{l}");
             (a.parse().unwrap(), b.parse().unwrap())
         })
         .collect();
@@ -83,7 +85,7 @@ fn lwpr_predicts_with_confidence_and_is_deterministic() {
     ]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let written = std::fs::read_to_string(&p).unwrap();
-    assert!(written.starts_with("y_pred,confidence\n"));
+    assert!(written.starts_with("y_pred,confidence,supported\n"));
     assert_eq!(written.lines().count(), 4);
 }
 

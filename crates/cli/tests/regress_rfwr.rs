@@ -52,10 +52,12 @@ fn rfwr_predicts_with_confidence_and_is_deterministic() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let text = String::from_utf8(out.stdout).unwrap();
     let mut lines = text.lines();
-    assert_eq!(lines.next(), Some("y_pred,confidence"));
+    assert_eq!(lines.next(), Some("y_pred,confidence,supported"));
     let rows: Vec<(f64, String)> = lines
         .map(|l| {
-            let (a, b) = l.split_once(',').unwrap();
+            let (a, rest) = l.split_once(',').unwrap();
+            let (b, supported) = rest.split_once(',').unwrap();
+            assert_eq!(supported, "1", "{l}");
             (a.parse().unwrap(), b.to_string())
         })
         .collect();

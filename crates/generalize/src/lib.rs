@@ -31,6 +31,7 @@
 //! # Ok::<(), forcegen_generalize::Error>(())
 //! ```
 
+mod calibrate;
 mod eq12;
 mod error;
 mod inputs;
@@ -48,9 +49,7 @@ mod tune;
 pub use eq12::{Eq12Weights, force_profile_eq12, force_profiles_eq12};
 pub use error::{Error, ModelFileError, Result};
 pub use inputs::{Channel, Coupling, InputLayout, InputMatrix, MAX_INPUTS, Slot, desired_inputs};
-pub use limits::{
-    DEFAULT_DISTANCE_THRESHOLD, DEFAULT_FORCE_MARGIN, ForceLimit, Limits, OutsideData, Status,
-};
+pub use limits::{DEFAULT_FORCE_MARGIN, ForceLimit, Limits, OutsideData, Status};
 pub use lwpr_baseline::{BASELINE_EPOCHS, LWPR_C_CUTOFF, LWPR_INIT_D, LWPR_INTERFACE_CUTOFF};
 pub use methods::{AxisModel, Method};
 pub use model_file::{FORMAT_VERSION, MAGIC};

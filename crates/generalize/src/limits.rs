@@ -9,16 +9,16 @@ use crate::error::{Error, Result};
 /// The default margin of [`ForceLimit::Margin`]: a quarter of each axis's demonstrated
 /// force span on either side of it.
 pub const DEFAULT_FORCE_MARGIN: f64 = 0.25;
-/// The default distance threshold, in z-units of the training inputs.
-pub const DEFAULT_DISTANCE_THRESHOLD: f64 = 3.0;
 
 /// The interval every output force is clamped to, per axis.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum ForceLimit {
     /// `[f_min − m·(f_max − f_min), f_max + m·(f_max − f_min)]` with `[f_min, f_max]` the
-    /// axis's force range over the demonstrations (recorded in the model) and `m` this
-    /// margin (≥ 0). The default, with `m` = [`DEFAULT_FORCE_MARGIN`]: a policy never
-    /// commands much more than was demonstrated.
+    /// axis's force range over the demonstrations without their outliers (the forces
+    /// inside `motion::outlier_fence`, set by the 0.1 % and 99.9 % quantiles; recorded in
+    /// the model) and `m` this margin (≥ 0). The default, with `m` =
+    /// [`DEFAULT_FORCE_MARGIN`]: a policy never commands much more than was demonstrated,
+    /// and one wild sample does not widen that.
     Margin(f64),
     /// `[−limit, limit]` N on every axis (> 0), for example an actuator's saturation.
     Absolute(f64),
@@ -62,8 +62,12 @@ pub struct Limits {
     /// The clamp of every output force (default: a margin over the demonstrated range).
     pub force: ForceLimit,
     /// Queries farther than this from `s_min`, in z-units of the training inputs, are far
-    /// from the data (default 3; `f64::INFINITY` disables the check).
-    pub distance_threshold: f64,
+    /// from the data. `None` (the default): each axis's threshold calibrated on its
+    /// demonstrations when the policy was fitted, the largest distance of a demonstration
+    /// left out from the average of the others
+    /// ([`TaskPolicy::calibrated_distance_thresholds`](crate::TaskPolicy::calibrated_distance_thresholds)).
+    /// `Some(z)`: `z` on every axis (`f64::INFINITY` disables the check).
+    pub distance_threshold: Option<f64>,
     /// What a far or unsupported query gives (default: the clamped extrapolation).
     pub outside_data: OutsideData,
 }
@@ -72,7 +76,7 @@ impl Default for Limits {
     fn default() -> Self {
         Self {
             force: ForceLimit::default(),
-            distance_threshold: DEFAULT_DISTANCE_THRESHOLD,
+            distance_threshold: None,
             outside_data: OutsideData::default(),
         }
     }
@@ -84,9 +88,14 @@ impl Limits {
         self.force = force;
         self
     }
-    /// Sets the distance threshold (z-units).
+    /// Sets the distance threshold of every axis (z-units), in place of the calibrated one.
     pub fn distance_threshold(mut self, threshold: f64) -> Self {
-        self.distance_threshold = threshold;
+        self.distance_threshold = Some(threshold);
+        self
+    }
+    /// Goes back to each axis's calibrated distance threshold (the default).
+    pub fn calibrated_distance_threshold(mut self) -> Self {
+        self.distance_threshold = None;
         self
     }
     /// Sets what a far or unsupported query gives.
@@ -111,17 +120,20 @@ impl Limits {
             ForceLimit::Absolute(f) if !(f.is_finite() && f > 0.0) => {
                 bad("clamp", f, "a positive, finite force in N")
             }
-            _ if self.distance_threshold.is_nan() || self.distance_threshold < 0.0 => {
-                bad("distance_threshold", self.distance_threshold, "a distance ≥ 0 in z-units")
-            }
-            _ => Ok(()),
+            _ => match self.distance_threshold {
+                Some(z) if z.is_nan() || z < 0.0 => {
+                    bad("distance_threshold", z, "a distance ≥ 0 in z-units")
+                }
+                _ => Ok(()),
+            },
         }
     }
 }
 
-/// Whether one query's force can be trusted, as a set of flags; [`Status::is_inside`]
-/// when none is raised. Gate a control loop on it: a far or unsupported query is an
-/// extrapolation, a clamped one is not what the model asked for.
+/// Whether one query's force can be trusted, as a set of flags. Gate a control loop on
+/// [`Status::trusted`], true only when none is raised: a far or unsupported query is an
+/// extrapolation, a clamped one is not what the model asked for, and an input outside its
+/// demonstrated range is a state the demonstrations never showed.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct Status(u8);
 
@@ -138,9 +150,16 @@ impl Status {
     /// Some input lies outside its range over the training inputs.
     pub const OUT_OF_RANGE: Self = Self(8);
 
-    /// No flag raised.
-    pub fn is_inside(self) -> bool {
+    /// The trust gate: no flag raised (not far, not clamped, supported, every input in its
+    /// demonstrated range). Any flag means the force is not the model's answer inside the
+    /// data: hold, scale down or hand over to feedback. Written as the `trusted_<axis>`
+    /// column (1 or 0) of `forcegen predict`.
+    pub fn trusted(self) -> bool {
         self.0 == 0
+    }
+    /// No flag raised: the same as [`Status::trusted`].
+    pub fn is_inside(self) -> bool {
+        self.trusted()
     }
     /// Whether every flag of `other` is raised here.
     pub fn contains(self, other: Self) -> bool {
@@ -150,7 +169,9 @@ impl Status {
     pub fn without(self, other: Self) -> Self {
         Self(self.0 & !other.0)
     }
-    /// Whether the force is an extrapolation: far, or without support.
+    /// Whether the force is an extrapolation by distance or support alone: far, or
+    /// without support (what [`OutsideData::Error`] refuses). Narrower than the gate: an
+    /// out-of-range or clamped query passes it, so gate on [`Status::trusted`] instead.
     pub fn is_outside_data(self) -> bool {
         self.0 & (Self::FAR.0 | Self::NO_SUPPORT.0) != 0
     }

@@ -265,8 +265,14 @@ impl ForceProfile {
         self.status.iter().map(|s| s.iter().filter(|s| s.contains(flag)).count()).collect()
     }
 
-    /// The profile as a table `t, f_<axis>…, dist_<axis>…, status_<axis>…` (the status as
-    /// its [`Status::bits`]).
+    /// Per axis, how many queries pass the trust gate ([`Status::trusted`]).
+    pub fn trusted(&self) -> Vec<usize> {
+        self.status.iter().map(|s| s.iter().filter(|s| s.trusted()).count()).collect()
+    }
+
+    /// The profile as a table `t, f_<axis>…, dist_<axis>…, status_<axis>…,
+    /// trusted_<axis>…` (the status as its [`Status::bits`], the gate
+    /// [`Status::trusted`] as 1 or 0).
     pub fn table(&self) -> motion::Table {
         let mut headers = vec!["t".to_string()];
         let mut cols = vec![self.t.clone()];
@@ -282,6 +288,10 @@ impl ForceProfile {
             headers.push(format!("status_{a}"));
             cols.push(s.iter().map(|s| f64::from(s.bits())).collect());
         }
+        for (a, s) in self.axes.iter().zip(&self.status) {
+            headers.push(format!("trusted_{a}"));
+            cols.push(s.iter().map(|s| f64::from(u8::from(s.trusted()))).collect());
+        }
         motion::Table::new(headers, cols).expect("columns of one profile have equal lengths")
     }
 }
@@ -293,10 +303,13 @@ pub(crate) struct Payload {
     pub(crate) limits: Limits,
     pub(crate) layout: InputLayout,
     pub(crate) dt: f64,
-    /// Per axis, per input: `(min, max)` over `s_d`.
+    /// Per axis, per input: `(min, max)` over `s_d` without its outliers.
     pub(crate) ranges: Vec<Vec<(f64, f64)>>,
-    /// Per axis: `(min, max)` of the demonstrated forces.
+    /// Per axis: `(min, max)` of the demonstrated forces without their outliers.
     pub(crate) force_ranges: Vec<(f64, f64)>,
+    /// Per axis: the distance threshold calibrated on the demonstrations (z-units; see
+    /// [`TaskPolicy::calibrated_distance_thresholds`]).
+    pub(crate) distance_thresholds: Vec<f64>,
     pub(crate) demonstrations: usize,
     pub(crate) points: usize,
     pub(crate) axes: Vec<AxisPolicy>,
@@ -538,9 +551,19 @@ fn fit_with(
         // The first axis that failed, whichever finished first.
         .into_iter()
         .collect::<Result<_>>()?;
-    let span = |vals: &mut dyn Iterator<Item = f64>| {
-        vals.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)))
-    };
+    let span = crate::calibrate::inlier_span;
+    let distance_thresholds = axes
+        .iter()
+        .enumerate()
+        .map(|(i, ax)| {
+            crate::calibrate::leave_one_out_threshold(set, i, &ax.path).ok_or_else(|| {
+                Error::AveragePath {
+                    axis: ax.axis.clone(),
+                    reason: "the average path of a demonstration left out cannot be built".into(),
+                }
+            })
+        })
+        .collect::<Result<Vec<f64>>>()?;
     let ranges = set
         .axes
         .iter()
@@ -555,6 +578,7 @@ fn fit_with(
             dt: set.dt,
             ranges,
             force_ranges,
+            distance_thresholds,
             demonstrations: set.k,
             points: set.n,
             axes,
@@ -608,13 +632,33 @@ impl TaskPolicy {
     pub fn derivatives(&self) -> DerivativeMode {
         self.p.training.derivatives
     }
-    /// Per axis, per input: `(min, max)` over the training inputs `s_d`.
+    /// Per axis, per input: `(min, max)` over the training inputs `s_d` without their
+    /// outliers (the values inside `motion::outlier_fence`): an input outside is
+    /// [`Status::OUT_OF_RANGE`].
     pub fn training_ranges(&self) -> &[Vec<(f64, f64)>] {
         &self.p.ranges
     }
-    /// Per axis: `(min, max)` of the demonstrated forces (N).
+    /// Per axis: `(min, max)` of the demonstrated forces (N) without their outliers (the
+    /// forces inside `motion::outlier_fence`), the span [`crate::ForceLimit::Margin`]
+    /// widens.
     pub fn force_ranges(&self) -> &[(f64, f64)] {
         &self.p.force_ranges
+    }
+    /// Per axis: the distance threshold calibrated when the policy was fitted, in z-units
+    /// of the training inputs: for each demonstration left out, the distance of its
+    /// inputs to the nearest point of the average of the others (Eq. 9), and the largest
+    /// of these. The threshold [`Limits::distance_threshold`] `None` uses.
+    pub fn calibrated_distance_thresholds(&self) -> &[f64] {
+        &self.p.distance_thresholds
+    }
+    /// The distance threshold of axis `i` under the current limits (z-units).
+    pub fn distance_threshold(&self, i: usize) -> Result<f64> {
+        self.axis(i)?;
+        Ok(self.threshold_of(i))
+    }
+    #[inline]
+    fn threshold_of(&self, i: usize) -> f64 {
+        self.p.limits.distance_threshold.unwrap_or(self.p.distance_thresholds[i])
     }
     /// Number of demonstrations K and aligned points N the policy was fitted on.
     pub fn training_size(&self) -> (usize, usize) {
@@ -690,8 +734,9 @@ impl TaskPolicy {
             return Err(Error::NonFiniteForce { axis: pol.axis.clone(), value: q.force });
         }
         let limits = &self.p.limits;
+        let threshold = self.threshold_of(i);
         let mut status = Status::INSIDE;
-        if q.distance.is_nan() || q.distance > limits.distance_threshold {
+        if q.distance.is_nan() || q.distance > threshold {
             status |= Status::FAR;
         }
         if !q.supported {
@@ -705,7 +750,7 @@ impl TaskPolicy {
                 axis: pol.axis.clone(),
                 status,
                 distance: q.distance,
-                threshold: limits.distance_threshold,
+                threshold,
             });
         }
         let (lo, hi) = limits.force.bounds(self.p.force_ranges[i]);
@@ -886,12 +931,24 @@ impl TaskPolicy {
         p.limits.check().map_err(|e| e.to_string())?;
         p.layout.validate()?;
         let na = p.layout.axes().len();
-        if p.axes.len() != na || p.ranges.len() != na || p.force_ranges.len() != na {
+        if p.axes.len() != na
+            || p.ranges.len() != na
+            || p.force_ranges.len() != na
+            || p.distance_thresholds.len() != na
+        {
             return Err(format!(
-                "{na} axes in the layout, {} policies, {} input ranges, {} force ranges",
+                "{na} axes in the layout, {} policies, {} input ranges, {} force ranges, {} \
+                 distance thresholds",
                 p.axes.len(),
                 p.ranges.len(),
-                p.force_ranges.len()
+                p.force_ranges.len(),
+                p.distance_thresholds.len()
+            ));
+        }
+        if let Some(i) = p.distance_thresholds.iter().position(|z| !(z.is_finite() && *z >= 0.0)) {
+            return Err(format!(
+                "axis {i}: distance threshold {} is not a finite distance ≥ 0",
+                p.distance_thresholds[i]
             ));
         }
         if !(p.dt.is_finite() && p.dt > 0.0) {

@@ -1,8 +1,18 @@
 //! Checks of a set of demonstrations for data that are valid but suspicious: copies of
 //! one recording, a robot that never moves, a force sensor that reads a constant, and
-//! recordings at different sample rates.
+//! recordings at different sample rates, and single samples far outside the rest of
+//! their channel ([`outlier_fence`]).
 
+use crate::schema::Quantity;
 use crate::trajectory::{Demonstration, TIME_UNIFORMITY_TOLERANCE};
+
+/// The tail probability of the quantiles [`outlier_fence`] starts from: the 0.1 % and
+/// 99.9 % quantiles of a channel, which up to one sample in a thousand on either side
+/// cannot move.
+pub const OUTLIER_QUANTILE: f64 = 1e-3;
+/// How far beyond its quantiles a value must lie to be an outlier, in multiples of the
+/// distance between them (see [`outlier_fence`]).
+pub const OUTLIER_FENCE_SPANS: f64 = 3.0;
 
 /// A demonstration moves "not at all" when every axis's position range is at most this
 /// fraction of the largest range of that axis over the set (or exactly zero when the set
@@ -44,6 +54,28 @@ pub enum DataWarning {
         dt: f64,
         /// The first demonstration's step (s).
         first_dt: f64,
+    },
+    /// Samples of one channel lie outside that channel's [`outlier_fence`] over the set: a
+    /// glitch of the logger or the sensor, or a wrong unit, that would widen every range
+    /// a policy records and pull every fit towards it.
+    Outlier {
+        /// 0-based index.
+        demonstration: usize,
+        /// The axis.
+        axis: String,
+        /// The channel: [`Quantity::Length`] (`x_`), [`Quantity::Velocity`] (`v_`),
+        /// [`Quantity::Acceleration`] (`a_`) or [`Quantity::Force`] (`f_`).
+        quantity: Quantity,
+        /// 0-based sample of the value farthest outside the fence.
+        sample: usize,
+        /// Its time (s).
+        t: f64,
+        /// Its value (SI units).
+        value: f64,
+        /// How many samples of this channel of this demonstration lie outside.
+        count: usize,
+        /// The fence `(low, high)`.
+        fence: (f64, f64),
     },
 }
 
@@ -88,6 +120,23 @@ impl DataWarning {
                 rate_hz(*first_dt),
                 rate_hz(*first_dt)
             ),
+            Self::Outlier { demonstration, axis, quantity, sample, t, value, count, fence } => {
+                format!(
+                    "{}: sample {} (t = {t} s): `{}_{axis}` = {value:?} is an outlier, outside \
+                     [{}, {}], {OUTLIER_FENCE_SPANS} times the span of the channel's 0.1 %–99.9 % \
+                     quantiles beyond them{}",
+                    name(*demonstration),
+                    sample + 1,
+                    quantity.role(),
+                    fence.0,
+                    fence.1,
+                    if *count > 1 {
+                        format!(" ({count} samples of the channel lie outside)")
+                    } else {
+                        String::new()
+                    }
+                )
+            }
         }
     }
 }
@@ -110,9 +159,105 @@ fn range(x: &[f64]) -> f64 {
     hi - lo
 }
 
+/// The interval outside which a value of a channel is an outlier: with `lo` and `hi` the
+/// [`OUTLIER_QUANTILE`] and `1 − OUTLIER_QUANTILE` quantiles of `values` (the nearest
+/// ranks), `[lo − k·(hi − lo), hi + k·(hi − lo)]` with `k` = [`OUTLIER_FENCE_SPANS`].
+/// Up to one value in a thousand on either side moves neither quantile, so a few glitches
+/// do not widen the fence that finds them, while a channel's own transients (a plunge, a
+/// stop) lie within a few spans of its bulk. `None` for no values or a non-finite one.
+///
+/// ```
+/// use forcegen_motion::outlier_fence;
+/// let mut f: Vec<f64> = (0..5000).map(|k| (k as f64 * 1e-3).sin()).collect();
+/// f[1234] = 1e99;
+/// let (lo, hi) = outlier_fence(&f).unwrap();
+/// assert!(lo < -1.0 && hi > 1.0 && hi < 10.0);
+/// ```
+pub fn outlier_fence(values: &[f64]) -> Option<(f64, f64)> {
+    if values.is_empty() || values.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let mut v = values.to_vec();
+    let n = v.len();
+    let rank = |q: f64| ((q * (n - 1) as f64).round() as usize).min(n - 1);
+    let (r_lo, r_hi) = (rank(OUTLIER_QUANTILE), rank(1.0 - OUTLIER_QUANTILE));
+    let lo = *v.select_nth_unstable_by(r_lo, f64::total_cmp).1;
+    let hi = *v.select_nth_unstable_by(r_hi, f64::total_cmp).1;
+    let pad = OUTLIER_FENCE_SPANS * (hi - lo);
+    Some((lo - pad, hi + pad))
+}
+
+/// The channels of `demos` with outliers: for every axis and every quantity of
+/// `quantities` (positions, velocities, accelerations or forces; time is checked by the
+/// uniform-grid rule instead), the [`outlier_fence`] of that channel over every
+/// demonstration that has the first one's axes, then per demonstration one
+/// [`DataWarning::Outlier`] naming the sample farthest outside it. In demonstration,
+/// axis, then `quantities` order.
+pub fn find_outliers(demos: &[Demonstration], quantities: &[Quantity]) -> Vec<DataWarning> {
+    let mut out = Vec::new();
+    let Some(first) = demos.first() else { return out };
+    let same: Vec<usize> = (0..demos.len()).filter(|&k| demos[k].axes() == first.axes()).collect();
+    fn channel(d: &Demonstration, i: usize, q: Quantity) -> Option<&[f64]> {
+        match q {
+            Quantity::Length => Some(d.trajectory().position(i)),
+            Quantity::Velocity => Some(d.trajectory().velocity(i)),
+            Quantity::Acceleration => Some(d.trajectory().acceleration(i)),
+            Quantity::Force => Some(d.force(i)),
+            Quantity::Time => None,
+        }
+    }
+    let mut fences = Vec::new();
+    for i in 0..first.axes().len() {
+        for &q in quantities {
+            let mut pooled = Vec::new();
+            for &k in &same {
+                pooled.extend_from_slice(channel(&demos[k], i, q).unwrap_or_default());
+            }
+            fences.push(outlier_fence(&pooled));
+        }
+    }
+    for &k in &same {
+        let d = &demos[k];
+        for (i, axis) in d.axes().iter().enumerate() {
+            for (j, &q) in quantities.iter().enumerate() {
+                let (Some(vals), Some((lo, hi))) = (channel(d, i, q), fences[i * quantities.len() + j])
+                else {
+                    continue;
+                };
+                let beyond = |v: f64| (lo - v).max(v - hi);
+                let mut count = 0;
+                let mut worst: Option<usize> = None;
+                for (s, &v) in vals.iter().enumerate() {
+                    if beyond(v) > 0.0 {
+                        count += 1;
+                        if worst.is_none_or(|w| beyond(v) > beyond(vals[w])) {
+                            worst = Some(s);
+                        }
+                    }
+                }
+                if let Some(sample) = worst {
+                    out.push(DataWarning::Outlier {
+                        demonstration: k,
+                        axis: axis.clone(),
+                        quantity: q,
+                        sample,
+                        t: d.t()[sample],
+                        value: vals[sample],
+                        count,
+                        fence: (lo, hi),
+                    });
+                }
+            }
+        }
+    }
+    out
+}
+
 /// The suspicious things about `demos`, in a fixed order: identical pairs, motionless
-/// demonstrations, constant forces, then sample rates. An empty list says nothing was
-/// found. Demonstrations with different axes are compared on their positions only where
+/// demonstrations, constant forces, sample rates, then outliers of the positions and
+/// forces ([`find_outliers`]; velocities and accelerations are left to the caller, who
+/// knows whether they were logged or computed from the positions). An empty list says
+/// nothing was found. Demonstrations with different axes are compared on their positions only where
 /// the axes agree (the alignment refuses different axes with its own error).
 pub fn inspect_demonstrations(demos: &[Demonstration]) -> Vec<DataWarning> {
     let mut out = Vec::new();
@@ -162,6 +307,7 @@ pub fn inspect_demonstrations(demos: &[Demonstration]) -> Vec<DataWarning> {
             }
         }
     }
+    out.extend(find_outliers(demos, &[Quantity::Length, Quantity::Force]));
     out
 }
 
@@ -226,5 +372,40 @@ mod tests {
             inspect_demonstrations(&[demo(100, 1e-3, 0.0, |t| t)]),
             [DataWarning::Motionless { demonstration: 0 }]
         );
+    }
+
+    #[test]
+    fn one_wild_force_sample_is_an_outlier_named_with_its_sample_and_value() {
+        let mut bad = demo(2000, 1e-3, 1.0, |t| 10.0 * t.sin());
+        let clean = demo(2000, 1e-3, 1.1, |t| 9.0 * t.sin());
+        let mut f = bad.force(0).to_vec();
+        f[700] = 1e99;
+        bad = Demonstration::new(bad.trajectory().clone(), vec![f]).unwrap();
+        let w = inspect_demonstrations(&[clean.clone(), bad]);
+        assert_eq!(w.len(), 1, "{w:?}");
+        let DataWarning::Outlier { demonstration, quantity, sample, value, count, fence, .. } =
+            &w[0]
+        else {
+            panic!("{w:?}")
+        };
+        assert_eq!((*demonstration, *quantity, *sample, *value, *count), (1, Quantity::Force, 700, 1e99, 1));
+        // The fence is set by the bulk of the data, not widened by the outlier.
+        assert!(fence.1 < 100.0, "{fence:?}");
+        let text = w[0].to_string();
+        assert!(text.contains("demonstration 2: sample 701 (t = 0.7 s): `f_n` = 1e99"), "{text}");
+        // A clean set: nothing.
+        assert!(inspect_demonstrations(&[clean.clone(), clean]).iter().all(|w| !matches!(w, DataWarning::Outlier { .. })));
+    }
+
+    #[test]
+    fn the_fence_ignores_up_to_one_sample_in_a_thousand_on_either_side() {
+        let mut v: Vec<f64> = (0..10_000).map(|k| k as f64 / 10_000.0).collect();
+        let (lo, hi) = outlier_fence(&v).unwrap();
+        v[3] = -1e300;
+        v[9] = 1e300;
+        assert_eq!(outlier_fence(&v).map(|(l, h)| (l < lo + 1e-3, h > hi - 1e-3)), Some((true, true)));
+        assert!(outlier_fence(&v).unwrap().1 < 5.0);
+        assert_eq!(outlier_fence(&[]), None);
+        assert_eq!(outlier_fence(&[1.0, f64::NAN]), None);
     }
 }

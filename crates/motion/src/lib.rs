@@ -36,7 +36,10 @@ pub use csvio::{
     write_demonstration,
 };
 pub use error::{Error, Result};
-pub use inspect::{DataWarning, MOTIONLESS_FRACTION, inspect_demonstrations};
+pub use inspect::{
+    DataWarning, MOTIONLESS_FRACTION, OUTLIER_FENCE_SPANS, OUTLIER_QUANTILE, find_outliers,
+    inspect_demonstrations, outlier_fence,
+};
 pub use resampling::{
     DEFAULT_MAX_GAP_STEPS, GAP_WARNING_STEPS, MAX_RESAMPLED_SAMPLES, ResampleReport, Resampling,
     resample_table, resample_uniform,

@@ -47,6 +47,11 @@ pub struct Args {
     /// Fit options written by `forcegen tune --write-options`, applied before any `--set`.
     #[arg(long, value_name = "opts.json")]
     options: Option<PathBuf>,
+    /// Fit even when a demonstration has outliers (values far outside the rest of their
+    /// channel, each warned about with its file, line and column): by default `fit`
+    /// refuses them, as one wild sample moves every range the policy records.
+    #[arg(long)]
+    allow_outliers: bool,
     /// The demonstrations (at least two).
     #[arg(value_name = "demo.csv", required = true, num_args = 2..)]
     demos: Vec<PathBuf>,
@@ -62,6 +67,50 @@ fn reference(spec: &str, count: usize) -> Result<Reference, String> {
             )),
         },
     }
+}
+
+/// What to do about input `column` of `axis`'s policy being constant over every
+/// demonstration: its name, and when it is a channel of an axis that never moves (a planar
+/// task logged with a third axis), the `--axes` that leaves that axis out.
+fn constant_input_hint(
+    demos: &[motion::Demonstration],
+    training: &generalize::TrainingParams,
+    axis: &str,
+    column: usize,
+    value: f64,
+    read: &super::read_args::ReadArgs,
+) -> String {
+    let Some(first) = demos.first() else { return String::new() };
+    let Ok(layout) = generalize::InputLayout::new(first.axes(), &training.coupling) else {
+        return String::new();
+    };
+    let Some(i) = layout.axes().iter().position(|a| a == axis) else { return String::new() };
+    let (Some(name), Some(slot)) = (layout.input_names(i).get(column).cloned(), layout.slots(i).get(column).copied())
+    else {
+        return String::new();
+    };
+    let still = &layout.axes()[slot.axis];
+    let moving = |k: usize| {
+        demos.iter().any(|d| {
+            let x = d.trajectory().position(k);
+            x.iter().any(|v| *v != x[0])
+        })
+    };
+    let mut text = format!(
+        " (input {} of axis `{axis}` is `{name}`, {value} in every demonstration",
+        column + 1
+    );
+    if !moving(slot.axis) {
+        let keep: Vec<&str> =
+            layout.axes().iter().filter(|a| *a != still).map(String::as_str).collect();
+        text.push_str(&format!(
+            "; axis `{still}` does not move in any demonstration: leave it out with --axes {}{}",
+            keep.join(","),
+            if read.axes.is_some() { " (in place of the --axes given)" } else { "" }
+        ));
+    }
+    text.push(')');
+    text
 }
 
 /// Runs `forcegen fit`.
@@ -97,7 +146,18 @@ pub fn run(args: Args) -> CmdResult {
         return Err("--band sets the alignment; with --aligned nothing is aligned".into());
     }
     let demos = super::read_args::read_demonstrations(&args.demos, args.derivatives, &args.read)?;
-    let warnings = super::warn_suspicious(&demos, &args.demos);
+    let warnings =
+        super::warn_suspicious_read(&demos, &args.demos, &args.read, args.derivatives);
+    let outliers =
+        warnings.iter().filter(|w| matches!(w, motion::DataWarning::Outlier { .. })).count();
+    if outliers > 0 && !args.allow_outliers {
+        return Err(format!(
+            "{outliers} channel(s) of the demonstrations have outliers (warned about above): \
+             correct or drop those rows, or pass --allow-outliers to fit on them anyway (the \
+             default force clamp then leaves them out)"
+        )
+        .into());
+    }
     let copies = warnings.iter().filter(|w| matches!(w, motion::DataWarning::Identical { .. }));
     if matches!(args.method, Method::Gwdl | Method::Dlwr) && copies.count() + 1 == demos.len() {
         return Err(format!(
@@ -117,12 +177,24 @@ pub fn run(args: Args) -> CmdResult {
         // aligning, so library and command line follow one path.
         params.fit(&demos).map(|f| f.policy)
     };
+    let constant_hint = |e: &generalize::Error| -> String {
+        let generalize::Error::Regress {
+            axis,
+            source: regress::Error::ConstantColumn { column, value, .. },
+            ..
+        } = e
+        else {
+            return String::new();
+        };
+        constant_input_hint(&demos, params.training(), axis, *column, *value, &args.read)
+    };
     let policy = fitted.map_err(|e| {
+        let constant = constant_hint(&e);
         let hint = match e {
             generalize::Error::UnequalLengths { .. } if args.aligned => {
                 "; without --aligned, fit aligns them"
             }
-            _ => "",
+            _ => constant.as_str(),
         };
         // Errors that compare a demonstration with the first one name both files.
         let first = match e {

@@ -157,6 +157,101 @@ pub fn warn_suspicious(
     warnings
 }
 
+/// [`warn_suspicious`] for demonstrations read with `read`: velocities and accelerations
+/// are checked for outliers too when they are the file's own (`derivatives` logged), and
+/// an outlier names the file's line and column (its sample and time when `--rate`
+/// resampled the file, so that no line holds it). Returns every warning.
+pub fn warn_suspicious_read(
+    demos: &[motion::Demonstration],
+    paths: &[std::path::PathBuf],
+    read: &read_args::ReadArgs,
+    derivatives: motion::DerivativeMode,
+) -> Vec<motion::DataWarning> {
+    use motion::{DataWarning, Quantity};
+    let mut warnings = motion::inspect_demonstrations(demos);
+    if derivatives == motion::DerivativeMode::Logged {
+        let mut more = motion::find_outliers(demos, &[Quantity::Velocity, Quantity::Acceleration]);
+        // In demonstration order, beside the positions' and forces'.
+        warnings.append(&mut more);
+        warnings.sort_by_key(|w| match w {
+            DataWarning::Outlier { demonstration, .. } => (1, *demonstration),
+            _ => (0, 0),
+        });
+    }
+    let name = |k: usize| {
+        paths.get(k).map_or(format!("demonstration {}", k + 1), |p| p.display().to_string())
+    };
+    for w in &warnings {
+        let text = match w {
+            DataWarning::Outlier { demonstration, axis, quantity, sample, value, count, fence, .. }
+                if read.rate.is_none() =>
+            {
+                let role = format!("{}_{axis}", quantity.role());
+                let column = read
+                    .columns
+                    .iter()
+                    .rev()
+                    .find(|c| c.role == role)
+                    .map_or(role.clone(), |c| c.source.clone());
+                let line = paths
+                    .get(*demonstration)
+                    .and_then(|p| data_line(p, *sample))
+                    .map_or(format!("data row {}", sample + 1), |l| format!("line {l}"));
+                let more = if *count > 1 {
+                    format!("; {count} values of the column lie outside")
+                } else {
+                    String::new()
+                };
+                let unit = if read.units.is_empty() { "" } else { " (in SI units)" };
+                format!(
+                    "{}: {line}, column `{column}`: {value:?}{unit} is an outlier: outside [{}, {}], \
+                     {} times the span of the {role} channel's 0.1 %–99.9 % quantiles beyond \
+                     them{more}",
+                    name(*demonstration),
+                    fence.0,
+                    fence.1,
+                    motion::OUTLIER_FENCE_SPANS,
+                )
+            }
+            w => w.describe(name),
+        };
+        print_stderr(&format!("forcegen: warning: {text}"));
+    }
+    warnings
+}
+
+/// The 1-based line of data row `row` (0-based) of the CSV at `path`, counting the lines
+/// the reader skips (blank ones) and the header; `None` when the file cannot be read again
+/// or is shorter.
+fn data_line(path: &std::path::Path, row: usize) -> Option<u64> {
+    let bytes = std::fs::read(path).ok()?;
+    let text = String::from_utf8_lossy(&bytes);
+    let mut records = 0usize;
+    // `\r\n` splits into a line and an empty piece, skipped as a blank line is.
+    for line in text.split('\n').flat_map(|l| l.split('\r')) {
+        if line.split(',').all(|c| c.trim().is_empty()) {
+            continue;
+        }
+        if records == row + 1 {
+            return Some(line_number(&text, line));
+        }
+        records += 1;
+    }
+    None
+}
+
+/// The 1-based line of `piece`, a slice of `text`.
+fn line_number(text: &str, piece: &str) -> u64 {
+    let start = piece.as_ptr() as usize - text.as_ptr() as usize;
+    let before = &text.as_bytes()[..start];
+    let breaks = before
+        .iter()
+        .enumerate()
+        .filter(|&(i, &b)| b == b'\n' || (b == b'\r' && before.get(i + 1) != Some(&b'\n')))
+        .count();
+    1 + breaks as u64
+}
+
 /// The resource limits of a DTW computation or an alignment, as command-line flags.
 #[derive(clap::Args, Clone, Copy, Debug)]
 pub struct LimitArgs {

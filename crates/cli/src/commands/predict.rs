@@ -15,8 +15,9 @@ use super::{CmdResult, emit_table};
 /// force of each axis and the distance of each query to the demonstrated data in
 /// z-units, then `status_<axis>…`: per query the flags of `generalize::Status` as a
 /// number (0 inside the data; bit 0 far beyond the distance threshold, bit 1 clamped,
-/// bit 2 no active receptive field, bit 3 an input outside its demonstrated range).
-/// Counts of flagged queries also go to stderr.
+/// bit 2 no active receptive field, bit 3 an input outside its demonstrated range), then
+/// `trusted_<axis>…`: 1 where no flag is raised (`Status::trusted`, the gate to use),
+/// 0 otherwise. Counts of flagged queries also go to stderr.
 #[derive(clap::Args)]
 pub struct Args {
     /// The model file written by `forcegen fit`.
@@ -34,19 +35,22 @@ pub struct Args {
     /// A desired trajectory at another rate than the policy's, or with jittered stamps:
     /// resample it onto the policy's rate (linear interpolation of the positions,
     /// derivatives recomputed), predict there, and write the forces and distances
-    /// interpolated back onto the desired trajectory's own times.
+    /// interpolated back onto the desired trajectory's own times, one row per desired
+    /// sample.
     #[arg(long, conflicts_with = "rate")]
     resample: bool,
     /// Clamp every force to ±N newtons (default: the policy's limit, a quarter of each
     /// axis's demonstrated force span beyond that span).
-    #[arg(long, value_name = "N", conflicts_with = "force_margin", allow_negative_numbers = true)]
+    #[arg(long, value_name = "N", conflicts_with = "force_margin", allow_hyphen_values = true)]
     clamp: Option<f64>,
     /// Clamp every force to its axis's demonstrated range widened by this fraction of
     /// the range on either side.
-    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    #[arg(long, value_name = "M", allow_hyphen_values = true)]
     force_margin: Option<f64>,
-    /// Distance in z-units beyond which a query is flagged (default: the policy's, 3).
-    #[arg(long, value_name = "Z", allow_negative_numbers = true)]
+    /// Distance in z-units beyond which a query is flagged far (default: each axis's
+    /// threshold calibrated on the demonstrations when the policy was fitted, the largest
+    /// distance of a demonstration left out from the average of the others).
+    #[arg(long, value_name = "Z", allow_hyphen_values = true)]
     distance_threshold: Option<f64>,
     /// Stop with an error at the first query far from the data or without support,
     /// instead of writing the clamped extrapolation with its status.
@@ -71,7 +75,7 @@ pub fn run(args: Args) -> CmdResult {
         limits.force = ForceLimit::Margin(m);
     }
     if let Some(z) = args.distance_threshold {
-        limits.distance_threshold = z;
+        limits.distance_threshold = Some(z);
     }
     if args.strict {
         limits.outside_data = OutsideData::Error;
@@ -115,31 +119,26 @@ pub fn run(args: Args) -> CmdResult {
     let table = profile.table();
     let table = match &own_times {
         None => table,
-        Some(times) => {
-            let (back, dropped) = onto_times(&table, times)?;
-            if dropped > 0 {
-                super::print_stderr(&format!(
-                    "forcegen: note: {}: the last {dropped} desired sample(s) come after the \
-                     last sample of the policy-rate grid and have no force",
-                    args.desired.display()
-                ));
-            }
-            back
-        }
+        Some(times) => onto_times(&table, times)?,
     };
     emit_table(args.out.as_deref(), &table)?;
     let n = profile.t.len();
-    let [far, clamped, unsupported] =
-        [Status::FAR, Status::CLAMPED, Status::NO_SUPPORT].map(|s| profile.count(s));
+    let [far, clamped, unsupported, out_of_range] =
+        [Status::FAR, Status::CLAMPED, Status::NO_SUPPORT, Status::OUT_OF_RANGE]
+            .map(|s| profile.count(s));
+    let trusted = profile.trusted();
     for (i, axis) in profile.axes.iter().enumerate() {
-        if far[i] > 0 || clamped[i] > 0 || unsupported[i] > 0 {
+        if trusted[i] < n {
             let (lo, hi) = policy.force_bounds(i)?;
             super::print_stderr(&format!(
-                "forcegen: axis {axis}: of {n} queries, {} farther than {} z-units from the \
-                 demonstrations (extrapolation), {} without an active receptive field, {} \
-                 forces clamped to [{lo}, {hi}] N (see the status_{axis} column)",
+                "forcegen: axis {axis}: of {n} queries, {} not trusted (trusted_{axis} 0): {} \
+                 farther than {} z-units from the demonstrations (extrapolation), {} with an \
+                 input outside its demonstrated range, {} without an active receptive field, \
+                 {} forces clamped to [{lo}, {hi}] N (see the status_{axis} column)",
+                n - trusted[i],
                 far[i],
-                policy.limits().distance_threshold,
+                policy.distance_threshold(i)?,
+                out_of_range[i],
                 unsupported[i],
                 clamped[i],
             ));
@@ -155,43 +154,48 @@ fn hz(rate: f64) -> f64 {
 }
 
 /// The profile `table` (at the policy's rate, first column `t`) at the desired
-/// trajectory's own `times`: forces and distances linearly interpolated, a status the
-/// union of the flags of the two grid samples around the time (its own flags at a grid
-/// time). Times after the grid's last sample are dropped; their count is returned.
-fn onto_times(table: &Table, times: &[f64]) -> Result<(Table, usize), motion::Error> {
+/// trajectory's own `times`, one row per time: forces and distances linearly
+/// interpolated, a status the union of the flags of the two grid samples around the time
+/// (its own flags at a grid time), `trusted` only where both are. The grid (from the
+/// desired trajectory's first time, at the policy's step) ends at most one step before
+/// the desired trajectory's last time; the times after its last sample take that
+/// sample's values, held, with its status.
+fn onto_times(table: &Table, times: &[f64]) -> Result<Table, motion::Error> {
     let grid = table.column("t")?;
-    let last = grid[grid.len() - 1];
-    let step = grid[1] - grid[0];
-    let kept: Vec<f64> = times.iter().copied().filter(|&t| t <= last + 1e-9 * step).collect();
-    let dropped = times.len() - kept.len();
-    let mut columns: Vec<Vec<f64>> = vec![kept.clone()];
+    let mut columns: Vec<Vec<f64>> = vec![times.to_vec()];
     for (h, c) in table.headers().iter().zip(table.columns()).skip(1) {
         let status = h.starts_with("status_");
-        let mut out = Vec::with_capacity(kept.len());
+        let trusted = h.starts_with("trusted_");
+        let mut out = Vec::with_capacity(times.len());
         let mut seg = 0;
-        for &t in &kept {
+        for &t in times {
+            if grid.len() < 2 {
+                out.push(c[0]);
+                continue;
+            }
             while seg + 2 < grid.len() && grid[seg + 1] <= t {
                 seg += 1;
             }
             let u = ((t - grid[seg]) / (grid[seg + 1] - grid[seg])).clamp(0.0, 1.0);
-            out.push(if status {
-                // Flags are small integers stored as f64; the union of both neighbours,
-                // or one neighbour's when the time is (to rounding) on it.
-                let (a, b) = (c[seg] as u32, c[seg + 1] as u32);
-                f64::from(if u <= 1e-9 {
-                    a
-                } else if u >= 1.0 - 1e-9 {
-                    b
-                } else {
-                    a | b
-                })
+            let (a, b) = (c[seg], c[seg + 1]);
+            let one = if u <= 1e-9 {
+                Some(a)
+            } else if u >= 1.0 - 1e-9 {
+                Some(b)
             } else {
-                c[seg] + u * (c[seg + 1] - c[seg])
+                None
+            };
+            out.push(match one {
+                Some(v) if status || trusted => v,
+                // Flags are small integers stored as f64: the union of both neighbours.
+                None if status => f64::from(a as u32 | b as u32),
+                None if trusted => a.min(b),
+                _ => a + u * (b - a),
             });
         }
         columns.push(out);
     }
-    Ok((Table::new(table.headers().to_vec(), columns)?, dropped))
+    Table::new(table.headers().to_vec(), columns)
 }
 
 /// A force or distance that is not finite comes from a desired trajectory with values far

@@ -136,8 +136,31 @@ pub fn run(args: Args) -> CmdResult {
         Method::Lwpr => run_lwpr(&args, &train, &query)?,
         Method::Rfwr => run_rfwr(&args, &train, &query)?,
     };
+    if matches!(args.method, Method::Lwpr | Method::Rfwr) {
+        return super::emit(args.out.as_deref(), &csv_with_blanks(&headers, &columns));
+    }
     let table = Table::new(headers.into_iter().map(String::from).collect(), columns)?;
     emit_table(args.out.as_deref(), &table)
+}
+
+/// The columns as CSV with a NaN cell written empty: the `confidence` of a query row that
+/// no receptive field supports (see [`super::regress_lwpr::COLUMNS`]).
+fn csv_with_blanks(headers: &[&str], columns: &[Vec<f64>]) -> String {
+    let rows = columns.first().map_or(0, Vec::len);
+    let mut s = headers.join(",");
+    s.push('\n');
+    for k in 0..rows {
+        for (j, c) in columns.iter().enumerate() {
+            if j > 0 {
+                s.push(',');
+            }
+            if !c[k].is_nan() {
+                motion::push_number(&mut s, c[k]);
+            }
+        }
+        s.push('\n');
+    }
+    s
 }
 
 type Output = (Vec<&'static str>, Vec<Vec<f64>>);

@@ -1,5 +1,6 @@
 //! The `lwpr` method of `forcegen regress`: incremental LWPR trained for a number of epochs
-//! over the training rows, then a prediction and its confidence bound per query row.
+//! over the training rows, then a prediction, its confidence bound and whether a receptive
+//! field supports it, per query row.
 
 use regress::faer::MatRef;
 use regress::{Dataset, Fit, FitOrder, LwprParams};
@@ -7,8 +8,20 @@ use regress::{Dataset, Fit, FitOrder, LwprParams};
 /// Epochs over the training rows unless `--epochs` says otherwise.
 pub const DEFAULT_EPOCHS: usize = 20;
 
-/// The output columns of the lwpr method.
-pub const COLUMNS: [&str; 2] = ["y_pred", "confidence"];
+/// The output columns of the lwpr and rfwr methods. A query row that no receptive field
+/// supports is written too: `y_pred` is the model's answer there (0, the library's
+/// prediction without an active field), `confidence` is empty (the bound is infinite) and
+/// `supported` is 0; every other row has `supported` 1.
+pub const COLUMNS: [&str; 3] = ["y_pred", "confidence", "supported"];
+
+/// The columns [`COLUMNS`] from the predictions and confidence bounds of every query row:
+/// an infinite bound (no active receptive field) becomes NaN in `confidence`, written as an
+/// empty cell, and 0 in `supported`.
+pub fn with_support(pred: Vec<f64>, conf: Vec<f64>) -> Vec<Vec<f64>> {
+    let supported = conf.iter().map(|c| f64::from(u8::from(c.is_finite()))).collect();
+    let conf = conf.into_iter().map(|c| if c.is_finite() { c } else { f64::NAN }).collect();
+    vec![pred, conf, supported]
+}
 
 /// Builds the parameters from `--set` items (`name=value`, names as [`LwprParams::KEYS`];
 /// booleans `true`/`false`; `norm_in` one number for every input or a comma-separated list).
@@ -37,8 +50,7 @@ pub fn fit_order(order: Option<&str>, seed: Option<u64>) -> Result<FitOrder, Str
 
 /// Trains LWPR on `x` (n × p) and `y` (n) with the `--set` items, `epochs` (default
 /// [`DEFAULT_EPOCHS`]) and the given order, then returns the columns [`COLUMNS`] for every
-/// row of `query` (m × p): the prediction and its confidence bound (`inf` where no receptive
-/// field is active).
+/// row of `query` (m × p), see [`with_support`].
 pub fn fit_predict(
     x: MatRef<'_, f64>,
     y: &[f64],
@@ -74,5 +86,5 @@ pub fn fit_predict(
         pred.push(p);
         conf.push(c);
     }
-    Ok(vec![pred, conf])
+    Ok(with_support(pred, conf))
 }

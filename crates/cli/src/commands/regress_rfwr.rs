@@ -57,5 +57,5 @@ pub fn fit_predict(
         pred.push(p);
         conf.push(c);
     }
-    Ok(vec![pred, conf])
+    Ok(super::regress_lwpr::with_support(pred, conf))
 }

@@ -34,6 +34,21 @@ pub fn run(args: Args) -> CmdResult {
     let desired = Table::read(&args.desired, true)?;
     let measured = Table::read(&args.measured, true)?;
     let oracle = args.oracle.as_deref().map(|p| Table::read(p, true)).transpose()?;
+    if let Some(t) = desired.get("t") {
+        // Eq. 16 compares sample with sample along the motion: a time that stands still or
+        // runs back is not a trajectory (a file sorted wrongly, a column of zeros).
+        if let Some(k) = t.windows(2).position(|w| !(w[1] > w[0])) {
+            return Err(format!(
+                "{}: data row {}: t = {} s does not come after t = {} s of the row before: a \
+                 desired trajectory's time must increase at every row",
+                args.desired.display(),
+                k + 2,
+                t[k + 1],
+                t[k]
+            )
+            .into());
+        }
+    }
     let axes = motion::axes_of(&desired)?;
     let mut out = String::from("axis,E,final_error_mm,force_rmse\n");
     // Every number goes through one check, as the CSV writer of `motion` does for tables.

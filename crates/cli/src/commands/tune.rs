@@ -147,7 +147,7 @@ pub fn run(args: Args) -> CmdResult {
         grid.fix(key);
     }
     let demos = super::read_args::read_demonstrations(&args.demos, args.derivatives, &args.read)?;
-    let _ = super::warn_suspicious(&demos, &args.demos);
+    let _ = super::warn_suspicious_read(&demos, &args.demos, &args.read, args.derivatives);
     let reference = match args.reference.as_str() {
         "medoid" => align::Reference::Medoid,
         k => match k.parse::<usize>() {
