@@ -25,8 +25,8 @@
 //! // The state of every axis, in the policy's axis order.
 //! let (x, v, a) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
 //! for out in policy.step(&x, &v, &a, &mut state)? {
-//!     if !out.status.is_inside() {
-//!         // far from the demonstrations, clamped or unsupported: decide here
+//!     if !out.status.trusted() {
+//!         // far from the demonstrations, clamped, unsupported or out of range: decide here
 //!     }
 //! }
 //! # Ok::<(), forcegen::generalize::Error>(())

@@ -27,13 +27,8 @@ pub(crate) fn leave_one_out_threshold(
     for held in 0..k {
         let own = &a.s.data[held * n * p..(held + 1) * n * p];
         // The others' pointwise mean, from the mean of all: (K·s_av − s_held) / (K − 1).
-        let others: Vec<f64> = a
-            .s_av
-            .data
-            .iter()
-            .zip(own)
-            .map(|(m, s)| (k as f64 * m - s) / (k - 1) as f64)
-            .collect();
+        let others: Vec<f64> =
+            a.s_av.data.iter().zip(own).map(|(m, s)| (k as f64 * m - s) / (k - 1) as f64).collect();
         let loo = AveragePath::new(others, p, path.metric(), standardizer.clone()).ok()?;
         let mut cursor = Cursor::default();
         for s in own.chunks_exact(p) {

@@ -81,7 +81,8 @@ fn the_gate_flags_the_extrapolated_part_of_a_deeper_longer_motion() {
     let profile = policy.force_profile(&motion).unwrap();
     for i in 0..2 {
         assert!(deeper.iter().all(|&k| !profile.status[i][k].trusted()), "axis {i}");
-        let far_deep = deeper.iter().filter(|&&k| profile.status[i][k].contains(Status::FAR)).count();
+        let far_deep =
+            deeper.iter().filter(|&&k| profile.status[i][k].contains(Status::FAR)).count();
         println!(
             "axis {i}: threshold {:.3} z; {} steps, {} deeper than every demonstration, {far_deep} \
              of them far; far {}, untrusted {}, out of range {}",
@@ -97,7 +98,10 @@ fn the_gate_flags_the_extrapolated_part_of_a_deeper_longer_motion() {
     policy.set_limits(Limits::default().distance_threshold(3.0)).unwrap();
     let before = counts(&policy, &motion);
     println!("with 3 z-units: far {:?}", before.iter().map(|c| c.0).collect::<Vec<_>>());
-    assert!(before.iter().zip(&after).all(|(b, a)| b.1 == a.1 || a.0 >= b.0), "{before:?} {after:?}");
+    assert!(
+        before.iter().zip(&after).all(|(b, a)| b.1 == a.1 || a.0 >= b.0),
+        "{before:?} {after:?}"
+    );
     // Along the demonstrations themselves no step is far by the calibrated threshold.
     policy.set_limits(Limits::default()).unwrap();
     for (k, d) in demos.iter().enumerate() {
@@ -113,11 +117,14 @@ fn the_gate_flags_the_extrapolated_part_of_a_deeper_longer_motion() {
 fn an_input_out_of_range_flags_every_axis_whose_inputs_hold_it() {
     let demos = fixtures();
     // Coupling x, v, a: axis n's Eq. 14 inputs include a_p.
-    let policy = fit(&demos, Coupling::Custom(vec![
-        forcegen_generalize::Channel::Position,
-        forcegen_generalize::Channel::Velocity,
-        forcegen_generalize::Channel::Acceleration,
-    ]));
+    let policy = fit(
+        &demos,
+        Coupling::Custom(vec![
+            forcegen_generalize::Channel::Position,
+            forcegen_generalize::Channel::Velocity,
+            forcegen_generalize::Channel::Acceleration,
+        ]),
+    );
     assert!(policy.layout().input_names(0).contains(&"a_p".to_string()));
     let d = demos[1].trajectory();
     let k = d.len() / 2;

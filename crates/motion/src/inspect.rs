@@ -220,7 +220,8 @@ pub fn find_outliers(demos: &[Demonstration], quantities: &[Quantity]) -> Vec<Da
         let d = &demos[k];
         for (i, axis) in d.axes().iter().enumerate() {
             for (j, &q) in quantities.iter().enumerate() {
-                let (Some(vals), Some((lo, hi))) = (channel(d, i, q), fences[i * quantities.len() + j])
+                let (Some(vals), Some((lo, hi))) =
+                    (channel(d, i, q), fences[i * quantities.len() + j])
                 else {
                     continue;
                 };
@@ -388,13 +389,20 @@ mod tests {
         else {
             panic!("{w:?}")
         };
-        assert_eq!((*demonstration, *quantity, *sample, *value, *count), (1, Quantity::Force, 700, 1e99, 1));
+        assert_eq!(
+            (*demonstration, *quantity, *sample, *value, *count),
+            (1, Quantity::Force, 700, 1e99, 1)
+        );
         // The fence is set by the bulk of the data, not widened by the outlier.
         assert!(fence.1 < 100.0, "{fence:?}");
         let text = w[0].to_string();
         assert!(text.contains("demonstration 2: sample 701 (t = 0.7 s): `f_n` = 1e99"), "{text}");
         // A clean set: nothing.
-        assert!(inspect_demonstrations(&[clean.clone(), clean]).iter().all(|w| !matches!(w, DataWarning::Outlier { .. })));
+        assert!(
+            inspect_demonstrations(&[clean.clone(), clean])
+                .iter()
+                .all(|w| !matches!(w, DataWarning::Outlier { .. }))
+        );
     }
 
     #[test]
@@ -403,7 +411,10 @@ mod tests {
         let (lo, hi) = outlier_fence(&v).unwrap();
         v[3] = -1e300;
         v[9] = 1e300;
-        assert_eq!(outlier_fence(&v).map(|(l, h)| (l < lo + 1e-3, h > hi - 1e-3)), Some((true, true)));
+        assert_eq!(
+            outlier_fence(&v).map(|(l, h)| (l < lo + 1e-3, h > hi - 1e-3)),
+            Some((true, true))
+        );
         assert!(outlier_fence(&v).unwrap().1 < 5.0);
         assert_eq!(outlier_fence(&[]), None);
         assert_eq!(outlier_fence(&[1.0, f64::NAN]), None);

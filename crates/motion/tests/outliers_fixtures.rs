@@ -9,9 +9,7 @@ use forcegen_motion::{
 fn fixtures(derivatives: DerivativeMode) -> Vec<forcegen_motion::Demonstration> {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures");
     let opts = ReadOptions { derivatives, ..Default::default() };
-    (1..=3)
-        .map(|k| read_demonstration(&dir.join(format!("demo{k}.csv")), &opts).unwrap())
-        .collect()
+    (1..=3).map(|k| read_demonstration(&dir.join(format!("demo{k}.csv")), &opts).unwrap()).collect()
 }
 
 const ALL: [Quantity; 4] =

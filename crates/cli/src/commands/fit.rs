@@ -85,7 +85,8 @@ fn constant_input_hint(
         return String::new();
     };
     let Some(i) = layout.axes().iter().position(|a| a == axis) else { return String::new() };
-    let (Some(name), Some(slot)) = (layout.input_names(i).get(column).cloned(), layout.slots(i).get(column).copied())
+    let (Some(name), Some(slot)) =
+        (layout.input_names(i).get(column).cloned(), layout.slots(i).get(column).copied())
     else {
         return String::new();
     };
@@ -146,8 +147,7 @@ pub fn run(args: Args) -> CmdResult {
         return Err("--band sets the alignment; with --aligned nothing is aligned".into());
     }
     let demos = super::read_args::read_demonstrations(&args.demos, args.derivatives, &args.read)?;
-    let warnings =
-        super::warn_suspicious_read(&demos, &args.demos, &args.read, args.derivatives);
+    let warnings = super::warn_suspicious_read(&demos, &args.demos, &args.read, args.derivatives);
     let outliers =
         warnings.iter().filter(|w| matches!(w, motion::DataWarning::Outlier { .. })).count();
     if outliers > 0 && !args.allow_outliers {

@@ -183,9 +183,16 @@ pub fn warn_suspicious_read(
     };
     for w in &warnings {
         let text = match w {
-            DataWarning::Outlier { demonstration, axis, quantity, sample, value, count, fence, .. }
-                if read.rate.is_none() =>
-            {
+            DataWarning::Outlier {
+                demonstration,
+                axis,
+                quantity,
+                sample,
+                value,
+                count,
+                fence,
+                ..
+            } if read.rate.is_none() => {
                 let role = format!("{}_{axis}", quantity.role());
                 let column = read
                     .columns

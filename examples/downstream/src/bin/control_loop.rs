@@ -47,7 +47,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     return Err(format!("step {k}: non-finite force on axis {i}").into());
                 }
                 // A controller would hold, scale down or hand over here.
-                untrusted[i] += usize::from(!o.status.is_inside());
+                untrusted[i] += usize::from(!o.status.trusted());
                 peak[i] = peak[i].max(o.force.abs());
             }
             k += 1;
