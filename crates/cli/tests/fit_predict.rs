@@ -91,12 +91,26 @@ fn fit_then_predict_every_method_on_unaligned_demonstrations() {
         let out = dir.path().join(format!("f_{m}.csv")).to_string_lossy().into_owned();
         ok(&["predict", "--policy", &model, "--desired", &dpath, "--out", &out]);
         let (h, rows) = read_csv(&std::fs::read_to_string(&out).unwrap());
-        assert_eq!(h, ["t", "f_n", "f_p", "dist_n", "dist_p", "status_n", "status_p"]);
+        assert_eq!(
+            h,
+            [
+                "t",
+                "f_n",
+                "f_p",
+                "dist_n",
+                "dist_p",
+                "status_n",
+                "status_p",
+                "trusted_n",
+                "trusted_p"
+            ]
+        );
         assert_eq!(rows.len(), 320);
         // Finite forces and distances; statuses are flag sets (0..16).
         let bad = rows.iter().find(|r| {
             !(r.iter().all(|v| v.is_finite())
-                && r[5..].iter().all(|s| s.fract() == 0.0 && (0.0..16.0).contains(s)))
+                && r[5..7].iter().all(|s| s.fract() == 0.0 && (0.0..16.0).contains(s))
+                && (0..2).all(|i| r[7 + i] == f64::from(u8::from(r[5 + i] == 0.0))))
         });
         assert!(bad.is_none(), "{m}: {bad:?}");
         // Stdout when no --out.
