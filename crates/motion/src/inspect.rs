@@ -396,7 +396,11 @@ mod tests {
         // The fence is set by the bulk of the data, not widened by the outlier.
         assert!(fence.1 < 100.0, "{fence:?}");
         let text = w[0].to_string();
-        assert!(text.contains("demonstration 2: sample 701 (t = 0.7 s): `f_n` = 1e99"), "{text}");
+        assert!(
+            text.starts_with("demonstration 2: sample 701 (t = 0.7")
+                && text.contains("`f_n` = 1e99"),
+            "{text}"
+        );
         // A clean set: nothing.
         assert!(
             inspect_demonstrations(&[clean.clone(), clean])

@@ -37,7 +37,9 @@ pub fn run(args: Args) -> CmdResult {
     if let Some(t) = desired.get("t") {
         // Eq. 16 compares sample with sample along the motion: a time that stands still or
         // runs back is not a trajectory (a file sorted wrongly, a column of zeros).
-        if let Some(k) = t.windows(2).position(|w| !(w[1] > w[0])) {
+        if let Some(k) =
+            t.windows(2).position(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+        {
             return Err(format!(
                 "{}: data row {}: t = {} s does not come after t = {} s of the row before: a \
                  desired trajectory's time must increase at every row",
