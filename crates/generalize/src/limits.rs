@@ -57,7 +57,7 @@ pub enum OutsideData {
 
 /// The run-time limits of a policy, kept apart from what it learned: changing them never
 /// touches the fitted model.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Limits {
     /// The clamp of every output force (default: a margin over the demonstrated range).
     pub force: ForceLimit,
@@ -70,16 +70,6 @@ pub struct Limits {
     pub distance_threshold: Option<f64>,
     /// What a far or unsupported query gives (default: the clamped extrapolation).
     pub outside_data: OutsideData,
-}
-
-impl Default for Limits {
-    fn default() -> Self {
-        Self {
-            force: ForceLimit::default(),
-            distance_threshold: None,
-            outside_data: OutsideData::default(),
-        }
-    }
 }
 
 impl Limits {
