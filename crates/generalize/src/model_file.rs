@@ -12,8 +12,9 @@ use crate::policy::{Payload, TaskPolicy};
 pub const MAGIC: [u8; 8] = *b"FGPOLICY";
 /// The policy file format version this build writes and reads (2: run-time limits and
 /// demonstrated force ranges recorded, method options per method; 3: LWPR's `init_d`
-/// recorded with its options).
-pub const FORMAT_VERSION: u16 = 3;
+/// recorded with its options; 4: per-axis distance thresholds calibrated from the
+/// demonstrations, and a distance threshold in the limits that may be left to them).
+pub const FORMAT_VERSION: u16 = 4;
 /// Header: magic (8), version (2, LE), method tag (1), payload length (8, LE),
 /// payload checksum (8, LE; FNV-1a 64).
 const HEADER: usize = 8 + 2 + 1 + 8 + 8;

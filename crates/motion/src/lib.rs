@@ -37,7 +37,10 @@ pub use csvio::{
     write_demonstration,
 };
 pub use error::{Error, Result};
-pub use inspect::{DataWarning, MOTIONLESS_FRACTION, inspect_demonstrations};
+pub use inspect::{
+    DataWarning, MOTIONLESS_FRACTION, OUTLIER_FENCE_SPANS, OUTLIER_QUANTILE, find_outliers,
+    inspect_demonstrations, outlier_fence,
+};
 pub use output::{TEMP_MARK, remove_pending_temporaries, write_all_atomic, write_atomic};
 pub use resampling::{
     DEFAULT_MAX_GAP_STEPS, GAP_WARNING_STEPS, MAX_RESAMPLED_SAMPLES, ResampleReport, Resampling,
