@@ -372,3 +372,88 @@ pub fn bag_import(data: &[u8]) {
         let _ = motion::decode_stamped(kind, data);
     }
 }
+
+/// The Savitzky–Golay filter and the resampling onto a grid, at a rate, window, order and
+/// derivative the bytes choose (rates from 1 Hz to 10 MHz, or any `f64`). A filter that
+/// answers gives one value per sample, and smoothing a constant gives the constant; work
+/// beyond `MAX_FILTER_WORK` is refused before any grid is built; a resampled
+/// demonstration is on the grid of the rate and finite.
+pub fn savgol_resample(data: &[u8]) {
+    let mut b = Bytes::new(data);
+    let rate = match b.byte() % 4 {
+        0 => b.any_f64(),
+        1 => 10f64.powf(b.upto(70) as f64 / 10.0),
+        2 => [100.0, 500.0, 1000.0, 2000.0, 1e5, 1e6][b.upto(5)],
+        _ => b.value().abs() * 1000.0,
+    };
+    let window = match b.byte() % 3 {
+        0 => 0.051,
+        1 => b.any_f64(),
+        _ => b.upto(1000) as f64 * 1e-3,
+    };
+    let order = b.upto(5);
+    let deriv = b.upto(order + 1);
+    let sg = motion::SavitzkyGolay { window, order };
+    let n = b.upto(2048);
+    let constant = b.byte().is_multiple_of(2);
+    let c = b.value();
+    let y: Vec<f64> = (0..n).map(|_| if constant { c } else { b.value() }).collect();
+    let dt = 1.0 / rate;
+    if let Ok(out) = sg.derivative(&y, dt, deriv) {
+        assert_eq!(out.len(), n);
+        if constant && deriv == 0 && c.abs() <= 1e6 {
+            for (k, v) in out.iter().enumerate() {
+                assert!((v - c).abs() <= 1e-6 * (1.0 + c.abs()), "sample {k}: {v} for {c}");
+            }
+        }
+    }
+    // A log with times the bytes choose, read as `--rate` reads it.
+    let rows = b.upto(300);
+    let mut t = b.value();
+    let mut cols = vec![Vec::new(); 3];
+    for _ in 0..rows {
+        cols[0].push(t);
+        cols[1].push(b.value());
+        cols[2].push(b.value());
+        t += match b.byte() % 4 {
+            0 => b.value(),
+            _ => 1e-3 * (1.0 + (b.byte() as i8) as f64 / 512.0),
+        };
+    }
+    let headers = ["t", "x_a", "f_a"].map(String::from).to_vec();
+    let Ok(table) = motion::Table::new(headers, cols) else { return };
+    let Ok(times) = table.column("t") else { return };
+    let (Some(&first), Some(&last)) = (times.first(), times.last()) else { return };
+    // The grid's samples as the reader counts them before it resamples.
+    let grid = ((last - first) * rate).floor() + 1.0;
+    if !grid.is_finite() || grid < 1.0 {
+        return;
+    }
+    let costly = sg
+        .check_cost(dt, grid.min(1e18) as usize)
+        .is_err_and(|e| matches!(e, motion::Error::FilterTooCostly { .. }));
+    // Grids above 10⁵ samples are left out (memory, as in `csv_readers`) unless the filter
+    // refuses them, which it must do before the grid is built.
+    if grid >= 1e5 && !costly {
+        return;
+    }
+    let opts = motion::ReadOptions {
+        savgol: sg,
+        resample: Some(motion::Resampling { rate, max_gap_steps: 1.0 + b.upto(20) as f64 }),
+        ..Default::default()
+    };
+    match motion::demonstration_from_table(&table, &opts) {
+        Ok(demo) => {
+            assert!(!costly, "a filter beyond the limit ran");
+            assert!((demo.dt() * rate - 1.0).abs() < 1e-9, "step {} s at {rate} Hz", demo.dt());
+            motion::demonstration_table(&demo, &Default::default())
+                .to_csv_string()
+                .expect("a resampled demonstration is finite");
+        }
+        Err(e) => {
+            if costly && grid >= 1e5 {
+                assert!(e.to_string().contains("multiply-adds"), "{e}");
+            }
+        }
+    }
+}

@@ -53,7 +53,7 @@ pub use limits::{
 };
 pub use lwpr_baseline::{BASELINE_EPOCHS, LWPR_C_CUTOFF, LWPR_INIT_D, LWPR_INTERFACE_CUTOFF};
 pub use methods::{AxisModel, Method};
-pub use model_file::{FORMAT_VERSION, MAGIC};
+pub use model_file::{FORMAT_VERSION, MAGIC, MAX_POLICY_BYTES};
 pub use nearest::{AveragePath, Cursor, NearestMetric};
 pub use params::{
     Alignment, CheckedPolicyParams, LwprOptions, LwrOptions, MAX_EPOCHS, MAX_FIELDS, MethodParams,

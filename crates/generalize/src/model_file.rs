@@ -14,6 +14,8 @@ pub const MAGIC: [u8; 8] = *b"FGPOLICY";
 /// demonstrated force ranges recorded, method options per method; 3: LWPR's `init_d`
 /// recorded with its options).
 pub const FORMAT_VERSION: u16 = 3;
+/// The largest policy file read: 1 GiB.
+pub const MAX_POLICY_BYTES: u64 = 1 << 30;
 /// Header: magic (8), version (2, LE), method tag (1), payload length (8, LE),
 /// payload checksum (8, LE; FNV-1a 64).
 const HEADER: usize = 8 + 2 + 1 + 8 + 8;
@@ -57,10 +59,19 @@ impl TaskPolicy {
         })
     }
 
-    /// Loads a model file.
+    /// Loads a model file: at most [`MAX_POLICY_BYTES`], and a file that does not start
+    /// with [`MAGIC`] is not read past its first bytes.
     pub fn load(path: &Path) -> Result<Self> {
-        let bytes =
-            std::fs::read(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+        let bytes = motion::read_limited(
+            path,
+            MAX_POLICY_BYTES,
+            "a policy file",
+            motion::Expect::Magic(&MAGIC),
+        )
+        .map_err(|e| match e {
+            motion::Error::Io { path, source } => Error::Io { path, source },
+            other => Error::Motion(other),
+        })?;
         decode(&bytes).map_err(|reason| Error::ModelFile { path: Some(path.to_path_buf()), reason })
     }
 }

@@ -255,9 +255,21 @@ fn bag_err(file: &Path, topic: Option<&str>, time: Option<f64>, message: String)
     Error::Bag { file: file.to_path_buf(), topic: topic.map(str::to_string), time, message }
 }
 
+/// The bag's bytes: at most [`crate::MAX_BAG_BYTES`]; a file that does not start with
+/// the MCAP magic is not read past its first bytes (the reader then says so).
 fn read_bytes(path: &Path) -> Result<Vec<u8>> {
-    std::fs::read(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })
+    crate::limits::read_limited(
+        path,
+        crate::limits::MAX_BAG_BYTES,
+        "an MCAP bag",
+        crate::limits::Expect::Magic(mcap::MAGIC),
+    )
 }
+
+/// The most uncompressed bytes a compressed chunk may declare per compressed byte. Data
+/// that compresses better than this is a compression bomb (zeros, or a repeated
+/// pattern), not a recording: 64 MiB of messages need at least 64 KiB of chunk.
+pub const MAX_CHUNK_RATIO: u64 = 1000;
 
 fn mcap_err(path: &Path, bytes: &[u8], read: u64, e: &mcap::McapError) -> Error {
     let hint = if !bytes.starts_with(mcap::MAGIC) {
@@ -295,6 +307,7 @@ const fn record_length_limit(len: usize) -> usize {
 /// top-level record lengths are its to check. Returns a description of the first
 /// offending record, with its byte offset.
 fn check_record_bounds(bytes: &[u8]) -> std::result::Result<(), String> {
+    let limit = record_length_limit(bytes.len()) as u64;
     const CHUNK: u8 = 0x06;
     const ATTACHMENT: u8 = 0x09;
     fn u32_at(b: &[u8], at: usize) -> Option<u32> {
@@ -336,6 +349,36 @@ fn check_record_bounds(bytes: &[u8]) -> std::result::Result<(), String> {
             let Some(name_len) = u32_at(body, 28) else { return Ok(()) };
             let name_end = 32usize.saturating_add(name_len as usize);
             let Some(records_len) = u64_at(body, name_end) else { return Ok(()) };
+            // The chunk is decompressed whole: what it declares is bounded by the record
+            // limit and, when compressed, by MAX_CHUNK_RATIO times its compressed size.
+            if let Some(uncompressed) = u64_at(body, 16) {
+                let compression = body
+                    .get(32..name_end)
+                    .map_or_else(String::new, |n| String::from_utf8_lossy(n).into_owned());
+                let of = |what: String| {
+                    format!(
+                        "the chunk at byte {at} ({}) declares {uncompressed} uncompressed bytes \
+                         from {records_len} bytes of records: {what}",
+                        if name_len == 0 {
+                            "uncompressed".to_string()
+                        } else {
+                            compression.clone()
+                        }
+                    )
+                };
+                if uncompressed > limit {
+                    return Err(of(format!(
+                        "more than the limit of {limit} bytes per record for a file of {} bytes",
+                        bytes.len()
+                    )));
+                }
+                if name_len > 0 && uncompressed > records_len.saturating_mul(MAX_CHUNK_RATIO) {
+                    return Err(of(format!(
+                        "a ratio above the limit of {MAX_CHUNK_RATIO} to 1 (a compression bomb \
+                         or a corrupt size)"
+                    )));
+                }
+            }
             let records_start = name_end.saturating_add(8);
             let records = body.get(records_start..).unwrap_or(&[]);
             // Every inner record (opcode, u64 length, body) must end within the chunk's
@@ -503,7 +546,7 @@ fn for_each_message(
 }
 
 /// The topics of a bag with their types, message counts and rates (from log times), in
-/// topic order.
+/// topic order; a topic with channels of two types or encodings is one row for each.
 pub fn list_bag_topics(path: &Path) -> Result<Vec<TopicInfo>> {
     list_bag_topics_bytes(&read_bytes(path)?, path)
 }
@@ -511,24 +554,25 @@ pub fn list_bag_topics(path: &Path) -> Result<Vec<TopicInfo>> {
 /// [`list_bag_topics`] of a bag already in memory; `source` names it in errors.
 pub fn list_bag_topics_bytes(bytes: &[u8], source: &Path) -> Result<Vec<TopicInfo>> {
     let path = source;
-    // topic -> (type, encoding, count, first, last)
-    let mut seen: BTreeMap<String, (String, String, u64, u64, u64)> = BTreeMap::new();
+    // (topic, type, encoding) -> (count, first, last): two channels of one topic with
+    // different types are two rows.
+    let mut seen: BTreeMap<(String, String, String), (u64, u64, u64)> = BTreeMap::new();
     for_each_message(path, bytes, |topic, ty, enc, log, _| {
-        let e = seen.entry(topic.to_string()).or_insert((ty.into(), enc.into(), 0, log, log));
-        e.2 += 1;
-        e.3 = e.3.min(log);
-        e.4 = e.4.max(log);
+        let e = seen.entry((topic.into(), ty.into(), enc.into())).or_insert((0, log, log));
+        e.0 += 1;
+        e.1 = e.1.min(log);
+        e.2 = e.2.max(log);
         Ok(())
     })?;
     if let Ok(Some(summary)) = mcap::Summary::read(bytes) {
         for c in summary.channels.values() {
             let ty = c.schema.as_ref().map_or(String::new(), |s| s.name.clone());
-            seen.entry(c.topic.clone()).or_insert((ty, c.message_encoding.clone(), 0, 0, 0));
+            seen.entry((c.topic.clone(), ty, c.message_encoding.clone())).or_insert((0, 0, 0));
         }
     }
     Ok(seen
         .into_iter()
-        .map(|(topic, (message_type, encoding, messages, first, last))| TopicInfo {
+        .map(|((topic, message_type, encoding), (messages, first, last))| TopicInfo {
             topic,
             message_type,
             encoding,

@@ -3,14 +3,16 @@
 //! [`Table`] is a numeric CSV with named columns (columns are looked up by name, extra
 //! columns are ignored). Demonstrations use the schema `t, x_<axis>…, v_<axis>…,
 //! [a_<axis>…,] f_<axis>…`; axes are the names of the `x_` columns in header order.
-//! Numbers are written with Rust's shortest round-trip formatting, so a value read back
-//! is the same `f64`.
+//! Numbers are written with Rust's shortest round-trip formatting (plain decimals, or
+//! the exponent form where a plain one would be longer than 24 characters), so a value
+//! read back is the same `f64`.
 
 use std::borrow::Cow;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
+use crate::limits::{Expect, MAX_CSV_BYTES, read_limited, read_limited_from};
 use crate::resampling::{ResampleReport, Resampling, resample_table};
 use crate::savgol::SavitzkyGolay;
 use crate::schema::Schema;
@@ -67,30 +69,34 @@ impl Table {
 
     /// Reads a CSV file. With `has_header = false` the columns are named `0`, `1`, ….
     /// Every cell must parse as a finite number; errors name the file, line and column.
+    ///
+    /// At most [`crate::MAX_CSV_BYTES`] are read, and a NUL byte ends the reading with an
+    /// error (a CSV is text): a device or a file of zeros fails at its first bytes.
     pub fn read(path: &Path, has_header: bool) -> Result<Self> {
-        let file = std::fs::File::open(path)
-            .map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
-        Self::from_reader(file, path, has_header)
+        let bytes = read_limited(path, MAX_CSV_BYTES, "a CSV file", Expect::Text)?;
+        Self::from_bytes(bytes, path, has_header)
     }
 
-    /// Reads CSV from any reader; `source` names it in error messages.
+    /// Reads CSV from any reader; `source` names it in error messages. The limits of
+    /// [`Table::read`] apply.
     pub fn from_reader<R: std::io::Read>(
-        mut reader: R,
+        reader: R,
         source: &Path,
         has_header: bool,
     ) -> Result<Self> {
+        let bytes = read_limited_from(reader, source, MAX_CSV_BYTES, "a CSV file", Expect::Text)?;
+        Self::from_bytes(bytes, source, has_header)
+    }
+
+    fn from_bytes(bytes: Vec<u8>, source: &Path, has_header: bool) -> Result<Self> {
         let csv_err = |line: Option<u64>, column: Option<String>, message: String| Error::Csv {
             file: source.to_path_buf(),
             line,
-            column,
+            column: column.map(|c| shown(&c).into_owned()),
             message,
         };
         // The whole input is kept so that error lines are counted from byte offsets: the
         // csv crate's own line count lags by one per record on `\r\n` files.
-        let mut bytes = Vec::new();
-        reader
-            .read_to_end(&mut bytes)
-            .map_err(|e| Error::Io { path: source.to_path_buf(), source: e })?;
         let mut rdr = csv::ReaderBuilder::new()
             .has_headers(false)
             .flexible(true)
@@ -152,13 +158,17 @@ impl Table {
             }
             for (j, cell) in rec.iter().enumerate() {
                 let v: f64 = cell.parse().map_err(|_| {
-                    csv_err(Some(line()), Some(h[j].clone()), format!("`{cell}` is not a number"))
+                    csv_err(
+                        Some(line()),
+                        Some(h[j].clone()),
+                        format!("`{}` is not a number", shown(cell)),
+                    )
                 })?;
                 if !v.is_finite() {
                     return Err(csv_err(
                         Some(line()),
                         Some(h[j].clone()),
-                        format!("`{cell}` is not finite"),
+                        format!("`{}` is not finite", shown(cell)),
                     ));
                 }
                 if v.abs() > crate::MAX_MAGNITUDE {
@@ -166,8 +176,9 @@ impl Table {
                         Some(line()),
                         Some(h[j].clone()),
                         format!(
-                            "`{cell}` is beyond ±{:e}, the largest magnitude forcegen \
+                            "`{}` is beyond ±{:e}, the largest magnitude forcegen \
                              computes with: check the units and the recording",
+                            shown(cell),
                             crate::MAX_MAGNITUDE
                         ),
                     ));
@@ -210,7 +221,10 @@ impl Table {
             file: self.source.clone(),
             line: Some(1),
             column: Some(name.to_string()),
-            message: format!("missing column (the header has: {})", self.headers.join(", ")),
+            message: format!(
+                "missing column (the header has: {})",
+                shown(&self.headers.join(", "))
+            ),
         })
     }
 
@@ -264,6 +278,21 @@ impl Table {
     }
 }
 
+/// The longest cell or column name an error message shows whole (in characters).
+const SHOWN_UP_TO: usize = 64;
+
+/// `text` as an error message shows it: whole up to [`SHOWN_UP_TO`] characters, else its
+/// first 48 characters, an ellipsis and its length in bytes.
+fn shown(text: &str) -> Cow<'_, str> {
+    match text.char_indices().nth(SHOWN_UP_TO) {
+        None => Cow::Borrowed(text),
+        Some(_) => {
+            let cut = text.char_indices().nth(48).map_or(text.len(), |(i, _)| i);
+            Cow::Owned(format!("{}… ({} bytes)", &text[..cut], text.len()))
+        }
+    }
+}
+
 /// Appends a header field, quoted when the reader would otherwise split or trim it.
 fn push_field(s: &mut String, field: &str) {
     let needs_quotes =
@@ -277,11 +306,26 @@ fn push_field(s: &mut String, field: &str) {
     }
 }
 
-/// Appends `v` in Rust's shortest round-trip decimal form.
+/// Plain forms up to this length are written as they are: the longest exponent form of
+/// an `f64` (`-1.2345678901234567e-308`) is 24 characters.
+const PLAIN_UP_TO: usize = 24;
+
+/// Appends `v` in Rust's shortest round-trip form: plain decimal (`0.00125`, `-3.5`)
+/// unless that is longer than [`PLAIN_UP_TO`] characters and the exponent form is
+/// shorter (`1e-300`, not 302 characters; `2.5e100`). Both parse back to the same `f64`.
 pub fn push_number(s: &mut String, v: f64) {
     use std::fmt::Write as _;
-    // Display for f64 prints the shortest digits that parse back to the same value.
+    // Display and LowerExp for f64 print the shortest digits that parse back to the same
+    // value.
+    let start = s.len();
     let _ = write!(s, "{v}");
+    if s.len() - start > PLAIN_UP_TO {
+        let exp = format!("{v:e}");
+        if exp.len() < s.len() - start && exp.parse::<f64>() == Ok(v) {
+            s.truncate(start);
+            s.push_str(&exp);
+        }
+    }
 }
 
 /// Writes `bytes` to a temporary file beside `path`, then renames it over `path`, so an
@@ -398,7 +442,28 @@ fn prepare<'a>(
     };
     match &opts.resample {
         None => Ok((table, None)),
-        Some(r) => resample_table(&table, r).map(|(t, rep)| (Cow::Owned(t), Some(rep))),
+        Some(r) => {
+            if opts.derivatives == DerivativeMode::Recompute {
+                check_filter_cost(&table, r, &opts.savgol)?;
+            }
+            resample_table(&table, r).map(|(t, rep)| (Cow::Owned(t), Some(rep)))
+        }
+    }
+}
+
+/// Refuses, before the grid is built, a resampling whose Savitzky–Golay derivatives
+/// would exceed [`crate::MAX_FILTER_WORK`]; every other problem is left to the
+/// resampling and the filter, which report it as they always have.
+fn check_filter_cost(table: &Table, r: &Resampling, savgol: &SavitzkyGolay) -> Result<()> {
+    let Some(t) = table.get("t") else { return Ok(()) };
+    let (Some(&first), Some(&last)) = (t.first(), t.last()) else { return Ok(()) };
+    let samples = ((last - first) * r.rate).floor() + 1.0;
+    if !(samples.is_finite() && samples >= 1.0 && r.rate.is_finite() && r.rate > 0.0) {
+        return Ok(());
+    }
+    match savgol.check_cost(1.0 / r.rate, samples.min(usize::MAX as f64) as usize) {
+        Err(e @ Error::FilterTooCostly { .. }) => Err(in_file(table, e)),
+        _ => Ok(()),
     }
 }
 
@@ -619,6 +684,38 @@ pub fn write_demonstration(path: &Path, demo: &Demonstration, opts: &WriteOption
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn long_plain_numbers_are_written_in_exponent_form_and_read_back() {
+        let mut s = String::new();
+        for v in [1e-300, -2.5e100, 1.2345678901234567e-7, f64::MIN_POSITIVE, f64::MAX] {
+            s.clear();
+            push_number(&mut s, v);
+            assert!(s.len() <= 24 && s.contains('e'), "{s}");
+            assert_eq!(s.parse::<f64>().unwrap(), v);
+        }
+        // Short plain forms stay as they are.
+        for (v, text) in [
+            (0.000044348965125191086, "0.000044348965125191086"),
+            (0.001, "0.001"),
+            (1e21, "1000000000000000000000"),
+            (-0.5, "-0.5"),
+        ] {
+            s.clear();
+            push_number(&mut s, v);
+            assert_eq!(s, text);
+        }
+    }
+
+    #[test]
+    fn a_long_cell_is_shown_cut_with_its_length() {
+        let cell = "x".repeat(10_000_000);
+        let text = format!("t\n{cell}\n");
+        let e = Table::from_reader(text.as_bytes(), Path::new("big.csv"), true).unwrap_err();
+        let m = e.to_string();
+        assert!(m.len() < 200 && m.contains("… (10000000 bytes)"), "{}", &m[..m.len().min(300)]);
+        assert_eq!(shown("short"), "short");
+    }
 
     fn parse(s: &str) -> Result<Table> {
         Table::from_reader(s.as_bytes(), Path::new("mem.csv"), true)

@@ -108,6 +108,40 @@ pub enum Error {
         /// The step (s).
         dt: f64,
     },
+    /// A Savitzky–Golay filter would take more work than
+    /// [`crate::MAX_FILTER_WORK`]: the window, a length in seconds, holds very
+    /// many samples at a high rate, and every output sample costs one multiply-add per
+    /// window sample.
+    #[error(
+        "the Savitzky-Golay window of {window} s is {samples} samples at {rate} Hz (Δt = {dt} \
+         s): filtering {series} samples with it takes {work:.3e} multiply-adds per channel, \
+         above the limit of {limit:.0e}; resample at a lower rate (`--rate HZ`), or shorten \
+         the window (`SavitzkyGolay::window` in the library)"
+    )]
+    FilterTooCostly {
+        /// Window (s).
+        window: f64,
+        /// The rate 1/Δt (Hz).
+        rate: f64,
+        /// The step (s).
+        dt: f64,
+        /// Window samples.
+        samples: usize,
+        /// Samples of the series.
+        series: usize,
+        /// Multiply-adds: (samples + (order + 1) × window samples) × window samples.
+        work: f64,
+        /// The limit on that product.
+        limit: f64,
+    },
+    /// An input is larger than forcegen reads for its kind, or is not what its kind is.
+    #[error("{}: {message}", path.display())]
+    Input {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, with the limit when it is one.
+        message: String,
+    },
     /// Not enough samples.
     #[error("too few samples: {found} given, at least {required} needed ({what})")]
     TooFewSamples {

@@ -17,6 +17,7 @@ mod causal;
 mod csvio;
 mod error;
 mod inspect;
+mod limits;
 mod resampling;
 mod savgol;
 mod schema;
@@ -37,11 +38,12 @@ pub use csvio::{
 };
 pub use error::{Error, Result};
 pub use inspect::{DataWarning, MOTIONLESS_FRACTION, inspect_demonstrations};
+pub use limits::{Expect, MAX_BAG_BYTES, MAX_CSV_BYTES, read_limited, read_limited_from};
 pub use resampling::{
     DEFAULT_MAX_GAP_STEPS, GAP_WARNING_STEPS, MAX_RESAMPLED_SAMPLES, ResampleReport, Resampling,
     resample_table, resample_uniform,
 };
-pub use savgol::SavitzkyGolay;
+pub use savgol::{MAX_FILTER_WORK, SavitzkyGolay};
 pub use schema::{ColumnMap, Quantity, Schema, UNITS, Units, quantity_of};
 pub use trajectory::{
     Demonstration, DerivativeMode, MAX_MAGNITUDE, TIME_UNIFORMITY_TOLERANCE, Trajectory,

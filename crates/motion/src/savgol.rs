@@ -8,6 +8,13 @@
 
 use crate::error::{Error, Result};
 
+/// The most multiply-adds one filtering of one channel may take ((series samples +
+/// (order + 1) × window samples) × window samples, see [`SavitzkyGolay::check_cost`]):
+/// 10¹⁰, some seconds. The default 0.051 s window is 51 samples at 1 kHz and
+/// 5 101 at 100 kHz (a 6.5 s recording takes 3.3·10⁹); at 1 MHz it is 51 001 samples, and
+/// the same recording (3.3·10¹¹) is refused with a message naming the rate and the window.
+pub const MAX_FILTER_WORK: f64 = 1e10;
+
 /// Savitzky–Golay filter parameters.
 ///
 /// ```
@@ -65,10 +72,36 @@ impl SavitzkyGolay {
         Ok(w)
     }
 
+    /// Checks that filtering `samples` samples at step `dt` stays within
+    /// [`MAX_FILTER_WORK`] multiply-adds ((samples + (order + 1) × window) × window): an
+    /// error naming the
+    /// rate and the window otherwise, before anything is allocated.
+    pub fn check_cost(&self, dt: f64, samples: usize) -> Result<()> {
+        let w = self.window_samples(dt)?;
+        // One multiply-add per window sample and output sample, and (order + 1) more per
+        // window sample for each of the W − 1 edge rows, whose weights are computed
+        // where they are used.
+        let work = (samples as f64 + (self.order + 1) as f64 * w as f64) * w as f64;
+        if work > MAX_FILTER_WORK {
+            return Err(Error::FilterTooCostly {
+                window: self.window,
+                rate: 1.0 / dt,
+                dt,
+                samples: w,
+                series: samples,
+                work,
+                limit: MAX_FILTER_WORK,
+            });
+        }
+        Ok(())
+    }
+
     /// The smoothed series (`deriv = 0`) or its `deriv`-th time derivative, at step `dt`.
     ///
     /// Errors when `deriv > order`, when the window holds no more samples than the
-    /// order, or when the series is shorter than the window.
+    /// order, when the series is shorter than the window, or when the filter would take
+    /// more than [`MAX_FILTER_WORK`] multiply-adds ([`Self::check_cost`]). Memory: the
+    /// output and O(window) weights.
     pub fn derivative(&self, y: &[f64], dt: f64, deriv: usize) -> Result<Vec<f64>> {
         let w = self.window_samples(dt)?;
         if deriv > self.order {
@@ -86,17 +119,19 @@ impl SavitzkyGolay {
                 dt,
             });
         }
+        self.check_cost(dt, y.len())?;
         let h = w / 2;
         let n = y.len();
         let weights = WindowWeights::new(w, self.order, deriv, dt);
         let mut out = vec![0.0; n];
-        let centre = weights.row(h);
-        for (k, o) in out.iter_mut().enumerate().take(n - h).skip(h) {
-            *o = dot(centre, &y[k - h..=k + h]);
-        }
+        let mut row = vec![0.0; w];
+        weights.row_into(h, &mut row);
+        convolve(&row, y, &mut out[h..n - h]);
         for q in 0..h {
-            out[q] = dot(weights.row(q), &y[..w]);
-            out[n - h + q] = dot(weights.row(h + 1 + q), &y[n - w..]);
+            weights.row_into(q, &mut row);
+            out[q] = dot(&row, &y[..w]);
+            weights.row_into(h + 1 + q, &mut row);
+            out[n - h + q] = dot(&row, &y[n - w..]);
         }
         Ok(out)
     }
@@ -111,11 +146,45 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(p, q)| p * q).sum()
 }
 
-/// For every position q of a window of W samples, the weights that map the window's
-/// samples to the `deriv`-th derivative of the fitted polynomial at q.
+/// `out[i] = dot(c, &y[i..i + c.len()])` for every `i < out.len()`, each sum taken in the
+/// same order as [`dot`] (so the values are the same bits), several outputs at a time so
+/// that the additions of different outputs overlap.
+fn convolve(c: &[f64], y: &[f64], out: &mut [f64]) {
+    const LANES: usize = 8;
+    let mut blocks = out.chunks_exact_mut(LANES);
+    let mut i = 0;
+    for block in &mut blocks {
+        // `f64`'s `Sum` starts from −0.0, the identity of addition.
+        let mut acc = [-0.0f64; LANES];
+        for (j, &cj) in c.iter().enumerate() {
+            let ys = &y[i + j..i + j + LANES];
+            for (a, &v) in acc.iter_mut().zip(ys) {
+                *a += cj * v;
+            }
+        }
+        block.copy_from_slice(&acc);
+        i += LANES;
+    }
+    for (k, o) in blocks.into_remainder().iter_mut().enumerate() {
+        *o = dot(c, &y[i + k..i + k + c.len()]);
+    }
+}
+
+/// The least-squares fit of a polynomial to a window of W samples, from which the weights
+/// that map the window's samples to the `deriv`-th derivative of the fitted polynomial at
+/// any position q of the window are computed one row at a time ([`Self::row_into`]):
+/// O(W · order) memory, where a table of every row would take W².
 pub(crate) struct WindowWeights {
     w: usize,
-    rows: Vec<f64>,
+    p: usize,
+    deriv: usize,
+    factor: f64,
+    /// Scaled abscissae, `(j − W/2) / scale`.
+    u: Vec<f64>,
+    /// `u[j]^k`, `vander[j * p + k]`.
+    vander: Vec<f64>,
+    /// (VᵀV)⁻¹, p × p.
+    ginv: Vec<f64>,
 }
 
 impl WindowWeights {
@@ -125,42 +194,51 @@ impl WindowWeights {
         // Abscissae scaled to [-1, 1] keep the normal matrix well conditioned.
         let scale = if h > 0.0 { h } else { 1.0 };
         let u: Vec<f64> = (0..w).map(|j| (j as f64 - h) / scale).collect();
-        let vander = |j: usize, k: usize| u[j].powi(k as i32);
+        let vander: Vec<f64> = (0..w)
+            .flat_map(|j| (0..p).map(move |k| (j, k)))
+            .map(|(j, k)| u[j].powi(k as i32))
+            .collect();
+        let v = |j: usize, k: usize| vander[j * p + k];
         // G = VᵀV (p × p), then G⁻¹ by Gauss–Jordan with partial pivoting.
         let mut g = vec![0.0; p * p];
         for a in 0..p {
             for b in 0..p {
-                g[a * p + b] = (0..w).map(|j| vander(j, a) * vander(j, b)).sum();
+                g[a * p + b] = (0..w).map(|j| v(j, a) * v(j, b)).sum();
             }
         }
         let ginv = invert(&g, p);
         // d^deriv/dt^deriv of Σ c_k u^k with u = (t − t_c)/(scale·dt).
         let factor = (scale * dt).powi(-(deriv as i32));
-        let mut rows = vec![0.0; w * w];
-        for q in 0..w {
-            // e_k = d^deriv/du^deriv u^k at u_q.
-            let e: Vec<f64> = (0..p)
-                .map(|k| {
-                    if k < deriv {
-                        0.0
-                    } else {
-                        let falling: f64 = ((k - deriv + 1)..=k).map(|m| m as f64).product();
-                        falling * u[q].powi((k - deriv) as i32)
-                    }
-                })
-                .collect();
-            // row = eᵀ G⁻¹ Vᵀ
-            let eg: Vec<f64> =
-                (0..p).map(|b| (0..p).map(|a| e[a] * ginv[a * p + b]).sum()).collect();
-            for j in 0..w {
-                rows[q * w + j] = factor * (0..p).map(|b| eg[b] * vander(j, b)).sum::<f64>();
-            }
-        }
-        Self { w, rows }
+        Self { w, p, deriv, factor, u, vander, ginv }
     }
 
-    pub(crate) fn row(&self, q: usize) -> &[f64] {
-        &self.rows[q * self.w..(q + 1) * self.w]
+    /// The weights of position `q` (0 ≤ q < W) into `row` (W long): `factor · eᵀ G⁻¹ Vᵀ`.
+    pub(crate) fn row_into(&self, q: usize, row: &mut [f64]) {
+        let (p, deriv) = (self.p, self.deriv);
+        // e_k = d^deriv/du^deriv u^k at u_q.
+        let e: Vec<f64> = (0..p)
+            .map(|k| {
+                if k < deriv {
+                    0.0
+                } else {
+                    let falling: f64 = ((k - deriv + 1)..=k).map(|m| m as f64).product();
+                    falling * self.u[q].powi((k - deriv) as i32)
+                }
+            })
+            .collect();
+        let eg: Vec<f64> =
+            (0..p).map(|b| (0..p).map(|a| e[a] * self.ginv[a * p + b]).sum()).collect();
+        for (j, r) in row.iter_mut().enumerate().take(self.w) {
+            let v = &self.vander[j * p..(j + 1) * p];
+            *r = self.factor * (0..p).map(|b| eg[b] * v[b]).sum::<f64>();
+        }
+    }
+
+    /// The weights of position `q`, as a new vector.
+    pub(crate) fn row(&self, q: usize) -> Vec<f64> {
+        let mut row = vec![0.0; self.w];
+        self.row_into(q, &mut row);
+        row
     }
 }
 
@@ -240,6 +318,47 @@ mod tests {
             sg.derivative(&[0.0; 100], 1e-3, 4),
             Err(Error::InvalidParameter { name: "deriv", .. })
         ));
+    }
+
+    #[test]
+    fn the_blocked_convolution_is_the_dot_product_bit_for_bit() {
+        let c: Vec<f64> = (0..51).map(|j| ((j * 37 % 17) as f64 - 8.0) * 0.013).collect();
+        let y: Vec<f64> = (0..300).map(|k| ((k * 7919 % 101) as f64).sin() * 1e3).collect();
+        for len in [0, 1, 7, 8, 9, 250] {
+            let mut out = vec![f64::NAN; len];
+            convolve(&c, &y, &mut out);
+            for (i, o) in out.iter().enumerate() {
+                assert_eq!(o.to_bits(), dot(&c, &y[i..i + c.len()]).to_bits(), "len {len}, i {i}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_wide_window_is_exact_on_a_cubic_without_a_square_table() {
+        // 20 001 samples per window: a table of every row would hold 4·10⁸ weights.
+        let dt = 0.051 / 20_001.0;
+        let n = 20_500;
+        let c = [0.3, -1.0, 2.0, 0.5];
+        let x: Vec<f64> = (0..n).map(|k| cubic(c, k as f64 / n as f64).0).collect();
+        let sg = SavitzkyGolay::default();
+        assert_eq!(sg.window_samples(dt).unwrap(), 20_001);
+        let s = sg.smooth(&x, dt).unwrap();
+        for k in [0, 1, 5000, 10_250, 20_499] {
+            assert!((s[k] - x[k]).abs() < 1e-9, "{k}: {} vs {}", s[k], x[k]);
+        }
+    }
+
+    #[test]
+    fn work_beyond_the_limit_is_refused_naming_the_rate_and_the_window() {
+        let sg = SavitzkyGolay::default();
+        sg.check_cost(1e-5, 650_000).unwrap();
+        let e = sg.check_cost(1e-6, 6_500_000).unwrap_err();
+        assert!(matches!(e, Error::FilterTooCostly { samples: 51_001, .. }), "{e}");
+        let m = e.to_string();
+        assert!(m.contains("51001 samples at 1000000 Hz") && m.contains("0.051 s"), "{m}");
+        // The filter itself refuses before it allocates its output.
+        let e = sg.derivative(&vec![0.0; 200_001], 1e-6, 1).unwrap_err();
+        assert!(matches!(e, Error::FilterTooCostly { .. }), "{e}");
     }
 
     proptest! {

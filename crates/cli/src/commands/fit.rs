@@ -64,12 +64,19 @@ fn reference(spec: &str, count: usize) -> Result<Reference, String> {
     }
 }
 
+/// The largest `--options` file read: 1 MiB (a file `forcegen tune` writes is a few
+/// hundred bytes).
+const MAX_OPTIONS_BYTES: u64 = 1 << 20;
+
 /// Runs `forcegen fit`.
 pub fn run(args: Args) -> CmdResult {
     super::refuse_overwriting_inputs("--out", &args.out, args.demos.iter().map(PathBuf::as_path))?;
     let mut params = PolicyParams::new(args.method).derivatives(args.derivatives).band(args.band);
     if let Some(path) = &args.options {
-        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let bytes =
+            motion::read_limited(path, MAX_OPTIONS_BYTES, "an options file", motion::Expect::Text)?;
+        let text = String::from_utf8(bytes)
+            .map_err(|e| format!("{}: not UTF-8 text ({e})", path.display()))?;
         let file: super::tune::OptionsFile =
             serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
         if file.method != args.method.name() {
