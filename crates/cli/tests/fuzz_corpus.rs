@@ -55,6 +55,7 @@ replay_test!(lwpr_update);
 replay_test!(nearest);
 replay_test!(fit_set);
 replay_test!(bag_import);
+replay_test!(savgol_resample);
 
 /// Inputs the `regress_load` fuzzer found that made a loaded `LwprModel` panic when it
 /// predicted, before its payload (`d`, `c`, … of the receptive fields) was checked on
