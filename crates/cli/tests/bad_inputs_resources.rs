@@ -8,7 +8,6 @@
 //! without end, not a speed goal) with the message the case names.
 
 #[path = "../../motion/examples/support/ros2_bag.rs"]
-#[allow(dead_code)]
 mod ros2_bag;
 
 use std::path::Path;

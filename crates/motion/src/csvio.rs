@@ -4,7 +4,7 @@
 //! columns are ignored). Demonstrations use the schema `t, x_<axis>…, v_<axis>…,
 //! [a_<axis>…,] f_<axis>…`; axes are the names of the `x_` columns in header order.
 //! Numbers are written with Rust's shortest round-trip formatting (plain decimals, or
-//! the exponent form where a plain one would be longer than 24 characters), so a value
+//! the exponent form where a plain one would be longer than 100 characters), so a value
 //! read back is the same `f64`.
 
 use std::borrow::Cow;
@@ -306,9 +306,10 @@ fn push_field(s: &mut String, field: &str) {
     }
 }
 
-/// Plain forms up to this length are written as they are: the longest exponent form of
-/// an `f64` (`-1.2345678901234567e-308`) is 24 characters.
-const PLAIN_UP_TO: usize = 24;
+/// Plain forms up to this length are written as they are: every value from 1e-80 to
+/// 1e100 with 17 digits, and every value the fixtures hold (at most 93 characters), so
+/// those outputs keep their bytes.
+const PLAIN_UP_TO: usize = 100;
 
 /// Appends `v` in Rust's shortest round-trip form: plain decimal (`0.00125`, `-3.5`)
 /// unless that is longer than [`PLAIN_UP_TO`] characters and the exponent form is
@@ -688,7 +689,7 @@ mod tests {
     #[test]
     fn long_plain_numbers_are_written_in_exponent_form_and_read_back() {
         let mut s = String::new();
-        for v in [1e-300, -2.5e100, 1.2345678901234567e-7, f64::MIN_POSITIVE, f64::MAX] {
+        for v in [1e-300, -2.5e100, 1.2345678901234567e-150, f64::MIN_POSITIVE, f64::MAX] {
             s.clear();
             push_number(&mut s, v);
             assert!(s.len() <= 24 && s.contains('e'), "{s}");
@@ -697,6 +698,7 @@ mod tests {
         // Short plain forms stay as they are.
         for (v, text) in [
             (0.000044348965125191086, "0.000044348965125191086"),
+            (4.1336206370317394e-7, "0.00000041336206370317394"),
             (0.001, "0.001"),
             (1e21, "1000000000000000000000"),
             (-0.5, "-0.5"),
