@@ -52,7 +52,7 @@ pub use inputs::{Channel, Coupling, InputLayout, InputMatrix, MAX_INPUTS, Slot, 
 pub use limits::{DEFAULT_FORCE_MARGIN, ForceLimit, Limits, OutsideData, Status};
 pub use lwpr_baseline::{BASELINE_EPOCHS, LWPR_C_CUTOFF, LWPR_INIT_D, LWPR_INTERFACE_CUTOFF};
 pub use methods::{AxisModel, Method};
-pub use model_file::{FORMAT_VERSION, MAGIC};
+pub use model_file::{FORMAT_VERSION, MAGIC, MAX_POLICY_BYTES};
 pub use nearest::{AveragePath, Cursor, NearestMetric};
 pub use params::{
     Alignment, CheckedPolicyParams, LwprOptions, LwrOptions, MAX_EPOCHS, MAX_FIELDS, MethodParams,

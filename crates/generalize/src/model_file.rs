@@ -15,6 +15,8 @@ pub const MAGIC: [u8; 8] = *b"FGPOLICY";
 /// recorded with its options; 4: per-axis distance thresholds calibrated from the
 /// demonstrations, and a distance threshold in the limits that may be left to them).
 pub const FORMAT_VERSION: u16 = 4;
+/// The largest policy file read: 1 GiB.
+pub const MAX_POLICY_BYTES: u64 = 1 << 30;
 /// Header: magic (8), version (2, LE), method tag (1), payload length (8, LE),
 /// payload checksum (8, LE; FNV-1a 64).
 const HEADER: usize = 8 + 2 + 1 + 8 + 8;
@@ -65,10 +67,19 @@ impl TaskPolicy {
         })
     }
 
-    /// Loads a model file.
+    /// Loads a model file: at most [`MAX_POLICY_BYTES`], and a file that does not start
+    /// with [`MAGIC`] is not read past its first bytes.
     pub fn load(path: &Path) -> Result<Self> {
-        let bytes =
-            std::fs::read(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+        let bytes = motion::read_limited(
+            path,
+            MAX_POLICY_BYTES,
+            "a policy file",
+            motion::Expect::Magic(&MAGIC),
+        )
+        .map_err(|e| match e {
+            motion::Error::Io { path, source } => Error::Io { path, source },
+            other => Error::Motion(other),
+        })?;
         decode(&bytes).map_err(|reason| Error::ModelFile { path: Some(path.to_path_buf()), reason })
     }
 }

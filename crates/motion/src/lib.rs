@@ -17,6 +17,7 @@ mod causal;
 mod csvio;
 mod error;
 mod inspect;
+mod limits;
 mod output;
 mod resampling;
 mod savgol;
@@ -41,12 +42,13 @@ pub use inspect::{
     DataWarning, MOTIONLESS_FRACTION, OUTLIER_FENCE_SPANS, OUTLIER_QUANTILE, find_outliers,
     inspect_demonstrations, outlier_fence,
 };
+pub use limits::{Expect, MAX_BAG_BYTES, MAX_CSV_BYTES, read_limited, read_limited_from};
 pub use output::{TEMP_MARK, remove_pending_temporaries, write_all_atomic, write_atomic};
 pub use resampling::{
     DEFAULT_MAX_GAP_STEPS, GAP_WARNING_STEPS, MAX_RESAMPLED_SAMPLES, ResampleReport, Resampling,
     resample_table, resample_uniform,
 };
-pub use savgol::SavitzkyGolay;
+pub use savgol::{MAX_FILTER_WORK, SavitzkyGolay};
 pub use schema::{ColumnMap, Quantity, Schema, UNITS, Units, quantity_of};
 pub use trajectory::{
     Demonstration, DerivativeMode, MAX_MAGNITUDE, TIME_UNIFORMITY_TOLERANCE, Trajectory,
