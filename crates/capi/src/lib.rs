@@ -486,7 +486,6 @@ mod tests {
             b.fail(1, format_args!("partial"));
             panic!("boom at {}", 3)
         });
-        drop(out);
         assert_eq!(code, FG_ERR_PANIC);
         assert!(written(&buf).ends_with("boom at 3"), "{}", written(&buf));
     }
