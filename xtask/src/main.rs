@@ -1,8 +1,9 @@
 //! Project tasks: `cargo xtask reproduce-table1`, `cargo xtask refresh-docs-figures`,
 //! `cargo xtask fixtures [--check]`, `cargo xtask conditioning`, `cargo xtask plot-demos`,
-//! `cargo xtask bench-peers`.
+//! `cargo xtask bench-peers`, `cargo xtask capi`.
 
 mod bench_peers;
+mod capi;
 mod conditioning;
 mod fixtures;
 mod plot;
@@ -39,6 +40,8 @@ enum Command {
     PlotDemos,
     /// Time our DTW and LWPR beside dtaidistance and the reference LWPR library, side by side.
     BenchPeers(bench_peers::Args),
+    /// Build libforcegen (the C ABI) and write its pkg-config file, or install it under --prefix.
+    Capi(capi::Args),
 }
 
 /// The workspace root (the parent of this crate's directory).
@@ -59,6 +62,7 @@ fn main() -> ExitCode {
         Command::Conditioning => conditioning::run(),
         Command::PlotDemos => plot::run(),
         Command::BenchPeers(args) => bench_peers::run(args),
+        Command::Capi(args) => capi::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

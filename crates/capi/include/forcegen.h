@@ -207,8 +207,8 @@ void fg_step_state_free(fg_step_state *s);
  * m/s^2, one value per axis in policy order, `fg_policy_axes` values each) gives one
  * force (N) and one set of `FG_STATUS_*` bits per axis, written to `force` and `status`.
  * Exactly the force and status of `TaskPolicy::step` (the same arithmetic, bit for bit);
- * the force is always finite and within the policy's force limit. Does not allocate,
- * except to build an error's message.
+ * the force is always finite and within the policy's force limit. A successful step does not
+ * allocate (an error may, to describe itself).
  *
  * Returns `FG_OK`, or `FG_ERR_NULL` (any pointer but `err` NULL),
  * `FG_ERR_NON_FINITE_STATE`, `FG_ERR_MODEL`, `FG_ERR_OUTSIDE_DATA` (a strict policy

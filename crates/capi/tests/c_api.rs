@@ -313,11 +313,28 @@ fn pkg_config_flags_build_a_c_program() {
     .unwrap();
     let exe = dir.path().join("prog");
     let mut f = flags.clone();
-    f.push(format!("-Wl,-rpath,{}", libs.display()));
+    f.extend([format!("-Wl,-rpath,{}", libs.display()), "-Wall".into(), "-Werror".into()]);
     compile(&cc, &[prog], &f, &exe);
     let said = run(&mut Command::new(&exe));
     assert!(
         said.starts_with(&format!("{} {} /nonexistent", env!("CARGO_PKG_VERSION"), 1)),
         "{said}"
     );
+
+    // The README's step loop builds with those flags as it is written.
+    let readme = std::fs::read_to_string(crate_dir().join("README.md")).unwrap();
+    let snippet = readme.split("```c\n").nth(1).and_then(|r| r.split("```").next()).unwrap();
+    let prog = dir.path().join("readme.c");
+    std::fs::write(
+        &prog,
+        format!(
+            "{snippet}\nstatic void command(const double *f) {{ (void)f; }}\n\
+             int main(void) {{ const double x[1][2] = {{{{0.0, 0.0}}}};\n\
+             return run(\"/nonexistent\", 1, x, x, x, command) == 1 ? 0 : 1; }}\n"
+        ),
+    )
+    .unwrap();
+    let exe = dir.path().join("readme");
+    compile(&cc, &[prog], &f, &exe);
+    run(&mut Command::new(&exe));
 }
