@@ -5,7 +5,8 @@
 //! bit; the loop makes no allocation; the error contract of the C API and of the C++
 //! wrapper holds, under AddressSanitizer and UndefinedBehaviorSanitizer too.
 //!
-//! Without a C compiler the test says so and passes, unless `FORCEGEN_REQUIRE_CC` is set
+//! The test builds the libraries first (`cargo build -p forcegen-capi`). Without a C
+//! compiler it says so and passes, unless `FORCEGEN_REQUIRE_CC` is set
 //! (`.ci/run` sets it). With `FORCEGEN_CLI` naming a `forcegen` binary, `forcegen
 //! predict`'s own output is compared as well.
 
@@ -21,22 +22,26 @@ fn crate_dir() -> PathBuf {
 
 /// The folder of the built libraries: this test runs from `<target>/<profile>/deps`.
 fn lib_dir() -> PathBuf {
+    static BUILT: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    BUILT.get_or_init(build_libraries).clone()
+}
+
+/// `cargo test` builds no cdylib or staticlib: `cargo build -p forcegen-capi` (of this
+/// test's profile, into its target folder) builds them, or finds them up to date.
+fn build_libraries() -> PathBuf {
     let exe = std::env::current_exe().unwrap();
     let dir = exe.parent().and_then(Path::parent).unwrap().to_path_buf();
-    for lib in ["libforcegen.so", "libforcegen.a"] {
-        assert!(
-            dir.join(lib).exists(),
-            "{} is not built: `cargo build -p forcegen-capi` first",
-            dir.join(lib).display()
-        );
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let mut cmd = Command::new(cargo);
+    cmd.args(["build", "-p", "forcegen-capi", "--target-dir"]).arg(dir.parent().unwrap());
+    if dir.file_name().is_some_and(|n| n == "release") {
+        cmd.arg("--release");
     }
-    // `cargo test` does not build the C libraries: one older than the source is stale.
-    let modified = |p: &Path| std::fs::metadata(p).and_then(|m| m.modified()).unwrap();
-    assert!(
-        modified(&dir.join("libforcegen.so")) >= modified(&crate_dir().join("src/lib.rs")),
-        "{} is older than src/lib.rs: `cargo build -p forcegen-capi` again",
-        dir.join("libforcegen.so").display()
-    );
+    let o = cmd.output().unwrap();
+    assert!(o.status.success(), "{cmd:?} failed:\n{}", String::from_utf8_lossy(&o.stderr));
+    for lib in ["libforcegen.so", "libforcegen.a"] {
+        assert!(dir.join(lib).exists(), "{cmd:?} did not write {}", dir.join(lib).display());
+    }
     dir
 }
 
