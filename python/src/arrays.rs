@@ -1,6 +1,7 @@
-//! numpy arrays in and out. Inputs must be `float64`, C-contiguous (row-major) arrays, so
-//! the library reads them in place, without a copy; anything else is an
-//! [`InvalidInput`](crate::errors::InvalidInput) that says how to convert it. Outputs are
+//! numpy arrays in and out. Inputs that are `float64`, C-contiguous (row-major) arrays
+//! are read in place, without a copy; lists, strided views and other real dtypes are
+//! converted by numpy first; complex, string and object arrays are an
+//! [`InvalidInput`](crate::errors::InvalidInput) that says how to convert them. Outputs are
 //! built from the vectors the library returns, without a copy where their layout is
 //! already the array's.
 
@@ -10,6 +11,7 @@ use numpy::{
     PyReadonlyArrayDyn, PyUntypedArray, PyUntypedArrayMethods,
 };
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 use crate::errors::invalid;
 
@@ -20,34 +22,43 @@ pub(crate) struct Input<'py> {
 }
 
 impl<'py> Input<'py> {
-    /// Checks that `obj` is a float64, C-contiguous numpy array; `name` is the argument's
-    /// name in messages.
+    /// Reads `obj` as a float64, C-contiguous array; `name` is the argument's name in
+    /// messages. A float64 C-contiguous array is read in place; lists, strided views and
+    /// boolean, integer or other float arrays are converted by numpy
+    /// (`numpy.ascontiguousarray(obj, dtype=numpy.float64)`); other dtypes (complex,
+    /// strings, objects) are refused.
     pub(crate) fn new(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Self> {
         let py = obj.py();
-        let Ok(untyped) = obj.cast::<PyUntypedArray>() else {
+        let f64_dtype = numpy::dtype::<f64>(py);
+        let array = if obj.cast::<PyUntypedArray>().is_ok() {
+            obj.clone()
+        } else {
             let ty = obj.get_type().name().map(|n| n.to_string()).unwrap_or_else(|_| "?".into());
-            return Err(invalid(format!(
-                "`{name}` must be a numpy.ndarray of float64, not {ty}; convert it with \
-                 numpy.asarray({name}, dtype=numpy.float64)"
-            )));
+            py.import("numpy")?.call_method1("asarray", (obj,)).map_err(|e| {
+                invalid(format!(
+                    "`{name}` must be a numpy.ndarray of float64 or convertible to one, not \
+                     {ty} ({e})"
+                ))
+            })?
         };
+        let untyped = array
+            .cast::<PyUntypedArray>()
+            .map_err(|_| invalid(format!("`{name}` must be a numpy.ndarray of float64")))?;
         let dtype = untyped.dtype();
-        if !dtype.is_equiv_to(&numpy::dtype::<f64>(py)) {
+        let array = if dtype.is_equiv_to(&f64_dtype) && untyped.is_c_contiguous() {
+            array.clone()
+        } else if matches!(dtype.kind(), b'b' | b'i' | b'u' | b'f') {
+            let kwargs = PyDict::new(py);
+            kwargs.set_item("dtype", &f64_dtype)?;
+            py.import("numpy")?.call_method("ascontiguousarray", (&array,), Some(&kwargs))?
+        } else {
             return Err(invalid(format!(
                 "`{name}` has dtype {dtype}, float64 is required; convert it with \
                  {name}.astype(numpy.float64)"
             )));
-        }
-        if !untyped.is_c_contiguous() {
-            return Err(invalid(format!(
-                "`{name}` is not C-contiguous (a transposed or strided view, shape {:?}, \
-                 strides {:?}); pass numpy.ascontiguousarray({name})",
-                untyped.shape(),
-                untyped.strides()
-            )));
-        }
-        let typed = obj
-            .cast::<PyArrayDyn<f64>>()
+        };
+        let typed = array
+            .cast_into::<PyArrayDyn<f64>>()
             .map_err(|_| invalid(format!("`{name}` has dtype {dtype}, float64 is required")))?;
         let array = typed.try_readonly().map_err(|e| {
             invalid(format!("`{name}` cannot be read: {e} (is another call writing to it?)"))

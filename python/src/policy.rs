@@ -304,13 +304,16 @@ fn read_options(
     })
 }
 
+// The signatures show `max_gap`'s default as a literal (a path would show as `...`).
+const _: () = assert!(motion::DEFAULT_MAX_GAP_STEPS == 5.0);
+
 /// Reads a demonstration CSV (the CLI's schema and options: `columns` maps roles of the
 /// schema to columns of the file, `units` gives the units they were logged in, `rate`
 /// resamples onto a uniform grid).
 #[pyfunction]
 #[pyo3(signature = (
     path, *, derivatives="recompute", axes=None, columns=None, units=None, rate=None,
-    max_gap=motion::DEFAULT_MAX_GAP_STEPS, savgol_window=0.051, savgol_order=3
+    max_gap=5.0, savgol_window=0.051, savgol_order=3
 ))]
 #[allow(clippy::too_many_arguments)]
 fn read_demonstration(
@@ -335,7 +338,7 @@ fn read_demonstration(
 #[pyfunction]
 #[pyo3(signature = (
     path, *, derivatives="recompute", axes=None, columns=None, units=None, rate=None,
-    max_gap=motion::DEFAULT_MAX_GAP_STEPS, savgol_window=0.051, savgol_order=3
+    max_gap=5.0, savgol_window=0.051, savgol_order=3
 ))]
 #[allow(clippy::too_many_arguments)]
 fn read_trajectory(
@@ -504,8 +507,29 @@ impl PyPolicy {
         named(py, "ForceProfile", items)
     }
 
-    /// One control-loop step: `(force, model_force, distance, nearest, status)`, each
-    /// with one entry per axis.
+    /// One control-loop step at the measured state, as `forcegen predict` does per row.
+    ///
+    /// Parameters
+    /// ----------
+    /// x, v, a:
+    ///     Position (m), velocity (m/s) and acceleration (m/s²) of every axis, 1-D
+    ///     arrays of one entry per axis in the policy's axis order (lists and other
+    ///     numeric dtypes are converted to float64).
+    ///
+    /// Returns
+    /// -------
+    /// A `StepOutput` `(force, model_force, distance, nearest, status)`, one entry per
+    /// axis: the force to command (N, clamped to the limits, always finite), the
+    /// model's force before the clamp (N), the distance to the demonstrated data
+    /// (z-units), the index of the nearest point of the average demonstration, and the
+    /// `STATUS_*` bits.
+    ///
+    /// The nearest-point cursor advances from the previous step (`reset` forgets it).
+    ///
+    /// Raises
+    /// ------
+    /// InvalidInput: an array of the wrong length or with a non-finite value.
+    /// OutsideData: a query outside the data under strict limits.
     fn step<'py>(
         &mut self,
         py: Python<'py>,

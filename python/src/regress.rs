@@ -9,10 +9,12 @@ use forcegen::regress::{
 };
 use numpy::PyArray1;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyDictMethods};
+use pyo3::types::{PyBytes, PyDict, PyDictMethods, PyTuple};
+use serde::Serialize;
+use serde::de::DeserializeOwned;
 
 use crate::arrays::{Input, vector_out};
-use crate::errors::{OrRaise, invalid};
+use crate::errors::{ModelFileError, OrRaise, invalid};
 
 /// Predictions and, per row, whether a receptive field supports it.
 type PredictionsWithSupport<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<bool>>);
@@ -60,6 +62,57 @@ fn query<'a>(x: &'a Input<'_>, p: usize) -> PyResult<MatRef<'a, f64>> {
     Ok(m)
 }
 
+/// The first bytes of a pickled regressor: a tag, then the format's version and the
+/// model's kind, then the model in postcard (the library's model file encoding).
+const PICKLE_TAG: &[u8; 4] = b"FGRG";
+/// The version of the pickled regressors' bytes; a change of the layout bumps it.
+const PICKLE_VERSION: u8 = 1;
+
+/// A fitted model's pickle bytes (see [`PICKLE_TAG`]).
+fn model_bytes<'py, T: Serialize>(
+    py: Python<'py>,
+    kind: u8,
+    model: &T,
+) -> PyResult<Bound<'py, PyBytes>> {
+    let mut out = PICKLE_TAG.to_vec();
+    out.extend([PICKLE_VERSION, kind]);
+    let out = postcard::to_extend(model, out)
+        .map_err(|e| invalid(format!("the model cannot be encoded: {e}")))?;
+    Ok(PyBytes::new(py, &out))
+}
+
+/// A fitted model from its pickle bytes, checked (tag, version, kind, then the model's
+/// own validation on decoding).
+fn model_from_bytes<T: DeserializeOwned>(kind: u8, what: &str, data: &[u8]) -> PyResult<T> {
+    let Some(body) = data.strip_prefix(PICKLE_TAG.as_slice()) else {
+        return Err(ModelFileError::new_err(format!(
+            "not a pickled forcegen {what}: the bytes do not start with {PICKLE_TAG:?}"
+        )));
+    };
+    match body {
+        [PICKLE_VERSION, k, model @ ..] if *k == kind => postcard::from_bytes(model)
+            .map_err(|e| ModelFileError::new_err(format!("a pickled forcegen {what}: {e}"))),
+        [PICKLE_VERSION, k, ..] => Err(ModelFileError::new_err(format!(
+            "the bytes hold a model of kind {k}, not a {what} (kind {kind})"
+        ))),
+        [v, ..] => Err(ModelFileError::new_err(format!(
+            "a pickled forcegen {what} of format version {v}; this build reads version \
+             {PICKLE_VERSION}"
+        ))),
+        [] => Err(ModelFileError::new_err(format!("a pickled forcegen {what}: no data"))),
+    }
+}
+
+/// `(cls.from_bytes, (bytes,))`, what `pickle` calls to rebuild a model.
+fn reduce<'py>(
+    cls: Bound<'py, pyo3::types::PyType>,
+    bytes: Bound<'py, PyBytes>,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let py = cls.py();
+    let args = PyTuple::new(py, [bytes])?;
+    PyTuple::new(py, [cls.getattr("from_bytes")?, args.into_any()])
+}
+
 /// A fitted linear model (LR, Eqs. 2–4).
 #[pyclass(module = "forcegen._forcegen", name = "_LinearModel", frozen)]
 struct NativeLinear {
@@ -99,6 +152,23 @@ impl NativeLinear {
     #[getter]
     fn intercept(&self) -> f64 {
         self.model.intercept()
+    }
+
+    /// The pickle bytes (versioned, see `from_bytes`).
+    fn to_bytes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        model_bytes(py, 0, &self.model)
+    }
+
+    /// A model from `to_bytes`; anything else raises `ModelFileError`.
+    #[staticmethod]
+    fn from_bytes(data: &[u8]) -> PyResult<Self> {
+        Ok(Self { model: model_from_bytes(0, "LinearRegression", data)? })
+    }
+
+    /// Pickling goes through `to_bytes`.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let bytes = slf.borrow().to_bytes(slf.py())?;
+        reduce(slf.get_type(), bytes)
     }
 }
 
@@ -193,6 +263,23 @@ impl NativeLwr {
     #[getter]
     fn n_receptive_fields(&self) -> usize {
         self.model.n_receptive_fields()
+    }
+
+    /// The pickle bytes (versioned, see `from_bytes`).
+    fn to_bytes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        model_bytes(py, 1, &self.model)
+    }
+
+    /// A model from `to_bytes`; anything else raises `ModelFileError`.
+    #[staticmethod]
+    fn from_bytes(data: &[u8]) -> PyResult<Self> {
+        Ok(Self { model: model_from_bytes(1, "LWR", data)? })
+    }
+
+    /// Pickling goes through `to_bytes`.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let bytes = slf.borrow().to_bytes(slf.py())?;
+        reduce(slf.get_type(), bytes)
     }
 }
 
@@ -384,5 +471,22 @@ impl NativeLwpr {
     /// A copy of the model (for `copy.deepcopy` of a fitted estimator).
     fn copy(&self) -> Self {
         Self { model: self.model.clone() }
+    }
+
+    /// The pickle bytes (versioned, see `from_bytes`).
+    fn to_bytes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        model_bytes(py, 2, &self.model)
+    }
+
+    /// A model from `to_bytes`; anything else raises `ModelFileError`.
+    #[staticmethod]
+    fn from_bytes(data: &[u8]) -> PyResult<Self> {
+        Ok(Self { model: model_from_bytes(2, "LWPR", data)? })
+    }
+
+    /// Pickling goes through `to_bytes`.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let bytes = slf.borrow().to_bytes(slf.py())?;
+        reduce(slf.get_type(), bytes)
     }
 }

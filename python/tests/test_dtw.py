@@ -72,14 +72,11 @@ def test_agrees_with_dtaidistance():
 @pytest.mark.parametrize(
     "bad, words",
     [
-        (np.arange(10), "dtype int64"),
-        (np.zeros((10, 4))[:, 1], "not C-contiguous"),
-        (np.zeros((4, 10)).T, "not C-contiguous"),
+        (np.zeros(4, dtype=np.complex128), "dtype complex128"),
+        (np.array(["a", "b"]), "dtype <U1"),
         (np.array([0.0, np.nan, 1.0]), "non-finite value NaN in series `a` at row 1"),
         (np.zeros((3, 2, 2)), "1-D (n samples) or 2-D"),
-        ([0.0, 1.0], "numpy.ndarray of float64, not list"),
         (np.zeros(0), "empty"),
-        (np.zeros(5, dtype=np.float32), "dtype float32"),
     ],
 )
 def test_bad_inputs_raise_invalid_input(bad, words):
@@ -87,6 +84,24 @@ def test_bad_inputs_raise_invalid_input(bad, words):
         forcegen.dtw(bad, np.zeros(3))
     assert words in str(e.value)
     assert isinstance(e.value, ValueError)
+
+
+@pytest.mark.parametrize(
+    "given",
+    [
+        np.arange(10),
+        np.arange(10, dtype=np.float32),
+        list(range(10)),
+        np.ascontiguousarray(np.tile(np.arange(10.0), (4, 1)).T)[:, 1],
+        np.tile(np.arange(10.0), (4, 1))[1],
+        np.arange(20.0)[::2] / 2,
+    ],
+)
+def test_numeric_inputs_are_converted_by_numpy(given):
+    b = np.array([0.5, 3.0, 7.25])
+    want = forcegen.dtw(np.asarray(given, dtype=np.float64).copy(), b)
+    assert forcegen.dtw(given, b) == want
+    assert forcegen.dtw(given, list(b)) == want
 
 
 def test_bad_options():

@@ -122,10 +122,10 @@ def test_errors():
         bad[3, 1] = np.inf
         with pytest.raises(forcegen.InvalidInput, match="row 3, column 1"):
             est.fit(bad, y)
-        with pytest.raises(forcegen.InvalidInput, match="not C-contiguous"):
-            est.fit(np.asfortranarray(X), y)
-        with pytest.raises(forcegen.InvalidInput, match="dtype"):
-            est.fit(X.astype(np.float32), y)
+        with pytest.raises(forcegen.InvalidInput, match="2-D"):
+            est.fit(np.zeros((40, 2))[:, 0], y)  # a strided 1-D view: the ndim first
+        with pytest.raises(forcegen.InvalidInput, match="dtype complex128"):
+            est.fit(X.astype(np.complex128), y)
         est.fit(X, y)
         with pytest.raises(forcegen.InvalidInput, match="3 features"):
             est.predict(np.zeros((2, 3)))

@@ -1,12 +1,22 @@
 """The regressors LR, LWR and LWPR with scikit-learn's conventions: keyword
 hyperparameters with the Rust library's defaults, ``fit(X, y) -> self``, ``predict(X)``,
-``get_params`` / ``set_params``. ``X`` is a float64 C-order array of shape
-(n_samples, n_features), ``y`` a float64 array of shape (n_samples,)."""
+``score(X, y)`` (R²), ``get_params`` / ``set_params``, ``n_features_in_``. When
+scikit-learn is installed they are ``RegressorMixin`` + ``BaseEstimator`` subclasses (so
+its tags, ``clone``, ``cross_val_score``, ``GridSearchCV`` and ``Pipeline`` take them);
+scikit-learn is not required.
+
+``X`` is an array-like of shape (n_samples, n_features) and ``y`` of shape (n_samples,):
+lists, strided views and boolean, integer or float arrays are converted to float64 by
+numpy; a 1-D ``X`` is refused (reshape one feature with ``X.reshape(-1, 1)``), as in
+scikit-learn. Fitted models pickle through versioned bytes of the library's model
+encoding."""
 
 from __future__ import annotations
 
 import copy
 import inspect
+import numbers
+import warnings
 from typing import Any, Optional, Sequence, Union
 
 import numpy as np
@@ -14,10 +24,127 @@ import numpy as np
 from . import _forcegen
 from ._forcegen import InvalidInput, NotFittedError
 
+try:  # scikit-learn is optional
+    from sklearn.base import BaseEstimator as _Base
+    from sklearn.base import RegressorMixin as _Mixin
+    from sklearn.exceptions import DataConversionWarning as _ConversionWarning
+    from sklearn.exceptions import NotFittedError as _SkNotFitted
 
-class _Estimator:
+    class _NotFittedError(NotFittedError, _SkNotFitted):  # type: ignore[misc]
+        """forcegen's NotFittedError that is also scikit-learn's."""
+
+except ImportError:  # pragma: no cover - exercised where scikit-learn is absent
+
+    class _Base:  # type: ignore[no-redef]
+        pass
+
+    class _Mixin:  # type: ignore[no-redef]
+        pass
+
+    class _ConversionWarning(UserWarning):  # type: ignore[no-redef]
+        pass
+
+    _NotFittedError = NotFittedError  # type: ignore[misc]
+
+
+_U64_MAX = 2**64 - 1
+
+
+def _int_param(owner: str, name: str, value: Any, low: int, high: int) -> int:
+    """``value`` as an int within ``[low, high]``, else :class:`InvalidInput` naming it."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
+        raise InvalidInput(
+            f"invalid parameter `{name}` = {value!r} for {owner}: an integer from {low} "
+            f"to {high} is required"
+        )
+    if not low <= int(value) <= high:
+        raise InvalidInput(
+            f"invalid parameter `{name}` = {value!r} for {owner}: allowed range is "
+            f"{low} to {high}"
+        )
+    return int(value)
+
+
+def _float_param(owner: str, name: str, value: Any) -> float:
+    """``value`` as a float, else :class:`InvalidInput` naming it (the library checks
+    the range)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise InvalidInput(
+            f"invalid parameter `{name}` = {value!r} for {owner}: a real number is required"
+        )
+    return float(value)
+
+
+def _bool_param(owner: str, name: str, value: Any) -> bool:
+    if not isinstance(value, (bool, np.bool_)):
+        raise InvalidInput(
+            f"invalid parameter `{name}` = {value!r} for {owner}: True or False is required"
+        )
+    return bool(value)
+
+
+def _array(value: Any, name: str) -> np.ndarray:
+    """``value`` as a numpy array, converted to C-order float64 when its dtype is real;
+    other dtypes are left for the library's message."""
+    if value is None:
+        raise InvalidInput(f"`{name}` is None: an array is required")
+    if hasattr(value, "toarray") and hasattr(value, "format"):
+        raise InvalidInput(
+            f"`{name}` is a scipy sparse matrix; sparse input is not supported, pass "
+            f"{name}.toarray()"
+        )
+    a = np.asarray(value)
+    if a.dtype.kind == "O":
+        a = np.asarray(a, dtype=np.float64)  # numbers held as objects; numpy's TypeError else
+    if a.dtype.kind == "c":
+        raise InvalidInput(
+            f"Complex data not supported: `{name}` has dtype {a.dtype}, float64 is required"
+        )
+    if a.dtype.kind in "biuf" and not (a.dtype == np.float64 and a.flags.c_contiguous):
+        a = np.ascontiguousarray(a, dtype=np.float64)
+    return a
+
+
+def _matrix(X: Any) -> np.ndarray:
+    """``X`` as an (n_samples, n_features) array; the dimension is checked first."""
+    a = _array(X, "X")
+    if a.ndim != 2:
+        raise InvalidInput(
+            f"Expected 2D array, got {a.ndim}D array instead: `X` must be 2-D (n_samples, "
+            f"n_features), not shape {a.shape}; "
+            "Reshape your data either using X.reshape(-1, 1) if it has a single feature "
+            "or X.reshape(1, -1) if it holds a single sample"
+        )
+    if a.shape[1] == 0:
+        raise InvalidInput(
+            f"Found array with 0 feature(s) (shape={a.shape}) while a minimum of 1 is "
+            "required."
+        )
+    return a
+
+
+def _target(y: Any) -> np.ndarray:
+    """``y`` as an (n_samples,) array; a column vector is flattened with a warning."""
+    if y is None:
+        raise InvalidInput("this estimator requires y to be passed, but the target y is None")
+    a = _array(y, "y")
+    if a.ndim == 2 and a.shape[1] == 1:
+        warnings.warn(
+            "A column-vector y was passed when a 1d array was expected; it was "
+            "flattened with y.ravel()",
+            _ConversionWarning,
+            stacklevel=3,
+        )
+        a = a.ravel()
+    if a.ndim != 1:
+        raise InvalidInput(f"`y` must be 1-D (n_samples,), got shape {a.shape}")
+    return a
+
+
+class _Estimator(_Mixin, _Base):
     """get_params / set_params from the constructor's keyword arguments, as
-    scikit-learn's ``BaseEstimator`` (so ``sklearn.base.clone`` works)."""
+    scikit-learn's ``BaseEstimator`` (so ``sklearn.base.clone`` works), ``score`` and
+    the input checks shared by the regressors."""
 
     _model: Any = None
 
@@ -49,15 +176,61 @@ class _Estimator:
 
     def _fitted(self) -> Any:
         if self._model is None:
-            raise NotFittedError(
+            raise _NotFittedError(
                 f"this {type(self).__name__} is not fitted yet: call fit(X, y) first"
             )
         return self._model
 
     @property
     def n_features_in_(self) -> int:
-        """Number of features seen by ``fit``."""
-        return self._n_features
+        """Number of features seen by ``fit`` (absent before it)."""
+        try:
+            return self.__dict__["_n_features"]
+        except KeyError:
+            raise AttributeError(
+                f"{type(self).__name__} has no n_features_in_ before fit"
+            ) from None
+
+    def __sklearn_is_fitted__(self) -> bool:
+        return self._model is not None
+
+    def _train_data(self, X: Any, y: Any) -> "tuple[np.ndarray, np.ndarray]":
+        """Checked training data; at least two samples."""
+        Xa = _matrix(X)
+        ya = _target(y)
+        if Xa.shape[0] < 2:
+            raise InvalidInput(
+                f"{type(self).__name__} needs at least 2 samples, got n_samples = "
+                f"{Xa.shape[0]}"
+            )
+        return Xa, ya
+
+    def _query(self, X: Any) -> np.ndarray:
+        """A checked query matrix with the fitted number of features."""
+        model = self._fitted()
+        Xa = _matrix(X)
+        if Xa.shape[1] != self._n_features:
+            raise InvalidInput(
+                f"X has {Xa.shape[1]} features, but {type(self).__name__} is expecting "
+                f"{self._n_features} features as input"
+            )
+        return Xa
+
+    def score(self, X: Any, y: Any, sample_weight: Any = None) -> float:
+        """The coefficient of determination R² of ``predict(X)`` against ``y``, as
+        ``sklearn.metrics.r2_score`` (1.0 is a perfect fit; a constant ``y`` scores
+        1.0 when predicted exactly and 0.0 otherwise)."""
+        pred = np.asarray(self.predict(X), dtype=np.float64)
+        ya = _target(y)
+        if ya.shape != pred.shape:
+            raise InvalidInput(f"`y` has {ya.shape[0]} samples, `X` has {pred.shape[0]}")
+        w = np.ones_like(ya) if sample_weight is None else _array(sample_weight, "sample_weight")
+        mean = np.average(ya, weights=w)
+        ss_res = float(np.sum(w * (ya - pred) ** 2))
+        ss_tot = float(np.sum(w * (ya - mean) ** 2))
+        if ss_tot == 0.0:
+            return 1.0 if ss_res == 0.0 else 0.0
+        return 1.0 - ss_res / ss_tot
 
     def __deepcopy__(self, memo: "dict[int, Any]") -> "_Estimator":
         new = type(self)(**copy.deepcopy(self.get_params(), memo))
@@ -80,13 +253,14 @@ class LinearRegression(_Estimator):
     def fit(self, X: np.ndarray, y: np.ndarray) -> "LinearRegression":
         """Fits the model; needs more rows than features and inputs that are not
         collinear (a constant column is collinear with the intercept)."""
+        X, y = self._train_data(X, y)
         self._model = _forcegen._LinearModel.fit(X, y)
-        self._n_features = int(np.shape(X)[1])
+        self._n_features = int(X.shape[1])
         return self
 
     def predict(self, X: np.ndarray) -> np.ndarray:
         """Predictions for every row of ``X``, shape (n_samples,)."""
-        return self._fitted().predict(X)
+        return self._fitted().predict(self._query(X))
 
     @property
     def coef_(self) -> np.ndarray:
@@ -140,10 +314,16 @@ class LWR(_Estimator):
 
     def fit(self, X: np.ndarray, y: np.ndarray) -> "LWR":
         """Fits the receptive fields; fields with too few effective points are left out."""
-        self._model = _forcegen._LwrModel.fit(
-            X, y, self.fields, self.bandwidth, self.ridge, self.seed, self.odd, self.centres
-        )
-        self._n_features = int(np.shape(X)[1])
+        owner = "LWR"
+        fields = _int_param(owner, "fields", self.fields, 1, 10000)
+        bandwidth = _float_param(owner, "bandwidth", self.bandwidth)
+        ridge = _float_param(owner, "ridge", self.ridge)
+        seed = _int_param(owner, "seed", self.seed, 0, _U64_MAX)
+        odd = _bool_param(owner, "odd", self.odd)
+        centres = None if self.centres is None else _array(self.centres, "centres")
+        X, y = self._train_data(X, y)
+        self._model = _forcegen._LwrModel.fit(X, y, fields, bandwidth, ridge, seed, odd, centres)
+        self._n_features = int(X.shape[1])
         return self
 
     def predict(
@@ -152,7 +332,7 @@ class LWR(_Estimator):
         """Predictions for every row of ``X``; with ``return_support``, also a boolean
         array saying whether some receptive field is active at each row (where none is,
         the nearest centre's local model answers)."""
-        values, supported = self._fitted().predict(X)
+        values, supported = self._fitted().predict(self._query(X))
         return (values, supported) if return_support else values
 
     @property
@@ -220,24 +400,39 @@ class LWPR(_Estimator):
 
     def _params(self) -> "dict[str, Any]":
         p = self.get_params()
+        for name in ("max_fields", "epochs"):
+            p[name] = _int_param("LWPR", name, p[name], 1 if name == "max_fields" else 0, _U64_MAX)
+        p["seed"] = _int_param("LWPR", "seed", p["seed"], 0, _U64_MAX)
+        for name in ("diag_only", "update_d", "meta", "shuffle"):
+            p[name] = _bool_param("LWPR", name, p[name])
+        for name in (
+            "init_d", "init_alpha", "w_gen", "w_prune", "penalty", "meta_rate", "init_lambda",
+            "final_lambda", "tau_lambda", "init_s2", "add_threshold", "cutoff",
+        ):
+            p[name] = _float_param("LWPR", name, p[name])
         if p["norm_in"] is not None and not np.isscalar(p["norm_in"]):
             p["norm_in"] = [float(v) for v in p["norm_in"]]
         return p
 
     def fit(self, X: np.ndarray, y: np.ndarray) -> "LWPR":
         """Trains a new model for ``epochs`` passes over the rows."""
-        self._model = _forcegen._LwprModel.fit(X, y, self._params())
-        self._n_features = int(np.shape(X)[1])
+        params = self._params()
+        X, y = self._train_data(X, y)
+        self._model = _forcegen._LwprModel.fit(X, y, params)
+        self._n_features = int(X.shape[1])
         return self
 
     def partial_fit(self, X: np.ndarray, y: np.ndarray) -> "LWPR":
         """One pass of incremental updates over the rows of ``X`` in their order; starts
         an empty model on the first call."""
+        Xa = _matrix(X)
+        ya = _target(y)
         if self._model is None:
-            n = np.shape(X)[1] if np.ndim(X) == 2 else 0
-            self._model = _forcegen._LwprModel.empty(self._params(), n)
-            self._n_features = int(n)
-        self._model.train(X, y)
+            self._model = _forcegen._LwprModel.empty(self._params(), Xa.shape[1])
+            self._n_features = int(Xa.shape[1])
+        else:
+            Xa = self._query(Xa)
+        self._model.train(Xa, ya)
         return self
 
     def update(self, x: np.ndarray, y: float) -> "LWPR":
@@ -256,7 +451,7 @@ class LWPR(_Estimator):
         """Predictions for every row of ``X`` (0 where no receptive field is active);
         with ``return_confidence``, also the confidence bounds of the 2005 paper
         (Section 3.4; ``inf`` where no receptive field is active)."""
-        values, conf = self._fitted().predict(X, return_confidence)
+        values, conf = self._fitted().predict(self._query(X), return_confidence)
         return (values, conf) if return_confidence else values
 
     @property
