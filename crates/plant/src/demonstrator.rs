@@ -118,6 +118,7 @@ impl DemoSpec {
 
 /// The demonstrator's own parameters. `Default` is docs/plant.md#the-model (Demonstrator).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct DemonstratorParams {
     /// Half-width of the uniform relative mass error ε_M, 0.2.
     pub mass_error: f64,

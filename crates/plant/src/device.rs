@@ -10,6 +10,7 @@ use crate::sensors::{SensorParams, lowpass_gain};
 /// The admittance `M·ẍ + D·ẋ + K·x = f_net`, sampled at `dt`. `Default`: 40 kg,
 /// 30 N·s/m, 10 N/m, 1 ms, actor force limit 100 N.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct DeviceParams {
     /// Virtual mass M (kg).
     pub mass: f64,

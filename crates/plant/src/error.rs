@@ -89,3 +89,12 @@ pub(crate) fn non_negative(name: &'static str, value: f64) -> Result<()> {
         Err(invalid(name, value, "must be finite and >= 0"))
     }
 }
+
+/// `Ok` when `value` is finite and within [`lo`, `hi`].
+pub(crate) fn within(name: &'static str, value: f64, lo: f64, hi: f64) -> Result<()> {
+    if value.is_finite() && (lo..=hi).contains(&value) {
+        Ok(())
+    } else {
+        Err(invalid(name, value, &format!("must be finite and within [{lo}, {hi}]")))
+    }
+}

@@ -27,6 +27,7 @@
 
 mod acceptance;
 mod closed_loop;
+mod config;
 mod demonstrator;
 mod device;
 mod error;
@@ -45,11 +46,15 @@ pub use acceptance::{AcceptanceReport, Check, DemoSummary, acceptance};
 pub use closed_loop::{
     ClosedLoopRecording, FEEDBACK_BANDWIDTH_HZ, FEEDBACK_DAMPING_RATIO, FeedbackReference, PdGains,
 };
+pub use config::{PRESETS, PlantConfig};
 pub use demonstrator::{DemoSpec, DemonstratorParams, demo_seed, standard_demonstrations};
 pub use device::{DeviceParams, Diagnostics, LoopPoint, STABILITY_DEPTH_STEP, STABILITY_MAX_DEPTH};
 pub use error::{Error, Result};
 pub use fixtures::fixture_files;
-pub use medium::{Medium, Plasticine, PlasticineParams};
+pub use medium::{
+    DEPTH_GAIN_MAX, DEPTH_GAIN_MIN, DepthCoupling, Medium, Plasticine, PlasticineParams,
+    RATE_EXPONENT_MAX, RATE_EXPONENT_MIN, RateLaw,
+};
 pub use plant::{
     Channels, ExecOptions, ForceProfile, Plant, PlantParams, Recording, TruthChannels,
 };

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Result, non_negative, positive};
+use crate::error::{Result, non_negative, positive, within};
 use crate::{AXIS_N, AXIS_P};
 
 /// A model of the environment: the force it exerts on the tool.
@@ -18,6 +18,7 @@ pub trait Medium: Send + Sync {
 
 /// Parameters of the plasticine model, SI units. `Default` is the parameter table of the specification (docs/plant.md#the-model, Medium).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct PlasticineParams {
     /// Stress exponent n_s (stress ∝ rate^(1/n_s)); the difficulty setting, 7.
     pub n_s: f64,
@@ -45,6 +46,75 @@ pub struct PlasticineParams {
     pub v_eps: f64,
     /// Softplus width δ (m) of the contact, 0.05 mm.
     pub delta: f64,
+    /// The cutting law's own rate exponent (leading face, flanks and thrust, all at v_p),
+    /// or `None`: n_s, today's plasticine bit for bit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cutting_law: Option<RateLaw>,
+    /// The bearing law's own rate exponent (the normal capacities, at v_n), or `None`: n_s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bearing_law: Option<RateLaw>,
+    /// How the cutting resistances grow with depth, or `None`: today's law (the leading
+    /// face's N0·d + N1·d²/2w and the flanks' 2·t·d).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub depth_coupling: Option<DepthCoupling>,
+}
+
+/// Smallest rate exponent of a [`RateLaw`]: 1, a Newtonian (linear viscous) medium.
+pub const RATE_EXPONENT_MIN: f64 = 1.0;
+/// Largest rate exponent of a [`RateLaw`]: 9, nearer rate-independent than today's 7.
+pub const RATE_EXPONENT_MAX: f64 = 9.0;
+/// Smallest depth-coupling gain of a [`DepthCoupling`].
+pub const DEPTH_GAIN_MIN: f64 = 0.25;
+/// Largest depth-coupling gain of a [`DepthCoupling`].
+pub const DEPTH_GAIN_MAX: f64 = 2.0;
+
+/// A resistance's rate law with its own exponent n: the rate factor is
+/// `(v_m/v_ref)^(1/n_s) · (|v|ε/v_m)^(1/n)`, which equals today's factor
+/// `(|v|ε/v_ref)^(1/n_s)` at the match speed v_m. A changed exponent then changes how the
+/// force varies with speed, not its size at the demonstrations' speed (decision 0060).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RateLaw {
+    /// The exponent n (stress ∝ rate^(1/n)), within 1 (Newtonian) to 9.
+    pub exponent: f64,
+    /// The match speed v_m (m/s) at which the force is today's.
+    pub match_speed: f64,
+}
+
+impl RateLaw {
+    /// The cutting law with exponent `n`, matched at 20 mm/s (the stroke's speed).
+    pub fn cutting(exponent: f64) -> Self {
+        Self { exponent, match_speed: 20e-3 }
+    }
+
+    /// The bearing law with exponent `n`, matched at 10 mm/s (the plunge's speed).
+    pub fn bearing(exponent: f64) -> Self {
+        Self { exponent, match_speed: 10e-3 }
+    }
+
+    fn check(&self, exponent: &'static str, match_speed: &'static str) -> Result<()> {
+        within(exponent, self.exponent, RATE_EXPONENT_MIN, RATE_EXPONENT_MAX)?;
+        positive(match_speed, self.match_speed)
+    }
+}
+
+/// The cutting resistances' growth with depth: the depth d they are computed at becomes
+/// `gate · d_c · (d/d_c)^g` (gate = d/(d + δ), the contact's), so at the coupling depth
+/// d_c the force is today's and its slope ∂f/∂x_n is g times today's (decision 0060).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DepthCoupling {
+    /// The gain g on ∂f_p/∂x_n at the coupling depth, within 0.25 to 2.
+    pub gain: f64,
+    /// The coupling depth d_c (m) at which the force is unchanged.
+    pub depth: f64,
+}
+
+impl DepthCoupling {
+    /// Gain `g` at 10.5 mm, demonstration 2's depth (the middle of the three).
+    pub fn gain(gain: f64) -> Self {
+        Self { gain, depth: 10.5e-3 }
+    }
 }
 
 impl Default for PlasticineParams {
@@ -63,6 +133,9 @@ impl Default for PlasticineParams {
             l_p: 16e-3,
             v_eps: 0.5e-3,
             delta: 0.05e-3,
+            cutting_law: None,
+            bearing_law: None,
+            depth_coupling: None,
         }
     }
 }
@@ -83,9 +156,24 @@ impl PlasticineParams {
         positive("medium.l_p", self.l_p)?;
         positive("medium.v_eps", self.v_eps)?;
         positive("medium.delta", self.delta)?;
+        if let Some(law) = &self.cutting_law {
+            law.check("medium.cutting_law.exponent", "medium.cutting_law.match_speed")?;
+        }
+        if let Some(law) = &self.bearing_law {
+            law.check("medium.bearing_law.exponent", "medium.bearing_law.match_speed")?;
+        }
+        if let Some(c) = &self.depth_coupling {
+            within("medium.depth_coupling.gain", c.gain, DEPTH_GAIN_MIN, DEPTH_GAIN_MAX)?;
+            positive("medium.depth_coupling.depth", c.depth)?;
+        }
         Ok(())
     }
 }
+
+/// Index of the cutting law in `Plasticine::laws`.
+const CUTTING: usize = 0;
+/// Index of the bearing law in `Plasticine::laws`.
+const BEARING: usize = 1;
 
 /// The plasticine block of docs/plant.md#the-model (Medium): bearing under the tip (loading and withdrawal
 /// capacities), cutting on the leading face with a prow, adhesion on the flanks, and a
@@ -94,6 +182,8 @@ impl PlasticineParams {
 pub struct Plasticine {
     p: PlasticineParams,
     inv_n_s: f64,
+    /// Per law (cutting, bearing) with an exponent of its own: (1/n, (v_m/v_ref)^(1/n_s), v_m).
+    laws: [Option<(f64, f64, f64)>; 2],
     area: f64,
     perimeter: f64,
     bearing_shape: f64,
@@ -103,8 +193,15 @@ impl Plasticine {
     /// The model with checked parameters.
     pub fn new(p: PlasticineParams) -> Result<Self> {
         p.check()?;
+        let inv_n_s = 1.0 / p.n_s;
+        let law = |l: &Option<RateLaw>| {
+            l.as_ref().map(|l| {
+                (1.0 / l.exponent, libm::pow(l.match_speed / p.v_ref, inv_n_s), l.match_speed)
+            })
+        };
         Ok(Self {
-            inv_n_s: 1.0 / p.n_s,
+            laws: [law(&p.cutting_law), law(&p.bearing_law)],
+            inv_n_s,
             area: p.w * p.t,
             perimeter: 2.0 * (p.w + p.t),
             bearing_shape: 5.14 * (1.0 + 0.2 * p.t / p.w),
@@ -123,16 +220,24 @@ impl Plasticine {
         if r > 30.0 { u } else { self.p.delta * libm::log1p(libm::exp(r)) }
     }
 
-    /// Rate factor (|v|ε / v_ref)^(1/n_s) and |v|ε.
-    fn rate(&self, v: f64) -> (f64, f64) {
+    /// Rate factor (|v|ε / v_ref)^(1/n_s) and |v|ε of law `law` ([`CUTTING`] or
+    /// [`BEARING`]), or [`RateLaw`]'s factor when the law has an exponent of its own.
+    fn rate(&self, v: f64, law: usize) -> (f64, f64) {
         let speed = libm::sqrt(v * v + self.p.v_eps * self.p.v_eps);
-        (libm::pow(speed / self.p.v_ref, self.inv_n_s), speed)
+        match self.laws[law] {
+            None => (libm::pow(speed / self.p.v_ref, self.inv_n_s), speed),
+            Some((inv_n, at_match, v_m)) => (at_match * libm::pow(speed / v_m, inv_n), speed),
+        }
     }
 
     /// The cutting resistances at immersed depth `d` and groove distance `s`:
     /// (leading face F_L, flanks F_F), in N.
     fn cutting(&self, d: f64, s: f64, gate: f64) -> (f64, f64) {
         let p = &self.p;
+        let d = match &p.depth_coupling {
+            None => d,
+            Some(c) => gate * c.depth * libm::pow(d / c.depth, c.gain),
+        };
         let d_e = d * (1.0 + p.eta_h * (1.0 - libm::exp(-s / p.l_p)));
         let f_l = p.k_ref * p.w * (p.n0 * d_e + p.n1 * d_e * d_e / (2.0 * p.w));
         let f_f = gate * p.k_ref * p.alpha_a * (self.area + 2.0 * p.t * d);
@@ -154,10 +259,10 @@ impl Plasticine {
         let d = self.softplus(depth);
         let gate = d / (d + self.p.delta);
         let (c_plus, c_minus) = self.bearing(d, gate);
-        let (r0, _) = self.rate(0.0);
+        let (r0_n, _) = self.rate(0.0, BEARING);
+        let (r0_p, _) = self.rate(0.0, CUTTING);
         let (f_l, f_f) = self.cutting(d, f64::INFINITY, gate);
-        let scale = r0 / self.p.v_eps;
-        [0.5 * (c_plus + c_minus) * scale, (f_l + f_f) * scale]
+        [0.5 * (c_plus + c_minus) * (r0_n / self.p.v_eps), (f_l + f_f) * (r0_p / self.p.v_eps)]
     }
 }
 
@@ -171,8 +276,8 @@ impl Medium for Plasticine {
         let (vn, vp) = (v[AXIS_N], v[AXIS_P]);
         let c_n = c_minus + (c_plus - c_minus) * 0.5 * (1.0 + libm::tanh(vn / p.v_eps));
         let (f_l, f_f) = self.cutting(d, s, gate);
-        let (r_n, speed_n) = self.rate(vn);
-        let (r_p, speed_p) = self.rate(vp);
+        let (r_n, speed_n) = self.rate(vn, BEARING);
+        let (r_p, speed_p) = self.rate(vp, CUTTING);
         let f_n = c_n * r_n * vn / speed_n + p.kappa_t * f_l * r_p * (speed_p - p.v_eps) / speed_p;
         let f_p = (f_l + f_f) * r_p * vp / speed_p;
         let mut f = [0.0; 2];

@@ -9,6 +9,7 @@ use crate::error::{Result, non_negative, positive};
 
 /// Sensor parameters, SI units. `Default` is docs/plant.md#the-model (Sensors).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct SensorParams {
     /// Encoder quantum q_x (m), 1 µm.
     pub position_quantum: f64,
