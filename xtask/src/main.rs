@@ -1,8 +1,9 @@
-//! Project tasks: `cargo xtask reproduce-table1`, `cargo xtask refresh-docs-figures`,
+//! Project tasks: `cargo xtask reproduce-table1`, `cargo xtask claims-map`, `cargo xtask refresh-docs-figures`,
 //! `cargo xtask fixtures [--check]`, `cargo xtask conditioning`, `cargo xtask plot-demos`,
 //! `cargo xtask bench-peers`.
 
 mod bench_peers;
+mod claims_map;
 mod conditioning;
 mod fixtures;
 mod plot;
@@ -25,6 +26,9 @@ struct Cli {
 enum Command {
     /// Reproduce the paper's Table 1 and M1–M4 on the simulated plant (writes only under --out).
     ReproduceTable1(reproduce::Args),
+    /// Table 1 and every claim over a family of plants × K demonstration sets, and the
+    /// paper-nearest plant (writes only under --out).
+    ClaimsMap(claims_map::Args),
     /// Rewrite docs/figures/table1-TC1.svg, the figure docs/results.md shows.
     RefreshDocsFigures,
     /// Regenerate fixtures/ (the three demonstrations), or check them byte for byte.
@@ -54,6 +58,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::ReproduceTable1(args) => reproduce::run(args),
+        Command::ClaimsMap(args) => claims_map::run(args),
         Command::RefreshDocsFigures => reproduce::refresh_docs_figures(),
         Command::Fixtures { check } => fixtures::run(check),
         Command::Conditioning => conditioning::run(),

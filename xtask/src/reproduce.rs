@@ -30,6 +30,16 @@ fn command_output(cmd: &str, args: &[&str]) -> Option<String> {
     out.status.success().then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
 }
 
+/// The checkout's commit (with `-dirty` when tracked files changed) and `rustc --version`.
+pub fn commit_and_rustc() -> (String, String) {
+    let commit = command_output("git", &["rev-parse", "HEAD"]).unwrap_or_else(|| "unknown".into());
+    let dirty = command_output("git", &["status", "--porcelain", "--untracked-files=no"])
+        .is_some_and(|s| !s.is_empty());
+    let commit = if dirty { format!("{commit}-dirty") } else { commit };
+    let rustc = command_output("rustc", &["--version"]).unwrap_or_else(|| "unknown".into());
+    (commit, rustc)
+}
+
 /// Writes Table 1 as Markdown, CSV and JSON, and the figures (one SVG per case, the
 /// movements, the phases) in a `figures` folder, under `out` (created if missing), and
 /// nothing else.
@@ -62,11 +72,7 @@ pub fn run(args: Args) -> crate::TaskResult {
         SuiteConfig::new(args.fixtures.clone().unwrap_or_else(|| root.join("fixtures")));
     config.noisy_runs = args.seeds;
     config.demo_sets = args.demo_seeds;
-    let commit = command_output("git", &["rev-parse", "HEAD"]).unwrap_or_else(|| "unknown".into());
-    let dirty = command_output("git", &["status", "--porcelain", "--untracked-files=no"])
-        .is_some_and(|s| !s.is_empty());
-    let commit = if dirty { format!("{commit}-dirty") } else { commit };
-    let rustc = command_output("rustc", &["--version"]).unwrap_or_else(|| "unknown".into());
+    let (commit, rustc) = commit_and_rustc();
 
     let bar = std::io::stderr().is_terminal().then(|| {
         let b = indicatif::ProgressBar::new(u64::from(1 + args.demo_seeds));

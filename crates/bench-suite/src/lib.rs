@@ -18,6 +18,8 @@ pub mod closed_loop;
 pub mod diagnostics;
 mod error;
 pub mod figures;
+pub mod map;
+mod map_render;
 pub mod paper;
 pub mod render;
 pub mod report;

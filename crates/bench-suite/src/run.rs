@@ -127,7 +127,7 @@ pub fn load_fixtures(dir: &Path) -> Result<Vec<Fixture>> {
         .collect()
 }
 
-fn demonstration_from_csv(bytes: &[u8], source: &Path) -> Result<Demonstration> {
+pub(crate) fn demonstration_from_csv(bytes: &[u8], source: &Path) -> Result<Demonstration> {
     let table = Table::from_reader(bytes, source, true)?;
     let opts = ReadOptions { derivatives: DerivativeMode::Recompute, ..Default::default() };
     Ok(motion::demonstration_from_table(&table, &opts)?)
