@@ -39,10 +39,9 @@ pub fn run(args: Args) -> crate::TaskResult {
         args.presets.iter().map(|n| PlantConfig::preset(n)).collect::<Result<Vec<_>, _>>()?
     };
     if let Some(path) = &args.configs {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("{}: {e}", path.display()))?;
-        let more: Vec<PlantConfig> = serde_json::from_str(&text)
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let more: Vec<PlantConfig> =
+            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
         configurations.extend(more);
     }
     let map = MapConfig {

@@ -1,4 +1,5 @@
-//! One full case (fit every row, predict, execute), the fixtures set and the whole table.
+//! One full case (fit every row, predict, execute), the fixtures set, one cell of the
+//! claims map and the whole table.
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 
 use std::path::PathBuf;
@@ -25,6 +26,11 @@ fn bench(c: &mut Criterion) {
     group.bench_function("fixtures set, ideal sensors only (fit all rows, 7 cases)", |b| {
         b.iter(|| run_set(&plant, &config, 0, &raw, true, 0).unwrap())
     });
+    let near_newtonian = plant::PlantConfig::preset("near-newtonian").unwrap();
+    group.bench_function(
+        "one map cell: near-newtonian, set 1 (demonstrate, Table 1, claims)",
+        |b| b.iter(|| forcegen_bench_suite::map::map_cell(&config, &near_newtonian, 1).unwrap()),
+    );
     group.bench_function("whole table, 5 noisy runs", |b| {
         b.iter(|| reproduce(&config, "bench".into(), "bench".into(), |_| {}).unwrap())
     });

@@ -526,8 +526,7 @@ pub fn search_paper_nearest(
     let (score, mut params, table1) =
         best.ok_or_else(|| Error::Setup("no point of the search could be scored".into()))?;
     params.name = "paper-nearest".into();
-    let (default_score, default_table1) =
-        score_point(suite, &PlantConfig::default(), search.set)?;
+    let (default_score, default_table1) = score_point(suite, &PlantConfig::default(), search.set)?;
     Ok(PaperNearest {
         method: "grid",
         budget: points.len(),
@@ -668,4 +667,3 @@ pub fn claims_map(
         },
     })
 }
-

@@ -84,7 +84,15 @@ impl ClaimsMap {
             let failed: Vec<String> =
                 c.sets.iter().filter(|s| !s.accepted).map(|s| s.set.to_string()).collect();
             let failed = if failed.is_empty() { "none".to_string() } else { failed.join(", ") };
-            let _ = writeln!(s, "| {} | {} | {} of {}: {} |", c.name, escape(&differs), c.rejected, c.sets.len(), failed);
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} of {}: {} |",
+                c.name,
+                escape(&differs),
+                c.rejected,
+                c.sets.len(),
+                failed
+            );
         }
         s.push_str("\n## Claims: sets in which each holds (primary rows)\n\n| claim |");
         for c in &self.configurations {
@@ -210,7 +218,13 @@ impl ClaimsMap {
         }
         for (i, claim) in CLAIMS.iter().enumerate() {
             let y = top + ch * i as f64;
-            let _ = writeln!(s, "<text x=\"{}\" y=\"{}\" text-anchor=\"end\">{}</text>", left - 6.0, y + 16.0, claim.id);
+            let _ = writeln!(
+                s,
+                "<text x=\"{}\" y=\"{}\" text-anchor=\"end\">{}</text>",
+                left - 6.0,
+                y + 16.0,
+                claim.id
+            );
             for (j, c) in self.configurations.iter().enumerate() {
                 let x = left + cw * j as f64;
                 let (held, of) = self.held(claim.id, &c.name);
@@ -258,11 +272,20 @@ impl ClaimsMap {
             for (i, axis) in ["n", "p"].iter().enumerate() {
                 let y = top + ch * i as f64;
                 if j == 0 {
-                    let _ = writeln!(s, "<text x=\"{}\" y=\"{}\" text-anchor=\"end\">E_{axis}</text>", left - 6.0, y + 24.0);
+                    let _ = writeln!(
+                        s,
+                        "<text x=\"{}\" y=\"{}\" text-anchor=\"end\">E_{axis}</text>",
+                        left - 6.0,
+                        y + 24.0
+                    );
                 }
-                let pick = self.methods.iter().find(|m| m.configuration == c.name && m.axis == *axis);
+                let pick =
+                    self.methods.iter().find(|m| m.configuration == c.name && m.axis == *axis);
                 let (method, median) = pick.map_or(("", f64::NAN), |m| {
-                    (m.method, m.medians.iter().find(|(r, _)| *r == m.method).map_or(f64::NAN, |v| v.1))
+                    (
+                        m.method,
+                        m.medians.iter().find(|(r, _)| *r == m.method).map_or(f64::NAN, |v| v.1),
+                    )
                 });
                 let x0 = left + cw * j as f64;
                 let _ = writeln!(

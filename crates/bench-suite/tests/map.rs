@@ -72,7 +72,8 @@ fn the_oracle_stays_at_rounding_level_in_every_configuration() {
         let plant = config.plant().unwrap();
         let (demos, _) = demonstration_set(&plant, &config, 0).unwrap();
         let reference = &demos[2];
-        let x: Vec<Vec<f64>> = (0..2).map(|i| reference.trajectory().position(i).to_vec()).collect();
+        let x: Vec<Vec<f64>> =
+            (0..2).map(|i| reference.trajectory().position(i).to_vec()).collect();
         for case in CASES {
             let d = desired_trajectory(case, reference.axes(), reference.t(), &x, &savgol).unwrap();
             let run = plant.execute(&plant.oracle_discrete(&d).unwrap(), &ideal).unwrap();
