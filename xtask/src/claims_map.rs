@@ -12,7 +12,7 @@ use plant::PlantConfig;
 /// Arguments of `claims-map`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Output folder for map.json, map.md, map.svg and methods.svg (nothing else is written).
+    /// Output folder for the map as JSON, Markdown and two SVG figures (nothing else is written).
     #[arg(long, default_value = "results/map")]
     pub out: PathBuf,
     /// Demonstration sets per configuration, K (set j uses seeds 20150 + 100·j + index).

@@ -1,4 +1,4 @@
-//! The claims map as text and figures: `map.json`, `map.md`, `map.svg` (claims ×
+//! The claims map as text and figures: `results/map/map.{json,md}`, `map.svg` (claims ×
 //! configurations) and `methods.svg` (which method to pick per configuration and axis).
 //! The SVG is written directly (rectangles and text), in a fixed order, so two runs give
 //! the same bytes.
