@@ -316,7 +316,7 @@ fn push_field(s: &mut String, field: &str) {
 const PLAIN_UP_TO: usize = 100;
 
 /// Appends `v` in Rust's shortest round-trip form: plain decimal (`0.00125`, `-3.5`)
-/// unless that is longer than [`PLAIN_UP_TO`] characters and the exponent form is
+/// unless that is longer than 100 characters and the exponent form is
 /// shorter (`1e-300`, not 302 characters; `2.5e100`). Both parse back to the same `f64`.
 pub fn push_number(s: &mut String, v: f64) {
     use std::fmt::Write as _;

@@ -22,7 +22,7 @@ fn the_fixtures_have_no_outlier_on_any_channel() {
         let w = find_outliers(&demos, &ALL);
         assert!(w.is_empty(), "{mode}: {w:?}");
         // How close the extremes come to the fence, in spans of the quantiles (printed
-        // with --nocapture; docs/decisions/0068 quotes them).
+        // with --nocapture; docs/decisions/0068-outlier-fence.md quotes them).
         for i in 0..2 {
             for q in ALL {
                 let pooled: Vec<f64> = demos

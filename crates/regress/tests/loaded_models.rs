@@ -113,9 +113,9 @@ fn lwpr_with_short_arrays_or_an_indefinite_metric_is_refused() {
         .unwrap_err();
         assert!(e.to_string().contains(&format!("{key}: ")), "{key}: {e}");
     }
-    // D = [[1, 2], [2, 1]] is symmetric but indefinite.
+    // D = [[1, 2], [2, 1]] is symmetric but indefinite, so no factor M gives it as MᵀM.
     let e = edit(&|rf| rf["d"] = serde_json::json!([1.0, 2.0, 2.0, 1.0])).unwrap_err();
-    assert!(e.to_string().contains("positive definite"), "{e}");
+    assert!(e.to_string().contains("d[0][0] = 1 is not the metric of its factor m"), "{e}");
     let e = edit(&|rf| rf["n_reg"] = serde_json::json!(0)).unwrap_err();
     assert!(e.to_string().contains("projections"), "{e}");
     let mut v = value.clone();
