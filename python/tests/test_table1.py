@@ -7,7 +7,7 @@ import forcegen
 
 def test_reproduce_table1_is_the_xtasks(tmp_path):
     report = forcegen.reproduce_table1(tmp_path / "out", seeds=0)
-    assert report["schema"] == "forcegen-table1/2"
+    assert report["schema"] == "forcegen-table1/3"
     cases = {r["case"] for r in report["records"]}
     assert {"TC1", "TC2", "TC3"} <= cases
     written = json.loads((tmp_path / "out" / "table1.json").read_text())

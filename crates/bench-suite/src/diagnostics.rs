@@ -5,6 +5,7 @@
 
 use serde::Serialize;
 
+use crate::difference_span::DifferenceSpan;
 use crate::error::{Error, Result};
 
 /// The phases of a desired trajectory, in time order.
@@ -159,6 +160,10 @@ pub struct AxisDiagnostics {
     pub clamped: Vec<Span>,
     /// Every input that left the demonstrated range, in input order.
     pub out_of_range: Vec<Excursion>,
+    /// DLWR rows: how much of each query offset `s′ − s_min` lies outside the span of the
+    /// differences Δπ was fitted on, and where Δπ had no support.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub difference_span: Option<DifferenceSpan>,
 }
 
 /// The diagnostics of one (case, row).

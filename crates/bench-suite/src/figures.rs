@@ -23,6 +23,8 @@ fn colour(row: Row) -> RGBColor {
         Row::LwprOtherCutoff => RGBColor(250, 150, 150),
         Row::DlwrOtherEq12 => RGBColor(250, 200, 120),
         Row::Rfwr => RGBColor(120, 40, 40),
+        Row::DlwrStandardizedEq9 => RGBColor(200, 120, 40),
+        Row::GwdlStandardizedEq9 => RGBColor(230, 140, 230),
     }
 }
 
@@ -66,8 +68,7 @@ pub fn case_figure(set: &SetResult, case_index: usize) -> Result<String> {
         let panels = root.split_evenly((2, 2));
         let desired = &set.desired[case_index];
         let t: Vec<f64> = desired.t().to_vec();
-        // The RFWR row is in the tables only: the figures keep the rows they had.
-        let cells: Vec<_> = set.cells[case_index].iter().filter(|c| c.row != Row::Rfwr).collect();
+        let cells: Vec<_> = set.cells[case_index].iter().filter(|c| c.row.in_figures()).collect();
         for (k, panel) in panels.iter().enumerate() {
             let axis = k % 2;
             let is_force = k < 2;
@@ -262,8 +263,7 @@ pub fn phases_figure(set: &SetResult) -> Result<String> {
         .iter()
         .copied()
         .filter(|r| r.is_paper_method() || r.sensitivity_of().is_some())
-        // The RFWR row is in the tables only: the figure keeps the rows it had.
-        .filter(|r| *r != Row::Rfwr)
+        .filter(|r| r.in_figures())
         .collect();
     let floor = 1e-10;
     let mut svg = String::new();

@@ -16,6 +16,7 @@ pub mod cases;
 pub mod claims;
 pub mod closed_loop;
 pub mod diagnostics;
+pub mod difference_span;
 mod error;
 pub mod figures;
 pub mod map;

@@ -487,10 +487,19 @@ fn score_point(
     let (demos, report) = demonstration_set(&plant, config, set)?;
     let cases: Vec<TestCase> =
         ["TC1", "TC2", "TC3"].iter().filter_map(|n| case(n)).cloned().collect();
-    let result = run_cases(&plant, suite, set, &demos, report.passed(), 0, &cases)?;
+    // The score reads the paper's four columns only: the other rows and the
+    // ORACLE-until-stroke executions would not change it.
+    let scored = suite.only(&[Row::Lwr, Row::Dlwr, Row::Lwpr, Row::Gwdl]);
+    let result = run_cases(&plant, &scored, set, &demos, report.passed(), 0, &cases)?;
     let outcome = outcome_of(config, set, &report, &result);
     let cells = nearest_cells(&outcome.cells);
     Ok((paper_score(&cells), cells))
+}
+
+/// How many cells or points run side by side between two progress reports: enough to
+/// keep every thread busy while one cell's serial parts run.
+fn batch_size() -> usize {
+    2 * rayon::current_num_threads()
 }
 
 /// Runs the search: every grid point, the lowest score wins (the first on a tie).
@@ -502,9 +511,25 @@ pub fn search_paper_nearest(
     let points = search.points();
     let mut evaluated = Vec::with_capacity(points.len());
     let mut best: Option<(f64, PlantConfig, Vec<NearestCell>)> = None;
-    for p in &points {
-        let config = SearchConfig::configuration(*p);
-        let (score, refused) = match score_point(suite, &config, search.set) {
+    // Points are scored side by side, a batch at a time so that progress is reported
+    // from this thread; the winner is chosen in point order, as if one by one.
+    let mut scored = Vec::with_capacity(points.len());
+    for batch in points.chunks(batch_size()) {
+        let results: Vec<_> = batch
+            .par_iter()
+            .map(|p| {
+                let config = SearchConfig::configuration(*p);
+                let result = score_point(suite, &config, search.set);
+                (config, result)
+            })
+            .collect();
+        for r in results {
+            scored.push(r);
+            progress();
+        }
+    }
+    for (p, (config, result)) in points.iter().zip(scored) {
+        let (score, refused) = match result {
             Ok((score, cells)) => {
                 if score.is_finite() && best.as_ref().is_none_or(|b| score < b.0) {
                     best = Some((score, config.clone(), cells));
@@ -521,7 +546,6 @@ pub fn search_paper_nearest(
             score,
             refused,
         });
-        progress();
     }
     let (score, mut params, table1) =
         best.ok_or_else(|| Error::Setup("no point of the search could be scored".into()))?;
@@ -581,12 +605,22 @@ pub fn claims_map(
     let mut cells = Vec::new();
     let mut claims = Vec::new();
     let mut methods = Vec::new();
-    for config in &configurations_run {
-        let mut outcomes = Vec::with_capacity(k);
-        for set in 0..map.sets {
-            outcomes.push(map_cell(&map.suite, config, set)?);
+    // Every (configuration, set) cell side by side, a batch at a time; results in order.
+    let jobs: Vec<(usize, u32)> =
+        (0..configurations_run.len()).flat_map(|c| (0..map.sets).map(move |s| (c, s))).collect();
+    let mut outcomes_of: Vec<Vec<SetOutcome>> =
+        configurations_run.iter().map(|_| Vec::with_capacity(k)).collect();
+    for batch in jobs.chunks(batch_size()) {
+        let results: Vec<Result<SetOutcome>> = batch
+            .par_iter()
+            .map(|&(c, set)| map_cell(&map.suite, &configurations_run[c], set))
+            .collect();
+        for (&(c, _), r) in batch.iter().zip(results) {
+            outcomes_of[c].push(r?);
             tick(&mut progress);
         }
+    }
+    for (config, outcomes) in configurations_run.iter().zip(outcomes_of) {
         let sets: Vec<MapSet> = outcomes.iter().map(|o| o.set.clone()).collect();
         configurations.push(MapConfiguration {
             name: config.name.clone(),

@@ -60,9 +60,28 @@ fn axis_line(name: &str, a: &AxisDiagnostics) -> String {
             .collect::<Vec<_>>()
             .join("; ")
     };
+    let span = a.difference_span.as_ref().map_or(String::new(), |d| {
+        let ranks: Vec<String> = d
+            .rank_counts
+            .iter()
+            .enumerate()
+            .filter(|(_, n)| **n > 0)
+            .map(|(r, n)| format!("rank {r} at {n}"))
+            .collect();
+        format!(
+            "; Δπ: differences at s_min's index of {} over p = {} inputs, median share of the \
+             offset outside their span {}, {} of {} queries mostly outside, {} without Δπ support",
+            ranks.join(", "),
+            d.inputs,
+            fixed(d.median_share_outside, 3),
+            d.mostly_outside,
+            d.queries,
+            d.dpi_no_support
+        )
+    });
     format!(
         "  - {name}: E by phase {}; error at stroke start {} mm; no support: {}; clamped: {}; \
-         inputs outside the demonstrated range: {oor}\n",
+         inputs outside the demonstrated range: {oor}{span}\n",
         parts.join(", "),
         fixed(a.error_at_stroke_start_mm, 3),
         spans_text(&a.no_support),
@@ -170,9 +189,17 @@ impl Report {
              - Eq. 12, DLWR's first term: LWR weights at {} in the DLWR column \
              (docs/decisions/0021-eq12-weights.md), at {} in the sensitivity row; GWDL's Eq. 10 \
              has no weights and one reading\n\
+             - Eq. 9, the nearest point s_min: distance in {} units in the DLWR and GWDL \
+             columns (docs/decisions/0076-eq9-distance-units.md), in {} units in their \
+             sensitivity rows\n\
              - RFWR row: receptive field weighted regression with a fixed metric in place of \
              LWPR, everything else of the LWPR column kept (docs/methods.md, RFWR)\n",
-            c.lwpr_cutoff, c.lwpr_sensitivity_cutoff, c.eq12_weights, c.eq12_sensitivity_weights
+            c.lwpr_cutoff,
+            c.lwpr_sensitivity_cutoff,
+            c.eq12_weights,
+            c.eq12_sensitivity_weights,
+            c.eq9_distance,
+            c.eq9_sensitivity_distance
         )
     }
 
@@ -453,11 +480,13 @@ impl Report {
             s.push_str(&format!("- fixture {name}: sha256 {sha}\n"));
         }
         s.push_str(&format!(
-            "- LWPR prediction cutoff {} (sensitivity row {}); Eq. 12 weights at {} (sensitivity row {})\n",
+            "- LWPR prediction cutoff {} (sensitivity row {}); Eq. 12 weights at {} (sensitivity row {}); Eq. 9 distance in {} units (sensitivity rows {})\n",
             self.choices.lwpr_cutoff,
             self.choices.lwpr_sensitivity_cutoff,
             self.choices.eq12_weights,
-            self.choices.eq12_sensitivity_weights
+            self.choices.eq12_sensitivity_weights,
+            self.choices.eq9_distance,
+            self.choices.eq9_sensitivity_distance
         ));
         s.push_str(&format!(
             "- seeds: demonstrations {:?}; executions {:?}\n- every hyperparameter and plant parameter: see `table1.json` (`provenance.config`)\n",

@@ -188,6 +188,10 @@ pub struct Choices {
     pub eq12_weights: &'static str,
     /// The reading of the DLWR sensitivity row.
     pub eq12_sensitivity_weights: &'static str,
+    /// The units of Eq. 9's distance in the DLWR and GWDL columns (decision 0076).
+    pub eq9_distance: String,
+    /// The units in their Eq. 9 sensitivity rows.
+    pub eq9_sensitivity_distance: String,
 }
 
 /// The phases of one case's desired trajectory.
@@ -308,7 +312,7 @@ pub struct Report {
 }
 
 /// The JSON schema identifier.
-pub const SCHEMA: &str = "forcegen-table1/2";
+pub const SCHEMA: &str = "forcegen-table1/3";
 
 /// A set's ideal-sensor figures as a claim table, optionally with a sensitivity row in
 /// place of the paper column it varies.
@@ -455,6 +459,12 @@ pub fn build_report(
             lwpr_sensitivity_cutoff: config.lwpr_cutoff(Row::LwprOtherCutoff).unwrap_or(f64::NAN),
             eq12_weights: config.eq12.name(),
             eq12_sensitivity_weights: config.eq12_sensitivity.name(),
+            eq9_distance: config
+                .nearest_metric(Row::Dlwr)
+                .map_or_else(String::new, |m| m.to_string()),
+            eq9_sensitivity_distance: config
+                .nearest_metric(Row::DlwrStandardizedEq9)
+                .map_or_else(String::new, |m| m.to_string()),
         },
         phases: main
             .cases

@@ -1,4 +1,4 @@
-//! The rows of the table: the paper's four methods, three reference rows, two
+//! The rows of the table: the paper's four methods, three reference rows, four
 //! sensitivity rows that vary one recorded choice of a paper method, and one that swaps
 //! LWPR's learner for its predecessor RFWR.
 
@@ -31,10 +31,16 @@ pub enum Row {
     /// (sensitivity row of [`Row::Lwpr`]; fitted by `rfwr_row`, not by a
     /// `generalize::Method`).
     Rfwr,
+    /// DLWR with Eq. 9's distance in z-units of the training inputs instead of raw units
+    /// (sensitivity row of [`Row::Dlwr`], decision 0076).
+    DlwrStandardizedEq9,
+    /// GWDL with Eq. 9's distance in z-units (sensitivity row of [`Row::Gwdl`], decision
+    /// 0076).
+    GwdlStandardizedEq9,
 }
 
 /// Every row, in table order.
-pub const ROWS: [Row; 10] = [
+pub const ROWS: [Row; 12] = [
     Row::Lwr,
     Row::Dlwr,
     Row::Lwpr,
@@ -45,6 +51,8 @@ pub const ROWS: [Row; 10] = [
     Row::LwprOtherCutoff,
     Row::DlwrOtherEq12,
     Row::Rfwr,
+    Row::DlwrStandardizedEq9,
+    Row::GwdlStandardizedEq9,
 ];
 
 impl Row {
@@ -61,6 +69,8 @@ impl Row {
             Row::LwprOtherCutoff => "LWPR-cutoff-0.001",
             Row::DlwrOtherEq12 => "DLWR-Eq12-at-query",
             Row::Rfwr => "RFWR",
+            Row::DlwrStandardizedEq9 => "DLWR-Eq9-standardized",
+            Row::GwdlStandardizedEq9 => "GWDL-Eq9-standardized",
         }
     }
 
@@ -68,9 +78,9 @@ impl Row {
     pub fn method(self) -> Option<Method> {
         match self {
             Row::Lwr => Some(Method::Lwr),
-            Row::Dlwr | Row::DlwrOtherEq12 => Some(Method::Dlwr),
+            Row::Dlwr | Row::DlwrOtherEq12 | Row::DlwrStandardizedEq9 => Some(Method::Dlwr),
             Row::Lwpr | Row::LwprOtherCutoff => Some(Method::Lwpr),
-            Row::Gwdl => Some(Method::Gwdl),
+            Row::Gwdl | Row::GwdlStandardizedEq9 => Some(Method::Gwdl),
             Row::Lr => Some(Method::Lr),
             Row::Oracle | Row::Replay | Row::Rfwr => None,
         }
@@ -85,13 +95,34 @@ impl Row {
     pub fn sensitivity_of(self) -> Option<Row> {
         match self {
             Row::LwprOtherCutoff | Row::Rfwr => Some(Row::Lwpr),
-            Row::DlwrOtherEq12 => Some(Row::Dlwr),
+            Row::DlwrOtherEq12 | Row::DlwrStandardizedEq9 => Some(Row::Dlwr),
+            Row::GwdlStandardizedEq9 => Some(Row::Gwdl),
             _ => None,
         }
     }
 
-    /// Whether the row has a fit of its own (the Eq. 12 row reuses DLWR's).
+    /// Whether the row has a fit of its own (the Eq. 12 row reuses DLWR's; the Eq. 9 rows
+    /// search their own average paths, so they are fitted with their metric).
     pub fn has_own_fit(self) -> bool {
         self.method().is_some() && self != Row::DlwrOtherEq12
+    }
+}
+
+impl Row {
+    /// Eq. 9's distance units in the row's fit: z-units in the Eq. 9 sensitivity rows,
+    /// raw units (the paper's reading, decision 0076) everywhere else.
+    pub fn nearest_metric(self) -> generalize::NearestMetric {
+        match self {
+            Row::DlwrStandardizedEq9 | Row::GwdlStandardizedEq9 => {
+                generalize::NearestMetric::Standardized
+            }
+            _ => generalize::NearestMetric::Raw,
+        }
+    }
+
+    /// Whether the figures draw the row. The rows added after the figures (RFWR, the Eq. 9
+    /// rows) are in the tables only, so that a figure keeps a readable number of curves.
+    pub fn in_figures(self) -> bool {
+        !matches!(self, Row::Rfwr | Row::DlwrStandardizedEq9 | Row::GwdlStandardizedEq9)
     }
 }

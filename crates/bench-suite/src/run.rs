@@ -11,6 +11,7 @@ use serde::Serialize;
 
 use crate::cases::{CASES, TestCase, desired_trajectory};
 use crate::diagnostics::{AxisDiagnostics, Diagnostics, Excursion, Phases, phase_errors, spans};
+use crate::difference_span::{DifferenceSpan, difference_span};
 use crate::error::{Error, Result};
 use crate::rows::{ROWS, Row};
 use crate::score::{Forces, Scores, score};
@@ -46,6 +47,15 @@ pub struct SuiteConfig {
     pub eq12_sensitivity: Eq12Weights,
     /// The Savitzky–Golay fit of the desired trajectories.
     pub savgol: SavitzkyGolay,
+    /// The rows to run (every one of [`ROWS`] by default; always run in [`ROWS`] order).
+    /// The paper-nearest search runs only the rows it scores. Not part of the report:
+    /// the report's rows are its records.
+    #[serde(skip)]
+    pub rows: Vec<Row>,
+    /// Whether each (case, row) is also executed with the ORACLE's force until the stroke
+    /// starts (`Diagnostics::oracle_until_stroke`; NaN when off). Needs the ORACLE row.
+    #[serde(skip)]
+    pub oracle_until_stroke: bool,
 }
 
 impl SuiteConfig {
@@ -56,6 +66,11 @@ impl SuiteConfig {
             generalize::MethodParams::Lwpr(o) => Some(o.cutoff),
             _ => None,
         })
+    }
+
+    /// The units of Eq. 9's distance in `row`'s fit, if the row is fitted.
+    pub fn nearest_metric(&self, row: Row) -> Option<generalize::NearestMetric> {
+        self.fits.iter().find(|(r, _)| *r == row).map(|(_, t)| t.nearest)
     }
 
     /// The documented defaults: 5 noisy runs, no demonstration sweep, default plant and
@@ -75,7 +90,8 @@ impl SuiteConfig {
                     ),
                     m => m.into(),
                 };
-                Some((*r, generalize::PolicyParams::new(method).training().clone()))
+                let params = generalize::PolicyParams::new(method).nearest(r.nearest_metric());
+                Some((*r, params.training().clone()))
             })
             .collect();
         let plant = PlantParams::default();
@@ -91,7 +107,20 @@ impl SuiteConfig {
             eq12: Eq12Weights::AtNearest,
             eq12_sensitivity: Eq12Weights::AtQuery,
             savgol: SavitzkyGolay::default(),
+            rows: ROWS.to_vec(),
+            oracle_until_stroke: true,
         }
+    }
+
+    /// The same configuration running only `rows` (in [`ROWS`] order) and without the
+    /// ORACLE-until-stroke executions: what scoring the paper's cells needs.
+    pub fn only(&self, rows: &[Row]) -> Self {
+        Self { rows: rows.to_vec(), oracle_until_stroke: false, ..self.clone() }
+    }
+
+    /// Whether the configuration runs `row`.
+    pub fn runs(&self, row: Row) -> bool {
+        self.rows.contains(&row)
     }
 }
 
@@ -331,6 +360,17 @@ pub(crate) fn run_prepared(
     prepared: Prepared,
 ) -> Result<SetResult> {
     let Prepared { cases, desired, phases, aligned } = prepared;
+    let rows: Vec<Row> = ROWS.iter().copied().filter(|r| config.runs(*r)).collect();
+    if config.oracle_until_stroke && !config.runs(Row::Oracle) {
+        return Err(Error::Setup(
+            "the ORACLE-until-stroke executions need the ORACLE row to be run".into(),
+        ));
+    }
+    // The fits the rows read: their own, or for a sensitivity row without one its column's.
+    let fit_row =
+        |row: Row| if row.has_own_fit() { row } else { row.sensitivity_of().unwrap_or(row) };
+    let fits: Vec<&(Row, generalize::TrainingParams)> =
+        config.fits.iter().filter(|(r, _)| rows.iter().any(|w| fit_row(*w) == *r)).collect();
     let reference = raw
         .get(REFERENCE_DEMO)
         .ok_or_else(|| Error::Setup(format!("three demonstrations expected, got {}", raw.len())))?;
@@ -344,30 +384,34 @@ pub(crate) fn run_prepared(
         }
         t
     };
-    let trained_by: Vec<Option<usize>> = config
-        .fits
+    let trained_by: Vec<Option<usize>> = fits
         .iter()
         .enumerate()
         .map(|(i, (_, t))| {
             let generalize::MethodParams::Lwpr(_) = t.method else { return None };
-            config.fits[..i].iter().position(|(_, u)| {
+            fits[..i].iter().position(|(_, u)| {
                 matches!(u.method, generalize::MethodParams::Lwpr(_))
                     && without_cutoff(u) == without_cutoff(t)
             })
         })
         .collect();
-    let lwpr_coupling = config
-        .fits
-        .iter()
-        .find(|(r, _)| *r == Row::Lwpr)
-        .map(|(_, t)| t.coupling.clone())
-        .ok_or_else(|| Error::Setup("the RFWR row needs the LWPR column's inputs".into()))?;
+    let lwpr_coupling = match config.runs(Row::Rfwr) {
+        true => Some(
+            config
+                .fits
+                .iter()
+                .find(|(r, _)| *r == Row::Lwpr)
+                .map(|(_, t)| t.coupling.clone())
+                .ok_or_else(|| {
+                    Error::Setup("the RFWR row needs the LWPR column's inputs".into())
+                })?,
+        ),
+        false => None,
+    };
     // The RFWR row trains beside the policies: it needs only their inputs.
     let (fitted, rfwr) = rayon::join(
         || {
-            config
-                .fits
-                .par_iter()
+            fits.par_iter()
                 .zip(&trained_by)
                 .map(|((_, training), shared)| match shared {
                     Some(_) => Ok(None),
@@ -378,11 +422,15 @@ pub(crate) fn run_prepared(
                 })
                 .collect::<Result<Vec<Option<generalize::TaskPolicy>>>>()
         },
-        || crate::rfwr_row::RfwrPolicy::fit(&aligned.demonstrations, &lwpr_coupling),
+        || {
+            lwpr_coupling
+                .as_ref()
+                .map(|c| crate::rfwr_row::RfwrPolicy::fit(&aligned.demonstrations, c))
+                .transpose()
+        },
     );
     let (fitted, rfwr) = (fitted?, rfwr?);
-    let policies: Vec<(Row, generalize::TaskPolicy)> = config
-        .fits
+    let policies: Vec<(Row, generalize::TaskPolicy)> = fits
         .iter()
         .enumerate()
         .map(|(i, (row, training))| {
@@ -407,10 +455,10 @@ pub(crate) fn run_prepared(
         desired.par_iter().map(|d| Ok(plant.oracle_continuous(d)?.f)).collect::<Result<_>>()?;
 
     let jobs: Vec<(usize, Row)> =
-        (0..cases.len()).flat_map(|c| ROWS.iter().map(move |r| (c, *r))).collect();
+        (0..cases.len()).flat_map(|c| rows.iter().map(move |r| (c, *r))).collect();
     // The learned rows of a case are profiled in one call, which runs Eq. 9's search once
     // for the rows whose policies share average paths (all of them at the defaults).
-    let learned: Vec<Row> = ROWS.iter().copied().filter(|r| r.method().is_some()).collect();
+    let learned: Vec<Row> = rows.iter().copied().filter(|r| r.method().is_some()).collect();
     let mut learned_profiles = desired
         .par_iter()
         .map(|d| {
@@ -430,6 +478,9 @@ pub(crate) fn run_prepared(
         .zip(pending)
         .map(|(&(c, row), fp)| match row {
             Row::Rfwr => {
+                let rfwr = rfwr
+                    .as_ref()
+                    .ok_or_else(|| Error::Setup("the RFWR row was not fitted".into()))?;
                 let f = rfwr.forces(&desired[c], plant.params().device.force_limit)?;
                 let count = |m: &[bool]| m.iter().filter(|b| **b).count();
                 Ok(Profile {
@@ -451,6 +502,22 @@ pub(crate) fn run_prepared(
             }
         })
         .collect::<Result<_>>()?;
+    // DLWR rows: what Δπ was asked along each case (docs/results.md, the diagnostics).
+    let difference_spans: Vec<[Option<DifferenceSpan>; 2]> = jobs
+        .par_iter()
+        .map(|&(c, row)| {
+            if row.method() != Some(generalize::Method::Dlwr) {
+                return Ok([None, None]);
+            }
+            let policy = policy_of(&policies, row)?;
+            let set =
+                generalize::TrainingSet::new(&aligned.demonstrations, &policy.training().coupling)?;
+            Ok([
+                difference_span(policy, &set, 0, &desired[c])?,
+                difference_span(policy, &set, 1, &desired[c])?,
+            ])
+        })
+        .collect::<Result<_>>()?;
     let oracle_job = |c: usize| {
         jobs.iter()
             .position(|&(cc, r)| cc == c && r == Row::Oracle)
@@ -459,7 +526,7 @@ pub(crate) fn run_prepared(
 
     let runs: Vec<Exec> = std::iter::once(Exec::Run(Run::Ideal))
         .chain((0..noisy_runs).map(|r| Exec::Run(Run::Noisy(r))))
-        .chain(std::iter::once(Exec::OracleUntilStroke))
+        .chain(config.oracle_until_stroke.then_some(Exec::OracleUntilStroke))
         .collect();
     let dt = plant.params().device.dt;
     // One plant-side profile per job, shared by its ideal and noisy runs.
@@ -518,8 +585,15 @@ pub(crate) fn run_prepared(
     for (j, profile) in profiles.into_iter().enumerate() {
         let (c, row) = jobs[j];
         let mut results: Vec<_> = executed.by_ref().take(per_job).collect();
-        let (counterfactual, _) =
-            results.pop().ok_or_else(|| Error::Setup("missing counterfactual run".into()))?;
+        let oracle_until_stroke = match config.oracle_until_stroke {
+            true => {
+                let (c, _) = results
+                    .pop()
+                    .ok_or_else(|| Error::Setup("missing counterfactual run".into()))?;
+                [c.e_n, c.e_p]
+            }
+            false => [f64::NAN; 2],
+        };
         let (ideal, positions) = results.remove(0);
         let positions = positions
             .ok_or_else(|| Error::Setup("the first run of every job is the ideal one".into()))?;
@@ -532,12 +606,10 @@ pub(crate) fn run_prepared(
                 no_support: spans(&profile.no_support_mask[a], d.t(), d.position(0)),
                 clamped: spans(&profile.clamped_mask[a], d.t(), d.position(0)),
                 out_of_range: profile.out_of_range[a].clone(),
+                difference_span: difference_spans[j][a].clone(),
             })
         };
-        let diagnostics = Diagnostics {
-            axes: [axis(0)?, axis(1)?],
-            oracle_until_stroke: [counterfactual.e_n, counterfactual.e_p],
-        };
+        let diagnostics = Diagnostics { axes: [axis(0)?, axis(1)?], oracle_until_stroke };
         cells[c].push(Cell {
             row,
             profile,

@@ -195,10 +195,66 @@ fn every_claim_is_judged_on_the_papers_table_and_ours_with_its_quotation() {
         assert!(!c.quote.is_empty() && !c.section.is_empty(), "{}", c.id);
         assert!(text.contains(c.id), "{} missing from the Markdown", c.id);
         // One verdict per sensitivity row: LWPR at cutoff 0.001, DLWR with Eq. 12 at the
-        // query, RFWR in LWPR's place.
-        assert_eq!(c.sensitivity.len(), 3, "{}", c.id);
+        // query, RFWR in LWPR's place, DLWR and GWDL with Eq. 9 in z-units.
+        assert_eq!(c.sensitivity.len(), 5, "{}", c.id);
         for v in &c.sensitivity {
             assert_eq!(v.flips, v.holds != c.ours, "{} {}", c.id, v.row);
         }
     }
+}
+
+#[test]
+fn dlwr_rows_report_what_their_second_term_was_asked() {
+    let main = &outcome().main;
+    for (c, case) in CASES.iter().enumerate() {
+        for cell in &main.cells[c] {
+            let is_dlwr = cell.row.method() == Some(generalize::Method::Dlwr);
+            for (axis, d) in cell.diagnostics.axes.iter().enumerate() {
+                let Some(span) = &d.difference_span else {
+                    assert!(
+                        !is_dlwr,
+                        "{} {} axis {axis}: no difference span",
+                        case.name,
+                        cell.row.name()
+                    );
+                    continue;
+                };
+                assert!(
+                    is_dlwr,
+                    "{} {}: a difference span on a non-DLWR row",
+                    case.name,
+                    cell.row.name()
+                );
+                let desired = main.desired[c].len();
+                assert_eq!(span.queries, desired);
+                // Three demonstrations differ in at most two independent directions.
+                assert_eq!(span.rank_counts.len(), 3);
+                assert_eq!(span.rank_counts.iter().sum::<usize>(), desired);
+                assert!(span.inputs > 2, "{} inputs", span.inputs);
+                assert!((0.0..=1.0).contains(&span.median_share_outside));
+                assert!(span.mostly_outside <= desired && span.dpi_no_support <= desired);
+            }
+        }
+    }
+}
+
+#[test]
+fn the_eq9_rows_search_in_z_units_and_vary_their_column_only() {
+    let config = config(0);
+    for (row, column) in
+        [(Row::DlwrStandardizedEq9, Row::Dlwr), (Row::GwdlStandardizedEq9, Row::Gwdl)]
+    {
+        assert_eq!(row.sensitivity_of(), Some(column));
+        assert_eq!(config.nearest_metric(row), Some(generalize::NearestMetric::Standardized));
+        assert_eq!(config.nearest_metric(column), Some(generalize::NearestMetric::Raw));
+        let fit = |r: Row| config.fits.iter().find(|(f, _)| *f == r).unwrap().1.clone();
+        let (mut a, b) = (fit(row), fit(column));
+        a.nearest = b.nearest;
+        assert_eq!(a, b, "{} differs from {} beyond Eq. 9's units", row.name(), column.name());
+    }
+    // The metric moves DLWR's TC3 figures (docs/decisions/0076-eq9-distance-units.md).
+    let main = &outcome().main;
+    let tc3 = CASES.iter().position(|c| c.name == "TC3").unwrap();
+    let e = |r: Row| main.cells[tc3].iter().find(|c| c.row == r).unwrap().ideal.e_n;
+    assert_ne!(e(Row::Dlwr), e(Row::DlwrStandardizedEq9));
 }
