@@ -233,3 +233,15 @@ fn a_constant_input_axis_is_named_with_the_axes_to_keep() {
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(err.contains("`x_z`") && err.contains("--axes n,p"), "{err}");
 }
+
+#[test]
+fn align_names_an_outliers_file_line_and_column_too() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = with_outlier(dir.path(), 3002);
+    let out = dir.path().join("al");
+    let (d2, d3) = (s(&fixture("demo2.csv")), s(&fixture("demo3.csv")));
+    let o = forcegen(&["align", "--out-dir", &s(&out), &s(&bad), &d2, &d3]);
+    let err = stderr(&o);
+    assert!(err.contains("bad1.csv: line 3002, column `f_n`: 1e99"), "{err}");
+    assert!(!err.contains(": sample "), "{err}");
+}

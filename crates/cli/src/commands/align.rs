@@ -85,7 +85,7 @@ pub fn run(args: Args) -> CmdResult {
         )?;
     }
     let demos = super::read_args::read_demonstrations(&args.demos, args.derivatives, &args.read)?;
-    super::warn_suspicious(&demos, &args.demos);
+    super::warn_suspicious_read(&demos, &args.demos, &args.read, args.derivatives);
     let mut opts = AlignOptions::default();
     opts.dtw.band = args.band;
     opts.dtw.normalization = args.normalize;

@@ -142,22 +142,8 @@ pub fn in_file(
 }
 
 /// Prints a warning for everything suspicious about `demos` (copies, a robot that never
-/// moves, constant forces, mixed sample rates), each naming its file.
-pub fn warn_suspicious(
-    demos: &[motion::Demonstration],
-    paths: &[std::path::PathBuf],
-) -> Vec<motion::DataWarning> {
-    let warnings = motion::inspect_demonstrations(demos);
-    for w in &warnings {
-        let name = |k: usize| {
-            paths.get(k).map_or(format!("demonstration {}", k + 1), |p| p.display().to_string())
-        };
-        print_stderr(&format!("forcegen: warning: {}", w.describe(name)));
-    }
-    warnings
-}
-
-/// [`warn_suspicious`] for demonstrations read with `read`: velocities and accelerations
+/// moves, constant forces, mixed sample rates, outliers), each naming its file, for
+/// demonstrations read with `read`: velocities and accelerations
 /// are checked for outliers too when they are the file's own (`derivatives` logged), and
 /// an outlier names the file's line and column (its sample and time when `--rate`
 /// resampled the file, so that no line holds it). Returns every warning.
