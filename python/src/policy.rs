@@ -13,7 +13,9 @@ use forcegen::motion::{
     self, Demonstration, DerivativeMode, ReadOptions, SavitzkyGolay, Trajectory, WriteOptions,
 };
 use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2};
+use numpy::{
+    IntoPyArray, PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyUntypedArrayMethods,
+};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyDictMethods, PyTuple};
 
@@ -440,6 +442,59 @@ impl PyPolicy {
     }
 }
 
+/// The most axes `Policy.step_into` reads into its stack buffers.
+const MAX_STEP_AXES: usize = 16;
+
+/// One state channel of `Policy.step_into` (`name` in messages): a 1-D float64 array of
+/// `out.len()` entries, copied element by element (no borrow, no allocation).
+fn read_axes(obj: &Bound<'_, PyAny>, name: &str, out: &mut [f64]) -> PyResult<()> {
+    let array = obj.cast::<PyArray1<f64>>().map_err(|_| not_a(obj, name, "float64"))?;
+    if array.len() != out.len() {
+        return Err(invalid(format!(
+            "`{name}` has {} entries, the policy has {} axes",
+            array.len(),
+            out.len()
+        )));
+    }
+    for (i, o) in out.iter_mut().enumerate() {
+        *o = array.get_owned(i).ok_or_else(|| invalid(format!("`{name}`[{i}] cannot be read")))?;
+    }
+    Ok(())
+}
+
+/// An output array of `Policy.step_into` (`name` in messages): 1-D, `T`, `n` entries,
+/// C-contiguous and writeable, borrowed for writing.
+fn out_array<'py, T: numpy::Element>(
+    obj: &Bound<'py, PyAny>,
+    name: &str,
+    n: usize,
+) -> PyResult<numpy::PyReadwriteArray1<'py, T>> {
+    let what = std::any::type_name::<T>().replace("u8", "uint8").replace("f64", "float64");
+    let array = obj.cast::<PyArray1<T>>().map_err(|_| not_a(obj, name, &what))?;
+    if array.len() != n || !array.is_c_contiguous() {
+        return Err(invalid(format!(
+            "`{name}` must hold {n} contiguous entries (one per axis), it has shape {:?} and \
+             strides {:?}",
+            array.shape(),
+            array.strides()
+        )));
+    }
+    array.try_readwrite().map_err(|e| {
+        invalid(format!("`{name}` cannot be written: {e} (read-only, or in use by another call)"))
+    })
+}
+
+/// The error of an argument of `Policy.step_into` that is not a 1-D `dtype` array.
+fn not_a(obj: &Bound<'_, PyAny>, name: &str, dtype: &str) -> PyErr {
+    let got = match obj.cast::<numpy::PyUntypedArray>() {
+        Ok(a) => format!("a {}-D array of dtype {}", a.ndim(), a.dtype()),
+        Err(_) => obj.get_type().name().map_or_else(|_| "?".to_string(), |n| n.to_string()),
+    };
+    invalid(format!(
+        "`{name}` must be a 1-D numpy array of {dtype} (no conversion is made here), not {got}"
+    ))
+}
+
 /// Per-axis values of a step as an array.
 fn per_axis<'py, T: numpy::Element>(py: Python<'py>, v: Vec<T>) -> Bound<'py, PyArray1<T>> {
     PyArray1::from_vec(py, v)
@@ -548,6 +603,78 @@ impl PyPolicy {
             per_axis(py, out.iter().map(|o| o.status.bits()).collect()).into_any(),
         ];
         named(py, "StepOutput", items)
+    }
+
+    /// One control-loop step, as `step`, writing into arrays the caller owns: the
+    /// allocation-free form for a control loop (at most 1.5 µs per call from Python on a
+    /// 2-axis policy; python/benches/bench_step.py).
+    ///
+    /// Parameters
+    /// ----------
+    /// x, v, a:
+    ///     Position (m), velocity (m/s) and acceleration (m/s²) of every axis: 1-D
+    ///     float64 numpy arrays of one entry per axis in the policy's axis order (any
+    ///     strides; no conversion is made, so lists and other dtypes are refused).
+    /// force_out:
+    ///     A writeable 1-D float64 array of one entry per axis, C-contiguous: receives the
+    ///     forces to command (N, clamped to the limits, always finite).
+    /// status_out:
+    ///     None, or a writeable 1-D uint8 array of one entry per axis, C-contiguous:
+    ///     receives the `STATUS_*` bits of every axis.
+    ///
+    /// Returns
+    /// -------
+    /// The `STATUS_*` bits of all axes or-ed together (0: every force can be trusted).
+    ///
+    /// The nearest-point cursor advances from the previous step, shared with `step`
+    /// (`reset` forgets it). Nothing is written when an error is raised.
+    ///
+    /// Raises
+    /// ------
+    /// InvalidInput: an array of the wrong type, dtype, shape or length, an output that
+    ///     is not writeable, or a non-finite state.
+    /// OutsideData: a query outside the data under strict limits.
+    #[pyo3(signature = (x, v, a, force_out, status_out=None))]
+    fn step_into(
+        &mut self,
+        x: &Bound<'_, PyAny>,
+        v: &Bound<'_, PyAny>,
+        a: &Bound<'_, PyAny>,
+        force_out: &Bound<'_, PyAny>,
+        status_out: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<u8> {
+        let na = self.policy.axes().len();
+        let mut state = [[0.0; MAX_STEP_AXES]; 3];
+        if na > MAX_STEP_AXES {
+            return Err(invalid(format!(
+                "step_into takes policies of at most {MAX_STEP_AXES} axes, this one has {na}; \
+                 use step"
+            )));
+        }
+        for ((obj, name), buf) in [(x, "x"), (v, "v"), (a, "a")].into_iter().zip(&mut state) {
+            read_axes(obj, name, &mut buf[..na])?;
+        }
+        let mut force = out_array::<f64>(force_out, "force_out", na)?;
+        let mut status = status_out
+            .filter(|s| !s.is_none())
+            .map(|s| out_array::<u8>(s, "status_out", na))
+            .transpose()?;
+        let [x, v, a] = &state;
+        let out = self.policy.step(&x[..na], &v[..na], &a[..na], &mut self.state).or_raise()?;
+        let force = force.as_slice_mut().map_err(|e| invalid(format!("`force_out`: {e}")))?;
+        let mut all = 0;
+        for (f, o) in force.iter_mut().zip(out) {
+            *f = o.force;
+            all |= o.status.bits();
+        }
+        if let Some(status) = status.as_mut() {
+            let status =
+                status.as_slice_mut().map_err(|e| invalid(format!("`status_out`: {e}")))?;
+            for (s, o) in status.iter_mut().zip(out) {
+                *s = o.status.bits();
+            }
+        }
+        Ok(all)
     }
 
     /// Forgets the control loop's nearest-point cursors (after a jump of the motion).

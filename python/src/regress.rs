@@ -1,11 +1,11 @@
-//! The fitted models behind `forcegen.LinearRegression`, `forcegen.LWR` and
-//! `forcegen.LWPR` (the scikit-learn-style estimators of the Python package, which keep
-//! the hyperparameters and call these).
+//! The fitted models behind `forcegen.LinearRegression`, `forcegen.LWR`,
+//! `forcegen.LWPR` and `forcegen.RFWR` (the scikit-learn-style estimators of the Python
+//! package, which keep the hyperparameters and call these).
 
 use forcegen::regress::faer::MatRef;
 use forcegen::regress::{
     Centres, Dataset, Fit, FitOrder, LinearModel, LrParams, LwprModel, LwprParams, LwrModel,
-    LwrParams, ParamGuard, Predict,
+    LwrParams, ParamGuard, Predict, RfwrModel, RfwrParams,
 };
 use numpy::PyArray1;
 use pyo3::prelude::*;
@@ -26,8 +26,10 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<NativeLinear>()?;
     m.add_class::<NativeLwr>()?;
     m.add_class::<NativeLwpr>()?;
+    m.add_class::<NativeRfwr>()?;
     m.add_function(wrap_pyfunction!(lwr_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(lwpr_defaults, m)?)?;
+    m.add_function(wrap_pyfunction!(rfwr_defaults, m)?)?;
     Ok(())
 }
 
@@ -318,23 +320,24 @@ fn lwpr_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     Ok(d)
 }
 
-/// LWPR parameters from the Python estimator's keyword hyperparameters (a dict with
-/// every key of [`lwpr_defaults`], and `norm_in`: None, a number or a sequence).
-fn lwpr_params(p: &Bound<'_, PyDict>) -> PyResult<LwprParams> {
-    fn get<'py, T: for<'a> FromPyObject<'a, 'py>>(
-        p: &Bound<'py, PyDict>,
-        key: &str,
-    ) -> PyResult<T> {
-        let v =
-            p.get_item(key)?.ok_or_else(|| invalid(format!("missing LWPR parameter `{key}`")))?;
-        v.extract::<T>().map_err(|_| {
-            invalid(format!(
-                "invalid parameter `{key}` = {v}: not a {}",
-                std::any::type_name::<T>()
-            ))
-        })
-    }
-    let norm_in: Vec<f64> = match p.get_item("norm_in")? {
+/// The hyperparameter `key` of a dict of keyword hyperparameters (see [`lwpr_params`]),
+/// extracted as a `T`.
+fn param_item<'py, T: for<'a> FromPyObject<'a, 'py>>(
+    p: &Bound<'py, PyDict>,
+    method: &str,
+    key: &str,
+) -> PyResult<T> {
+    let v =
+        p.get_item(key)?.ok_or_else(|| invalid(format!("missing {method} parameter `{key}`")))?;
+    v.extract::<T>().map_err(|_| {
+        invalid(format!("invalid parameter `{key}` = {v}: not a {}", std::any::type_name::<T>()))
+    })
+}
+
+/// `norm_in` of a dict of keyword hyperparameters: absent or None (empty: all 1), a
+/// number (for every input) or a sequence of numbers (one per input).
+fn norm_in_item(p: &Bound<'_, PyDict>) -> PyResult<Vec<f64>> {
+    Ok(match p.get_item("norm_in")? {
         None => Vec::new(),
         Some(v) if v.is_none() => Vec::new(),
         Some(v) => match v.extract::<f64>() {
@@ -345,32 +348,42 @@ fn lwpr_params(p: &Bound<'_, PyDict>) -> PyResult<LwprParams> {
                 ))
             })?,
         },
-    };
-    let order = if get::<bool>(p, "shuffle")? {
-        FitOrder::Shuffled { seed: get(p, "seed")?, stream: 0 }
+    })
+}
+
+/// The row order of a fit from the keyword hyperparameters `shuffle` and `seed`.
+fn order_items(p: &Bound<'_, PyDict>, method: &str) -> PyResult<FitOrder> {
+    Ok(if param_item::<bool>(p, method, "shuffle")? {
+        FitOrder::Shuffled { seed: param_item(p, method, "seed")?, stream: 0 }
     } else {
         FitOrder::File
-    };
+    })
+}
+
+/// LWPR parameters from the Python estimator's keyword hyperparameters (a dict with
+/// every key of [`lwpr_defaults`], and `norm_in`: None, a number or a sequence).
+fn lwpr_params(p: &Bound<'_, PyDict>) -> PyResult<LwprParams> {
+    const M: &str = "LWPR";
     Ok(LwprParams::default()
-        .init_d(get(p, "init_d")?)
-        .init_alpha(get(p, "init_alpha")?)
-        .w_gen(get(p, "w_gen")?)
-        .w_prune(get(p, "w_prune")?)
-        .penalty(get(p, "penalty")?)
-        .diag_only(get(p, "diag_only")?)
-        .update_d(get(p, "update_d")?)
-        .meta(get(p, "meta")?)
-        .meta_rate(get(p, "meta_rate")?)
-        .init_lambda(get(p, "init_lambda")?)
-        .final_lambda(get(p, "final_lambda")?)
-        .tau_lambda(get(p, "tau_lambda")?)
-        .init_s2(get(p, "init_s2")?)
-        .add_threshold(get(p, "add_threshold")?)
-        .cutoff(get(p, "cutoff")?)
-        .max_fields(get(p, "max_fields")?)
-        .epochs(get(p, "epochs")?)
-        .order(order)
-        .norm_in(norm_in))
+        .init_d(param_item(p, M, "init_d")?)
+        .init_alpha(param_item(p, M, "init_alpha")?)
+        .w_gen(param_item(p, M, "w_gen")?)
+        .w_prune(param_item(p, M, "w_prune")?)
+        .penalty(param_item(p, M, "penalty")?)
+        .diag_only(param_item(p, M, "diag_only")?)
+        .update_d(param_item(p, M, "update_d")?)
+        .meta(param_item(p, M, "meta")?)
+        .meta_rate(param_item(p, M, "meta_rate")?)
+        .init_lambda(param_item(p, M, "init_lambda")?)
+        .final_lambda(param_item(p, M, "final_lambda")?)
+        .tau_lambda(param_item(p, M, "tau_lambda")?)
+        .init_s2(param_item(p, M, "init_s2")?)
+        .add_threshold(param_item(p, M, "add_threshold")?)
+        .cutoff(param_item(p, M, "cutoff")?)
+        .max_fields(param_item(p, M, "max_fields")?)
+        .epochs(param_item(p, M, "epochs")?)
+        .order(order_items(p, M)?)
+        .norm_in(norm_in_item(p)?))
 }
 
 /// An LWPR model, trained in batches (`fit`, `train`) or one sample at a time (`update`).
@@ -482,6 +495,178 @@ impl NativeLwpr {
     #[staticmethod]
     fn from_bytes(data: &[u8]) -> PyResult<Self> {
         Ok(Self { model: model_from_bytes(2, "LWPR", data)? })
+    }
+
+    /// Pickling goes through `to_bytes`.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let bytes = slf.borrow().to_bytes(slf.py())?;
+        reduce(slf.get_type(), bytes)
+    }
+}
+
+/// The RFWR defaults, as a dict, for the Python estimator's signature test.
+#[pyfunction]
+fn rfwr_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let p = RfwrParams::default().check().or_raise()?;
+    let d = PyDict::new(py);
+    d.set_item("init_d", p.init_d())?;
+    d.set_item("w_gen", p.w_gen())?;
+    d.set_item("w_prune", p.w_prune())?;
+    d.set_item("init_p", p.init_p())?;
+    d.set_item("init_lambda", p.init_lambda())?;
+    d.set_item("final_lambda", p.final_lambda())?;
+    d.set_item("tau_lambda", p.tau_lambda())?;
+    d.set_item("cutoff", p.cutoff())?;
+    d.set_item("max_fields", p.max_fields())?;
+    d.set_item("epochs", p.epochs())?;
+    match p.order() {
+        FitOrder::File => {
+            d.set_item("shuffle", false)?;
+            d.set_item("seed", 0)?;
+        }
+        FitOrder::Shuffled { seed, .. } => {
+            d.set_item("shuffle", true)?;
+            d.set_item("seed", seed)?;
+        }
+    }
+    Ok(d)
+}
+
+/// RFWR parameters from the Python estimator's keyword hyperparameters (a dict with
+/// every key of [`rfwr_defaults`], and `norm_in`: None, a number or a sequence).
+fn rfwr_params(p: &Bound<'_, PyDict>) -> PyResult<RfwrParams> {
+    const M: &str = "RFWR";
+    Ok(RfwrParams::default()
+        .init_d(param_item(p, M, "init_d")?)
+        .w_gen(param_item(p, M, "w_gen")?)
+        .w_prune(param_item(p, M, "w_prune")?)
+        .init_p(param_item(p, M, "init_p")?)
+        .init_lambda(param_item(p, M, "init_lambda")?)
+        .final_lambda(param_item(p, M, "final_lambda")?)
+        .tau_lambda(param_item(p, M, "tau_lambda")?)
+        .cutoff(param_item(p, M, "cutoff")?)
+        .max_fields(param_item(p, M, "max_fields")?)
+        .epochs(param_item(p, M, "epochs")?)
+        .order(order_items(p, M)?)
+        .norm_in(norm_in_item(p)?))
+}
+
+/// An RFWR model (fixed metric), trained in batches (`fit`, `train`) or one sample at a
+/// time (`update`).
+#[pyclass(module = "forcegen._forcegen", name = "_RfwrModel")]
+struct NativeRfwr {
+    model: RfwrModel,
+}
+
+#[pymethods]
+impl NativeRfwr {
+    /// Fits a new model: `epochs` passes over the rows in the order of `params`.
+    #[staticmethod]
+    fn fit(
+        py: Python<'_>,
+        x: &Bound<'_, PyAny>,
+        y: &Bound<'_, PyAny>,
+        params: &Bound<'_, PyDict>,
+    ) -> PyResult<Self> {
+        let params = rfwr_params(params)?.check().or_raise()?;
+        with_dataset(x, y, |data| {
+            let model = py.detach(|| params.fit(data)).or_raise()?;
+            Ok(Self { model })
+        })
+    }
+
+    /// An empty model for `n_inputs` inputs.
+    #[staticmethod]
+    fn empty(params: &Bound<'_, PyDict>, n_inputs: usize) -> PyResult<Self> {
+        let params = rfwr_params(params)?.check().or_raise()?;
+        Ok(Self { model: RfwrModel::new(&params, n_inputs).or_raise()? })
+    }
+
+    /// One pass of updates over the rows of `X`, in order.
+    fn train(
+        &mut self,
+        py: Python<'_>,
+        x: &Bound<'_, PyAny>,
+        y: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
+        let model = &mut self.model;
+        with_dataset(x, y, |data| py.detach(|| model.train(data, 1, FitOrder::File)).or_raise())
+    }
+
+    /// One update with the sample `(x, y)`.
+    fn update(&mut self, x: &Bound<'_, PyAny>, y: f64) -> PyResult<()> {
+        let ix = Input::new(x, "x")?;
+        self.model.update(ix.vector()?, y).or_raise()
+    }
+
+    /// Predictions for every row of `X`; with `confidence`, also the confidence bounds.
+    #[pyo3(signature = (x, confidence=false))]
+    fn predict<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        confidence: bool,
+    ) -> PyResult<PredictionsWithConfidence<'py>> {
+        let ix = Input::new(x, "X")?;
+        let q = query(&ix, self.model.n_inputs())?;
+        forcegen::regress::check_matrix("inputs", q).or_raise()?;
+        let model = &self.model;
+        let (values, conf): (Vec<f64>, Vec<f64>) = py.detach(|| {
+            let mut row = vec![0.0; q.ncols()];
+            (0..q.nrows())
+                .map(|i| {
+                    for (j, r) in row.iter_mut().enumerate() {
+                        *r = q[(i, j)];
+                    }
+                    if confidence {
+                        model.predict_with_confidence(&row)
+                    } else {
+                        (model.predict(&row), 0.0)
+                    }
+                })
+                .unzip()
+        });
+        Ok((vector_out(py, values), confidence.then(|| vector_out(py, conf))))
+    }
+
+    /// Number of inputs.
+    #[getter]
+    fn n_inputs(&self) -> usize {
+        self.model.n_inputs()
+    }
+
+    /// Number of receptive fields.
+    #[getter]
+    fn n_receptive_fields(&self) -> usize {
+        self.model.n_receptive_fields()
+    }
+
+    /// Number of samples the model was updated with.
+    #[getter]
+    fn n_updates(&self) -> u64 {
+        self.model.n_updates()
+    }
+
+    /// Number of receptive fields removed by pruning.
+    #[getter]
+    fn n_pruned(&self) -> u64 {
+        self.model.n_pruned()
+    }
+
+    /// A copy of the model (for `copy.deepcopy` of a fitted estimator).
+    fn copy(&self) -> Self {
+        Self { model: self.model.clone() }
+    }
+
+    /// The pickle bytes (versioned, see `from_bytes`).
+    fn to_bytes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        model_bytes(py, 3, &self.model)
+    }
+
+    /// A model from `to_bytes`; anything else raises `ModelFileError`.
+    #[staticmethod]
+    fn from_bytes(data: &[u8]) -> PyResult<Self> {
+        Ok(Self { model: model_from_bytes(3, "RFWR", data)? })
     }
 
     /// Pickling goes through `to_bytes`.

@@ -15,6 +15,7 @@ ESTIMATORS = [
     forcegen.LinearRegression(),
     forcegen.LWR(),
     forcegen.LWPR(),
+    forcegen.RFWR(),
 ]
 
 
@@ -70,6 +71,13 @@ def test_one_dimensional_X_follows_scikit_learns_rule(est):
         (forcegen.LWPR(max_fields=0), "max_fields", "allowed range is 1 to"),
         (forcegen.LWPR(seed=2**64), "seed", "allowed range is 0 to"),
         (forcegen.LWPR(init_d=None), "init_d", "a real number"),
+        (forcegen.RFWR(epochs=0), "epochs", "allowed range is 1 to 100000"),
+        (forcegen.RFWR(max_fields=10001), "max_fields", "allowed range is 1 to 10000"),
+        (forcegen.RFWR(shuffle="yes"), "shuffle", "True or False"),
+        (forcegen.RFWR(w_gen=1.5), "w_gen", "must lie in (0, 1)"),
+        (forcegen.RFWR(init_p=0.0), "init_p", "must be finite and > 0"),
+        (forcegen.RFWR(w_prune=0.05), "w_prune", "must be finite and > w_gen = 0.1"),
+        (forcegen.RFWR(norm_in=[1.0, -2.0]), "norm_in", "every entry must be finite and > 0"),
     ],
 )
 def test_invalid_parameters_raise_value_error_naming_them(est, name, words):
@@ -106,6 +114,17 @@ def test_pickled_lwpr_keeps_learning_as_the_original():
     assert a.n_updates_ == b.n_updates_
 
 
+def test_pickled_rfwr_keeps_learning_as_the_original():
+    X, y = data()
+    a = forcegen.RFWR(epochs=2).fit(X, y)
+    b = pickle.loads(pickle.dumps(a))
+    X2, y2 = data(60, seed=3)
+    a.partial_fit(X2, y2)
+    b.partial_fit(X2, y2)
+    np.testing.assert_array_equal(a.predict(X), b.predict(X))
+    assert a.n_updates_ == b.n_updates_ and a.n_receptive_fields_ == b.n_receptive_fields_
+
+
 def test_model_bytes_are_checked():
     X, y = data()
     native = forcegen.LWR().fit(X, y)._model
@@ -113,6 +132,9 @@ def test_model_bytes_are_checked():
     assert raw[:4] == b"FGRG" and raw[4] == 1
     cls = type(native)
     np.testing.assert_array_equal(cls.from_bytes(raw).predict(X)[0], native.predict(X)[0])
+    rfwr = type(forcegen.RFWR(epochs=1).fit(X, y)._model)
+    with pytest.raises(forcegen.ModelFileError, match="kind 1, not a RFWR"):
+        rfwr.from_bytes(raw)
     for bad, words in [
         (b"nope", "do not start with"),
         (raw[:4] + bytes([9]) + raw[5:], "format version 9"),

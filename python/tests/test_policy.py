@@ -128,6 +128,60 @@ def test_step_follows_the_profile(demos):
     assert out.status.dtype == np.uint8 and out.nearest.dtype == np.int64
 
 
+def test_step_into_writes_what_step_returns(demos):
+    policy = forcegen.fit_policy(demos, "gwdl", reference=2)
+    desired = demos[1].trajectory
+    # Half the motion inside the data, half shifted away from it (statuses set).
+    x = desired.x.copy()
+    x[len(x) // 2 :] += 0.5
+    v, a = desired.v, desired.a
+    want = [policy.step(x[k], v[k], a[k]) for k in range(len(x))]
+    policy.reset()
+    force = np.full(2, np.nan)
+    status = np.zeros(2, dtype=np.uint8)
+    seen = 0
+    for k in range(len(x)):
+        got = policy.step_into(x[k], v[k], a[k], force, status)
+        np.testing.assert_array_equal(force, want[k].force)
+        np.testing.assert_array_equal(status, want[k].status)
+        assert got == int(np.bitwise_or.reduce(want[k].status))
+        seen |= got
+    assert seen & forcegen.STATUS_FAR and np.all(np.isfinite(force))
+    # Without status_out, and on strided inputs (every other entry of a wider array).
+    policy.reset()
+    wide = np.zeros((3, 4))
+    wide[:, ::2] = [x[0], v[0], a[0]]
+    policy.step_into(wide[0, ::2], wide[1, ::2], wide[2, ::2], force)
+    np.testing.assert_array_equal(force, want[0].force)
+
+
+def test_step_into_refuses_bad_arrays_and_writes_nothing_then(demos):
+    policy = forcegen.fit_policy(demos, "gwdl", reference=2)
+    z, force, status = np.zeros(2), np.full(2, 7.0), np.full(2, 9, dtype=np.uint8)
+    for args, words in [
+        ((np.zeros(3), z, z, force), "`x` has 3 entries, the policy has 2 axes"),
+        (([0.0, 0.0], z, z, force), "`x` must be a 1-D numpy array of float64 .* not list"),
+        ((z, z.astype(np.float32), z, force), "`v` must be .* not a 1-D array of dtype float32"),
+        ((z, z, np.zeros((1, 2)), force), "`a` must be .* not a 2-D array"),
+        ((z, z, z, np.zeros(2, dtype=np.float32)), "`force_out` must be a 1-D numpy array"),
+        ((z, z, z, np.zeros(4)[::2]), "`force_out` must hold 2 contiguous entries"),
+        ((z, z, z, np.zeros(3)), "`force_out` must hold 2 contiguous entries"),
+        ((z, z, z, force, np.zeros(2)), "`status_out` must be a 1-D numpy array of uint8"),
+        ((np.array([0.0, np.inf]), z, z, force, status), "non-finite"),
+    ]:
+        with pytest.raises(forcegen.InvalidInput, match=words):
+            policy.step_into(*args)
+    frozen = np.zeros(2)
+    frozen.flags.writeable = False
+    with pytest.raises(forcegen.InvalidInput, match="`force_out` cannot be written"):
+        policy.step_into(z, z, z, frozen)
+    policy.set_limits(strict=True)
+    far = demos[1].x[0] + 1.0
+    with pytest.raises(forcegen.OutsideData, match="axis"):
+        policy.step_into(far, z, z, force, status)
+    assert force.tolist() == [7.0, 7.0] and status.tolist() == [9, 9]
+
+
 def test_limits_and_errors(tmp_path, demos):
     policy = forcegen.fit_policy(demos, "gwdl", reference=2)
     assert policy.limits == {"clamp": None, "force_margin": 0.25, "distance_threshold": None, "strict": False}

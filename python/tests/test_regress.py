@@ -83,6 +83,76 @@ def test_lwpr_incremental_learning_is_the_batch_fit():
     assert one.n_updates_ == 2 * len(y)
 
 
+def test_rfwr_equals_the_cli(tmp_path, cli):
+    X, y = data()
+    Q = np.array([[0.1, 0.2], [-1.0, 1.0], [1.5, -0.5]])
+    model = forcegen.RFWR(init_d=5.0).fit(X, y)
+    want = cli_predict(cli, tmp_path, X, y, Q, "rfwr", "--epochs", "10", "--order", "shuffle",
+                       "--seed", "0", "--set", "init_d=5")
+    values, conf = model.predict(Q, return_confidence=True)
+    np.testing.assert_allclose(values, want["y_pred"], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(conf, want["confidence"], rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(model.predict(Q), values)
+    truth = np.sin(2 * Q[:, 0]) + 0.5 * Q[:, 1] ** 2
+    assert np.max(np.abs(values - truth)) < 0.3
+    assert model.n_updates_ == 10 * len(y) and model.n_pruned_ == 0
+    v, c = model.predict(np.array([[100.0, 100.0]]), return_confidence=True)
+    assert v[0] == 0.0 and np.isinf(c[0])
+
+
+@pytest.mark.parametrize("cls", [forcegen.LWPR, forcegen.RFWR])
+def test_partial_fit_over_chunks_is_the_unshuffled_fit(cls):
+    # Chunks in order, one pass each, are what `fit(shuffle=False)` presents per epoch:
+    # the same updates in the same order, so the same model bit for bit.
+    X, y = data(120)
+    batch = cls(epochs=3, shuffle=False).fit(X, y)
+    chunked = cls()
+    for _ in range(3):
+        for lo in range(0, len(y), 25):
+            chunked.partial_fit(X[lo : lo + 25], y[lo : lo + 25])
+    single = cls().partial_fit(X[:1], y[:1])  # one row is a chunk too
+    for xi, yi in zip(X[1:], y[1:]):
+        single.update(xi, yi)
+    Q = data(30, seed=7)[0]
+    np.testing.assert_array_equal(chunked.predict(Q), batch.predict(Q))
+    np.testing.assert_array_equal(
+        single.predict(Q), cls(epochs=1, shuffle=False).fit(X, y).predict(Q)
+    )
+    assert chunked.n_updates_ == 3 * len(y) == batch.n_updates_
+    assert chunked.n_receptive_fields_ == batch.n_receptive_fields_
+    # A shuffled fit sees the rows in another order: close to, not equal to, the chunks.
+    shuffled = cls(epochs=3).fit(X, y)
+    truth = np.sin(2 * Q[:, 0]) + 0.5 * Q[:, 1] ** 2
+    for m in (chunked, shuffled):
+        assert np.sqrt(np.mean((m.predict(Q) - truth) ** 2)) < 0.3
+
+
+@pytest.mark.parametrize("cls", [forcegen.LWPR, forcegen.RFWR])
+def test_partial_fit_checks_n_features_across_calls(cls):
+    X, y = data(60)
+    est = cls().partial_fit(X[:30], y[:30])
+    assert est.n_features_in_ == 2
+    updates = est.n_updates_
+    with pytest.raises(forcegen.InvalidInput, match="X has 3 features, but .* expecting 2"):
+        est.partial_fit(np.zeros((5, 3)), np.zeros(5))
+    with pytest.raises(forcegen.InvalidInput, match="Expected 2D array"):
+        est.partial_fit(X[:5, 0], y[:5])
+    with pytest.raises(forcegen.InvalidInput, match="row 1, column 0"):
+        bad = X[30:35].copy()
+        bad[1, 0] = np.nan
+        est.partial_fit(bad, y[30:35])
+    assert est.n_updates_ == updates  # a refused chunk teaches nothing
+    est.partial_fit(X[30:], y[30:])
+    assert est.n_updates_ == updates + 30 and est.n_features_in_ == 2
+    # A failed first call leaves the estimator unfitted.
+    fresh = cls(max_fields=0)
+    with pytest.raises(forcegen.InvalidInput, match="max_fields"):
+        fresh.partial_fit(X, y)
+    assert not fresh.__sklearn_is_fitted__()
+    with pytest.raises(AttributeError):
+        fresh.n_features_in_
+
+
 def test_defaults_are_the_librarys():
     lwr = forcegen.LWR().get_params()
     assert {k: v for k, v in lwr.items() if k != "centres"} == _forcegen.lwr_defaults()
@@ -90,6 +160,9 @@ def test_defaults_are_the_librarys():
     native = _forcegen.lwpr_defaults()
     assert {k: v for k, v in lwpr.items() if k != "norm_in"} == native
     assert lwpr["norm_in"] is None
+    rfwr = forcegen.RFWR().get_params()
+    assert {k: v for k, v in rfwr.items() if k != "norm_in"} == _forcegen.rfwr_defaults()
+    assert rfwr["norm_in"] is None
 
 
 def test_get_set_params_and_clone():
@@ -111,7 +184,7 @@ def test_get_set_params_and_clone():
 
 def test_errors():
     X, y = data(40)
-    for est in (forcegen.LinearRegression(), forcegen.LWR(), forcegen.LWPR()):
+    for est in (forcegen.LinearRegression(), forcegen.LWR(), forcegen.LWPR(), forcegen.RFWR()):
         with pytest.raises(forcegen.NotFittedError, match="not fitted"):
             est.predict(X)
         with pytest.raises(forcegen.InvalidInput, match="2-D"):

@@ -8,7 +8,7 @@ import forcegen
 
 sklearn = pytest.importorskip("sklearn", reason="scikit-learn is not installed")
 
-ESTIMATORS = [forcegen.LinearRegression(), forcegen.LWR(), forcegen.LWPR()]
+ESTIMATORS = [forcegen.LinearRegression(), forcegen.LWR(), forcegen.LWPR(), forcegen.RFWR()]
 
 
 def data(n=200, seed=0):
@@ -33,6 +33,11 @@ _LWPR_SCORE = (
     "LWPR with its reference defaults (init_d=25, 10 epochs) scores R^2 below the check's "
     "0.5 on 200 samples of 10 standardized features"
 )
+_RFWR_SCORE = (
+    "RFWR with its defaults (fixed metric init_d=25) makes one receptive field per sample "
+    "of the check's 200 in 10 standardized features; none sees the 2(n + 1) = 22 samples "
+    "that make a field trusted, so no prediction is supported (0) and R^2 is 0, below 0.5"
+)
 EXPECTED_FAILED: "dict[str, dict[str, str]]" = {
     "LWR": {
         "check_estimators_dtypes": _SMALL,
@@ -41,6 +46,7 @@ EXPECTED_FAILED: "dict[str, dict[str, str]]" = {
         "check_regressors_int": _SMALL,
     },
     "LWPR": {"check_regressors_train": _LWPR_SCORE},
+    "RFWR": {"check_regressors_train": _RFWR_SCORE},
 }
 
 

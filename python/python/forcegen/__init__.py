@@ -1,6 +1,6 @@
 """forcegen: learn force-control policies from a few demonstrations of a constrained
 motion task and generalize them to new motions (Koropouli, Hirche & Lee 2015: GWDL and
-DLWR, with LR, LWR and LWPR), with multidimensional DTW and a simulated admittance device
+DLWR, with LR, LWR, LWPR and RFWR), with multidimensional DTW and a simulated admittance device
 in plasticine.
 
 Inputs are numpy ``float64`` arrays in C order whose rows are samples; they are read in
@@ -32,7 +32,7 @@ from ._forcegen import (
     read_demonstration,
     read_trajectory,
 )
-from ._regressors import LWPR, LWR, LinearRegression
+from ._regressors import LWPR, LWR, RFWR, LinearRegression
 from . import plant
 
 __version__: str = _forcegen.__version__
@@ -50,6 +50,7 @@ __all__ = [
     "NotFittedError",
     "OutsideData",
     "Policy",
+    "RFWR",
     "STATUS_CLAMPED",
     "STATUS_FAR",
     "STATUS_NO_SUPPORT",

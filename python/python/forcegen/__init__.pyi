@@ -1,6 +1,6 @@
 # Type stubs of the forcegen Python package (the native module and its wrappers).
 import os
-from typing import Any, Literal, Mapping, NamedTuple, Optional, Sequence, Union, overload
+from typing import Any, Literal, Mapping, NamedTuple, Optional, Sequence, TypeVar, Union, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -11,6 +11,7 @@ __version__: str
 
 _Path = Union[str, "os.PathLike[str]"]
 _F64 = npt.NDArray[np.float64]
+_Self = TypeVar("_Self")
 
 STATUS_FAR: int
 STATUS_CLAMPED: int
@@ -162,6 +163,14 @@ class Policy:
         axes: Optional[Sequence[str]] = ...,
     ) -> ForceProfile: ...
     def step(self, x: _F64, v: _F64, a: _F64) -> StepOutput: ...
+    def step_into(
+        self,
+        x: _F64,
+        v: _F64,
+        a: _F64,
+        force_out: _F64,
+        status_out: Optional[npt.NDArray[np.uint8]] = ...,
+    ) -> int: ...
     def reset(self) -> None: ...
     def save(self, path: _Path) -> None: ...
     def to_bytes(self) -> bytes: ...
@@ -252,7 +261,20 @@ class LWR(_Estimator):
     @property
     def n_receptive_fields_(self) -> int: ...
 
-class LWPR(_Estimator):
+class _Incremental(_Estimator):
+    def fit(self: _Self, X: _F64, y: _F64) -> _Self: ...
+    def partial_fit(self: _Self, X: _F64, y: _F64) -> _Self: ...
+    def update(self: _Self, x: _F64, y: float) -> _Self: ...
+    @overload
+    def predict(self, X: _F64, return_confidence: Literal[False] = ...) -> _F64: ...
+    @overload
+    def predict(self, X: _F64, return_confidence: Literal[True]) -> tuple[_F64, _F64]: ...
+    @property
+    def n_receptive_fields_(self) -> int: ...
+    @property
+    def n_updates_(self) -> int: ...
+
+class LWPR(_Incremental):
     init_d: float
     init_alpha: float
     w_gen: float
@@ -296,14 +318,36 @@ class LWPR(_Estimator):
         shuffle: bool = ...,
         seed: int = ...,
     ) -> None: ...
-    def fit(self, X: _F64, y: _F64) -> LWPR: ...
-    def partial_fit(self, X: _F64, y: _F64) -> LWPR: ...
-    def update(self, x: _F64, y: float) -> LWPR: ...
-    @overload
-    def predict(self, X: _F64, return_confidence: Literal[False] = ...) -> _F64: ...
-    @overload
-    def predict(self, X: _F64, return_confidence: Literal[True]) -> tuple[_F64, _F64]: ...
+
+class RFWR(_Incremental):
+    init_d: float
+    w_gen: float
+    w_prune: float
+    init_p: float
+    init_lambda: float
+    final_lambda: float
+    tau_lambda: float
+    norm_in: Optional[Union[float, Sequence[float]]]
+    cutoff: float
+    max_fields: int
+    epochs: int
+    shuffle: bool
+    seed: int
+    def __init__(
+        self,
+        init_d: float = ...,
+        w_gen: float = ...,
+        w_prune: float = ...,
+        init_p: float = ...,
+        init_lambda: float = ...,
+        final_lambda: float = ...,
+        tau_lambda: float = ...,
+        norm_in: Optional[Union[float, Sequence[float]]] = ...,
+        cutoff: float = ...,
+        max_fields: int = ...,
+        epochs: int = ...,
+        shuffle: bool = ...,
+        seed: int = ...,
+    ) -> None: ...
     @property
-    def n_receptive_fields_(self) -> int: ...
-    @property
-    def n_updates_(self) -> int: ...
+    def n_pruned_(self) -> int: ...

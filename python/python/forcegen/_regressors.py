@@ -1,4 +1,4 @@
-"""The regressors LR, LWR and LWPR with scikit-learn's conventions: keyword
+"""The regressors LR, LWR, LWPR and RFWR with scikit-learn's conventions: keyword
 hyperparameters with the Rust library's defaults, ``fit(X, y) -> self``, ``predict(X)``,
 ``score(X, y)`` (R²), ``get_params`` / ``set_params``, ``n_features_in_``. When
 scikit-learn is installed they are ``RegressorMixin`` + ``BaseEstimator`` subclasses (so
@@ -341,7 +341,98 @@ class LWR(_Estimator):
         return self._fitted().n_receptive_fields
 
 
-class LWPR(_Estimator):
+class _Incremental(_Estimator):
+    """What LWPR and RFWR share: ``fit`` trains a new model, ``partial_fit`` and
+    ``update`` keep training the one there is, ``predict`` gives confidence bounds."""
+
+    #: The native model class.
+    _native: Any = None
+    #: Integer hyperparameters and their allowed ranges.
+    _int_ranges: "dict[str, tuple[int, int]]" = {}
+    #: Boolean hyperparameters.
+    _bools: "tuple[str, ...]" = ()
+
+    def _params(self) -> "dict[str, Any]":
+        """The hyperparameters, checked for type (and integer range) here; the library
+        checks the ranges of the real ones."""
+        owner = type(self).__name__
+        p = self.get_params()
+        for name, value in p.items():
+            if name in self._int_ranges:
+                p[name] = _int_param(owner, name, value, *self._int_ranges[name])
+            elif name in self._bools:
+                p[name] = _bool_param(owner, name, value)
+            elif name == "norm_in":
+                if value is not None and not np.isscalar(value):
+                    p[name] = [_float_param(owner, name, v) for v in value]
+                elif value is not None:
+                    p[name] = _float_param(owner, name, value)
+            else:
+                p[name] = _float_param(owner, name, value)
+        return p
+
+    def fit(self, X: np.ndarray, y: np.ndarray) -> Any:
+        """Trains a new model for ``epochs`` passes over the rows (shuffled with ``seed``
+        when ``shuffle``, else in their order), discarding any earlier one."""
+        params = self._params()
+        X, y = self._train_data(X, y)
+        self._model = self._native.fit(X, y, params)
+        self._n_features = int(X.shape[1])
+        return self
+
+    def partial_fit(self, X: np.ndarray, y: np.ndarray) -> Any:
+        """One pass of incremental updates over the rows of ``X`` in their order (any
+        number of rows, one included). The first call (or the first after
+        construction, ``clone`` or ``set_params`` on an unfitted estimator) starts an
+        empty model with ``X``'s number of features; later calls must give that many,
+        else :class:`InvalidInput`. ``epochs``, ``shuffle`` and ``seed`` do not apply:
+        chunks passed to ``partial_fit`` in order learn exactly what ``fit`` with
+        ``shuffle=False`` learns from their concatenation, one pass per epoch."""
+        Xa = _matrix(X)
+        ya = _target(y)
+        if self._model is None:
+            model = self._native.empty(self._params(), Xa.shape[1])
+            model.train(Xa, ya)
+            self._model = model
+            self._n_features = int(Xa.shape[1])
+        else:
+            self._model.train(self._query(Xa), ya)
+        return self
+
+    def update(self, x: np.ndarray, y: float) -> Any:
+        """One incremental update with the sample ``(x, y)``, ``x`` of shape
+        (n_features,); starts an empty model on the first call."""
+        if self._model is None:
+            n = np.shape(x)[0] if np.ndim(x) == 1 else 0
+            model = self._native.empty(self._params(), n)
+            model.update(x, float(y))
+            self._model = model
+            self._n_features = int(n)
+        else:
+            self._model.update(x, float(y))
+        return self
+
+    def predict(
+        self, X: np.ndarray, return_confidence: bool = False
+    ) -> Union[np.ndarray, "tuple[np.ndarray, np.ndarray]"]:
+        """Predictions for every row of ``X`` (0 where no receptive field is active);
+        with ``return_confidence``, also the confidence bounds of the LWPR paper (2005,
+        Section 3.4; ``inf`` where no receptive field is active)."""
+        values, conf = self._fitted().predict(self._query(X), return_confidence)
+        return (values, conf) if return_confidence else values
+
+    @property
+    def n_receptive_fields_(self) -> int:
+        """Receptive fields of the model."""
+        return self._fitted().n_receptive_fields
+
+    @property
+    def n_updates_(self) -> int:
+        """Samples the model has learned from."""
+        return self._fitted().n_updates
+
+
+class LWPR(_Incremental):
     """Locally weighted projection regression (Vijayakumar, D'Souza & Schaal 2005) with
     the reference library's defaults: an incremental learner that grows receptive fields,
     each with a local partial-least-squares regression and a learned distance metric.
@@ -352,6 +443,10 @@ class LWPR(_Estimator):
     library's ``LwprParams`` (``norm_in``: per-input divisors, a number for all or None
     for 1).
     """
+
+    _native = _forcegen._LwprModel
+    _int_ranges = {"max_fields": (1, _U64_MAX), "epochs": (0, _U64_MAX), "seed": (0, _U64_MAX)}
+    _bools = ("diag_only", "update_d", "meta", "shuffle")
 
     def __init__(
         self,
@@ -398,68 +493,85 @@ class LWPR(_Estimator):
         self.seed = seed
         self._model = None
 
-    def _params(self) -> "dict[str, Any]":
-        p = self.get_params()
-        for name in ("max_fields", "epochs"):
-            p[name] = _int_param("LWPR", name, p[name], 1 if name == "max_fields" else 0, _U64_MAX)
-        p["seed"] = _int_param("LWPR", "seed", p["seed"], 0, _U64_MAX)
-        for name in ("diag_only", "update_d", "meta", "shuffle"):
-            p[name] = _bool_param("LWPR", name, p[name])
-        for name in (
-            "init_d", "init_alpha", "w_gen", "w_prune", "penalty", "meta_rate", "init_lambda",
-            "final_lambda", "tau_lambda", "init_s2", "add_threshold", "cutoff",
-        ):
-            p[name] = _float_param("LWPR", name, p[name])
-        if p["norm_in"] is not None and not np.isscalar(p["norm_in"]):
-            p["norm_in"] = [float(v) for v in p["norm_in"]]
-        return p
 
-    def fit(self, X: np.ndarray, y: np.ndarray) -> "LWPR":
-        """Trains a new model for ``epochs`` passes over the rows."""
-        params = self._params()
-        X, y = self._train_data(X, y)
-        self._model = _forcegen._LwprModel.fit(X, y, params)
-        self._n_features = int(X.shape[1])
-        return self
+class RFWR(_Incremental):
+    """Receptive field weighted regression (Schaal & Atkeson 1998), the predecessor of
+    LWPR, in the library's fixed-metric variant: an incremental learner that grows
+    Gaussian receptive fields (one at a sample that activates none above ``w_gen``) with
+    the fixed metric ``D = init_d * I`` (in units of ``1 / norm_in**2``), each with a
+    full local linear regression learned by recursive weighted least squares with a
+    forgetting factor. The prediction is the activation-weighted mean of the trusted
+    active fields' local models (0 where none is active).
 
-    def partial_fit(self, X: np.ndarray, y: np.ndarray) -> "LWPR":
-        """One pass of incremental updates over the rows of ``X`` in their order; starts
-        an empty model on the first call."""
-        Xa = _matrix(X)
-        ya = _target(y)
-        if self._model is None:
-            self._model = _forcegen._LwprModel.empty(self._params(), Xa.shape[1])
-            self._n_features = int(Xa.shape[1])
-        else:
-            Xa = self._query(Xa)
-        self._model.train(Xa, ya)
-        return self
+    ``fit`` trains a new model for ``epochs`` passes over the rows (shuffled with
+    ``seed`` when ``shuffle``); ``partial_fit`` makes one pass over new rows in their
+    order; ``update`` learns from one sample. At most 32 features.
 
-    def update(self, x: np.ndarray, y: float) -> "LWPR":
-        """One incremental update with the sample ``(x, y)``, ``x`` of shape
-        (n_features,); starts an empty model on the first call."""
-        if self._model is None:
-            n = np.shape(x)[0] if np.ndim(x) == 1 else 0
-            self._model = _forcegen._LwprModel.empty(self._params(), n)
-            self._n_features = int(n)
-        self._model.update(x, float(y))
-        return self
+    Parameters
+    ----------
+    init_d:
+        The metric of every receptive field (> 0).
+    w_gen:
+        A sample activating no field above this creates one ((0, 1)).
+    w_prune:
+        Of two fields both activated above this, one is removed (> ``w_gen``; the
+        default 1.0 never prunes).
+    init_p:
+        Initial inverse covariance of a new field's regression, ``P = init_p * I``
+        (> 0).
+    init_lambda, final_lambda, tau_lambda:
+        The forgetting factor λ starts at ``init_lambda`` ((0, 1]) and is annealed
+        towards ``final_lambda`` ((0, 1]) at the rate ``tau_lambda`` ([0, 1)).
+    norm_in:
+        Per-input divisors (each > 0): None for 1, a number for every input, or one per
+        input.
+    cutoff:
+        Activation above which a trusted field takes part in a prediction ([0, 1)).
+    max_fields:
+        The most receptive fields the model grows (1 to 10000).
+    epochs:
+        Passes over the rows in ``fit`` (1 to 100000).
+    shuffle, seed:
+        Shuffle the rows in every epoch of ``fit`` (ChaCha8 seeded with ``seed``), or
+        keep their order.
+    """
 
-    def predict(
-        self, X: np.ndarray, return_confidence: bool = False
-    ) -> Union[np.ndarray, "tuple[np.ndarray, np.ndarray]"]:
-        """Predictions for every row of ``X`` (0 where no receptive field is active);
-        with ``return_confidence``, also the confidence bounds of the 2005 paper
-        (Section 3.4; ``inf`` where no receptive field is active)."""
-        values, conf = self._fitted().predict(self._query(X), return_confidence)
-        return (values, conf) if return_confidence else values
+    _native = _forcegen._RfwrModel
+    _int_ranges = {"max_fields": (1, 10000), "epochs": (1, 100000), "seed": (0, _U64_MAX)}
+    _bools = ("shuffle",)
+
+    def __init__(
+        self,
+        init_d: float = 25.0,
+        w_gen: float = 0.1,
+        w_prune: float = 1.0,
+        init_p: float = 1e4,
+        init_lambda: float = 0.999,
+        final_lambda: float = 0.99999,
+        tau_lambda: float = 0.9999,
+        norm_in: Optional[Union[float, Sequence[float]]] = None,
+        cutoff: float = 0.001,
+        max_fields: int = 10000,
+        epochs: int = 10,
+        shuffle: bool = True,
+        seed: int = 0,
+    ) -> None:
+        self.init_d = init_d
+        self.w_gen = w_gen
+        self.w_prune = w_prune
+        self.init_p = init_p
+        self.init_lambda = init_lambda
+        self.final_lambda = final_lambda
+        self.tau_lambda = tau_lambda
+        self.norm_in = norm_in
+        self.cutoff = cutoff
+        self.max_fields = max_fields
+        self.epochs = epochs
+        self.shuffle = shuffle
+        self.seed = seed
+        self._model = None
 
     @property
-    def n_receptive_fields_(self) -> int:
-        """Receptive fields of the model."""
-        return self._fitted().n_receptive_fields
-
-    @property
-    def n_updates_(self) -> int:
-        """Samples the model has learned from."""
-        return self._fitted().n_updates
+    def n_pruned_(self) -> int:
+        """Receptive fields removed by pruning."""
+        return self._fitted().n_pruned
