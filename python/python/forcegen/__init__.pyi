@@ -1,11 +1,41 @@
 # Type stubs of the forcegen Python package (the native module and its wrappers).
 import os
-from typing import Any, Literal, Mapping, NamedTuple, Optional, Sequence, TypeVar, Union, overload
+from typing import Any, Literal, Mapping, NamedTuple, Optional, Sequence, TypeVar, Union, final, overload
 
 import numpy as np
 import numpy.typing as npt
 
 from . import plant as plant
+
+__all__ = [
+    "DataWarning",
+    "Demonstration",
+    "ForceProfile",
+    "ForcegenError",
+    "InvalidInput",
+    "LWPR",
+    "LWR",
+    "LinearRegression",
+    "ModelFileError",
+    "NotFittedError",
+    "OutsideData",
+    "Policy",
+    "RFWR",
+    "STATUS_CLAMPED",
+    "STATUS_FAR",
+    "STATUS_NO_SUPPORT",
+    "STATUS_OUT_OF_RANGE",
+    "StepOutput",
+    "TooLarge",
+    "Trajectory",
+    "dtw",
+    "fit_policy",
+    "load_policy",
+    "plant",
+    "read_demonstration",
+    "read_trajectory",
+    "reproduce_table1",
+]
 
 __version__: str
 
@@ -51,9 +81,10 @@ def dtw(
     max_path_bytes: Optional[int] = ...,
 ) -> tuple[float, npt.NDArray[np.int64]]: ...
 
+@final
 class Trajectory:
-    def __init__(
-        self,
+    def __new__(
+        cls,
         t: _F64,
         x: _F64,
         *,
@@ -62,7 +93,7 @@ class Trajectory:
         axes: Optional[Sequence[str]] = ...,
         savgol_window: float = ...,
         savgol_order: int = ...,
-    ) -> None: ...
+    ) -> Trajectory: ...
     @property
     def axes(self) -> list[str]: ...
     @property
@@ -78,9 +109,10 @@ class Trajectory:
     def __len__(self) -> int: ...
     def write_csv(self, path: _Path) -> None: ...
 
+@final
 class Demonstration:
-    def __init__(
-        self,
+    def __new__(
+        cls,
         t: _F64,
         x: _F64,
         f: _F64,
@@ -90,7 +122,7 @@ class Demonstration:
         axes: Optional[Sequence[str]] = ...,
         savgol_window: float = ...,
         savgol_order: int = ...,
-    ) -> None: ...
+    ) -> Demonstration: ...
     @property
     def trajectory(self) -> Trajectory: ...
     @property
@@ -149,6 +181,7 @@ class StepOutput(NamedTuple):
     nearest: npt.NDArray[np.int64]
     status: npt.NDArray[np.uint8]
 
+@final
 class Policy:
     @overload
     def force_profile(self, t: Union[Trajectory, Demonstration]) -> ForceProfile: ...

@@ -1,4 +1,4 @@
-from typing import Any, Optional
+from typing import Any, Optional, final
 
 import numpy as np
 import numpy.typing as npt
@@ -7,9 +7,12 @@ from . import Demonstration, ForceProfile, Trajectory
 
 _F64 = npt.NDArray[np.float64]
 
+__all__ = ["DT", "EXECUTION_SEED_BASE", "Recording", "demonstrate", "execute", "medium_force", "oracle"]
+
 DT: float
 EXECUTION_SEED_BASE: int
 
+@final
 class Recording:
     @property
     def t(self) -> _F64: ...
