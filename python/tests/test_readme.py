@@ -1,16 +1,23 @@
 """The README's Python example runs as written, so it cannot drift from the API."""
 
 import contextlib
+import importlib.util
 import io
 import shutil
+
+import pytest
 
 from conftest import ROOT
 
 
-def readme_example() -> str:
+def readme_examples() -> "list[str]":
     text = (ROOT / "README.md").read_text()
-    section = text.split("\n## From Python\n", 1)[1]
-    return section.split("```python\n", 1)[1].split("```", 1)[0]
+    section = text.split("\n## From Python\n", 1)[1].split("\n## ", 1)[0]
+    return [block.split("```", 1)[0] for block in section.split("```python\n")[1:]]
+
+
+def readme_example() -> str:
+    return readme_examples()[0]
 
 
 def test_readme_example_runs(tmp_path, monkeypatch):
@@ -22,3 +29,17 @@ def test_readme_example_runs(tmp_path, monkeypatch):
     printed = out.getvalue()
     assert "first forces" in printed and "DTW" in printed
     assert (tmp_path / "gwdl.fgp").read_bytes()[:8] == b"FGPOLICY"
+
+
+@pytest.mark.skipif(importlib.util.find_spec("sklearn") is None, reason="scikit-learn is not installed")
+def test_readme_scikit_learn_example_runs(tmp_path, monkeypatch):
+    first, second = readme_examples()
+    shutil.copytree(ROOT / "fixtures", tmp_path / "fixtures")
+    monkeypatch.chdir(tmp_path)
+    scope = {"__name__": "__main__"}
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        exec(compile(first, "README.md", "exec"), scope)
+        exec(compile(second, "README.md", "exec"), scope)
+    assert "R² per fold" in out.getvalue()
+    assert scope["rfwr"].n_updates_ == 300 and scope["rfwr"].score(scope["X"], scope["y"]) > 0.9
