@@ -13,9 +13,7 @@ use forcegen::motion::{
     self, Demonstration, DerivativeMode, ReadOptions, SavitzkyGolay, Trajectory, WriteOptions,
 };
 use numpy::ndarray::Array2;
-use numpy::{
-    IntoPyArray, PyArray1, PyArray2, PyArrayDescrMethods, PyArrayMethods, PyUntypedArrayMethods,
-};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyDictMethods, PyTuple};
 
@@ -462,15 +460,16 @@ fn read_axes(obj: &Bound<'_, PyAny>, name: &str, out: &mut [f64]) -> PyResult<()
     Ok(())
 }
 
-/// An output array of `Policy.step_into` (`name` in messages): 1-D, `T`, `n` entries,
+/// An output array of `Policy.step_into` (`name` in messages): 1-D, `T` (numpy's `dtype`),
+/// `n` entries,
 /// C-contiguous and writeable, borrowed for writing.
 fn out_array<'py, T: numpy::Element>(
     obj: &Bound<'py, PyAny>,
     name: &str,
+    dtype: &str,
     n: usize,
 ) -> PyResult<numpy::PyReadwriteArray1<'py, T>> {
-    let what = std::any::type_name::<T>().replace("u8", "uint8").replace("f64", "float64");
-    let array = obj.cast::<PyArray1<T>>().map_err(|_| not_a(obj, name, &what))?;
+    let array = obj.cast::<PyArray1<T>>().map_err(|_| not_a(obj, name, dtype))?;
     if array.len() != n || !array.is_c_contiguous() {
         return Err(invalid(format!(
             "`{name}` must hold {n} contiguous entries (one per axis), it has shape {:?} and \
@@ -654,10 +653,10 @@ impl PyPolicy {
         for ((obj, name), buf) in [(x, "x"), (v, "v"), (a, "a")].into_iter().zip(&mut state) {
             read_axes(obj, name, &mut buf[..na])?;
         }
-        let mut force = out_array::<f64>(force_out, "force_out", na)?;
+        let mut force = out_array::<f64>(force_out, "force_out", "float64", na)?;
         let mut status = status_out
             .filter(|s| !s.is_none())
-            .map(|s| out_array::<u8>(s, "status_out", na))
+            .map(|s| out_array::<u8>(s, "status_out", "uint8", na))
             .transpose()?;
         let [x, v, a] = &state;
         let out = self.policy.step(&x[..na], &v[..na], &a[..na], &mut self.state).or_raise()?;
