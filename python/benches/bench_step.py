@@ -4,8 +4,8 @@ the Rust benchmark ``step/fixtures`` (``cargo bench -p forcegen-generalize --ben
 generalize -- step/fixtures``): demonstration 3 aligned onto itself with its normal
 positions scaled by 0.8 and the derivatives recomputed. Every repetition runs the whole
 motion (one call per sample, 8400 samples on the fixtures) from a reset step state and
-times it with ``time.perf_counter_ns``; the median and range over the repetitions are
-printed per call. The inputs are prepared before timing (one row per sample), as a
+times it with ``time.perf_counter_ns``, the variants interleaved; the median and range
+over the repetitions are printed per call. The inputs are prepared before timing (one row per sample), as a
 control loop would read its state into arrays it owns.
 
     python python/benches/bench_step.py [--reps 31]
@@ -67,6 +67,11 @@ def main() -> None:
         for k in range(n):
             step_into(xs[k], vs[k], as_[k], force, status)
 
+    def loop_step_into_forces():
+        policy.reset()
+        for k in range(n):
+            step_into(xs[k], vs[k], as_[k], force)
+
     def loop_empty():
         for k in range(n):
             (xs[k], vs[k], as_[k], force, status)
@@ -78,17 +83,23 @@ def main() -> None:
     for k in range(n):
         step_into(xs[k], vs[k], as_[k], force, status)
         assert np.array_equal(force, want[k].force) and np.array_equal(status, want[k].status)
+    loops = [
+        ("`policy.step(x, v, a)`", loop_step),
+        ("`policy.step_into(x, v, a, force, status)`", loop_step_into),
+        ("`policy.step_into(x, v, a, force)` (no per-axis statuses)", loop_step_into_forces),
+        ("the loop alone (indexing, no call)", loop_empty),
+    ]
+    # The variants run interleaved, one motion each per repetition, so a change in the
+    # machine's load hits all of them.
+    times: "list[list[float]]" = [[] for _ in loops]
+    for _ in range(args.reps):
+        for t, (_, loop) in zip(times, loops):
+            t.extend(per_call(1, n, loop))
     print(f"{n} steps per repetition, {args.reps} repetitions; µs per call, median (range)")
     print("| call | µs per step |")
     print("|---|---|")
-    for name, loop in [
-        ("`policy.step(x, v, a)`", loop_step),
-        ("`policy.step_into(x, v, a, force, status)`", loop_step_into),
-        ("the loop alone (indexing, no call)", loop_empty),
-    ]:
-        t = per_call(args.reps, n, loop)
+    for t, (name, _) in zip(times, loops):
         print(f"| {name} | {statistics.median(t):.3f} ({min(t):.3f}–{max(t):.3f}) |")
-
 
 if __name__ == "__main__":
     main()
