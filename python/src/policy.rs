@@ -604,9 +604,9 @@ impl PyPolicy {
         named(py, "StepOutput", items)
     }
 
-    /// One control-loop step, as `step`, writing into arrays the caller owns: the
-    /// allocation-free form for a control loop (at most 1.5 µs per call from Python on a
-    /// 2-axis policy; python/benches/bench_step.py).
+    /// One control-loop step, as `step`, writing into arrays the caller owns: the form
+    /// for a control loop, which allocates nothing and adds well under a microsecond to
+    /// the library's step (python/benches/bench_step.py, python/README.md).
     ///
     /// Parameters
     /// ----------
