@@ -605,8 +605,8 @@ impl PyPolicy {
     }
 
     /// One control-loop step, as `step`, writing into arrays the caller owns: the form
-    /// for a control loop, which allocates nothing and adds well under a microsecond to
-    /// the library's step (python/benches/bench_step.py, python/README.md).
+    /// for a control loop, which allocates nothing (on a 2-axis policy it measured 0.5 to
+    /// 1.4 µs more than the library's step, `step` about 4 µs more; python/README.md).
     ///
     /// Parameters
     /// ----------
