@@ -461,8 +461,7 @@ fn read_axes(obj: &Bound<'_, PyAny>, name: &str, out: &mut [f64]) -> PyResult<()
 }
 
 /// An output array of `Policy.step_into` (`name` in messages): 1-D, `T` (numpy's `dtype`),
-/// `n` entries,
-/// C-contiguous and writeable, borrowed for writing.
+/// `n` entries, C-contiguous and writeable, borrowed for writing.
 fn out_array<'py, T: numpy::Element>(
     obj: &Bound<'py, PyAny>,
     name: &str,
@@ -653,22 +652,25 @@ impl PyPolicy {
         for ((obj, name), buf) in [(x, "x"), (v, "v"), (a, "a")].into_iter().zip(&mut state) {
             read_axes(obj, name, &mut buf[..na])?;
         }
-        let mut force = out_array::<f64>(force_out, "force_out", "float64", na)?;
-        let mut status = status_out
+        let mut force_out = out_array::<f64>(force_out, "force_out", "float64", na)?;
+        let mut status_out = status_out
             .filter(|s| !s.is_none())
             .map(|s| out_array::<u8>(s, "status_out", "uint8", na))
             .transpose()?;
+        // Both outputs are in hand before the step, so an error writes nothing.
+        let force = force_out.as_slice_mut().map_err(|e| invalid(format!("`force_out`: {e}")))?;
+        let status = match status_out.as_mut() {
+            Some(s) => Some(s.as_slice_mut().map_err(|e| invalid(format!("`status_out`: {e}")))?),
+            None => None,
+        };
         let [x, v, a] = &state;
         let out = self.policy.step(&x[..na], &v[..na], &a[..na], &mut self.state).or_raise()?;
-        let force = force.as_slice_mut().map_err(|e| invalid(format!("`force_out`: {e}")))?;
         let mut all = 0;
         for (f, o) in force.iter_mut().zip(out) {
             *f = o.force;
             all |= o.status.bits();
         }
-        if let Some(status) = status.as_mut() {
-            let status =
-                status.as_slice_mut().map_err(|e| invalid(format!("`status_out`: {e}")))?;
+        if let Some(status) = status {
             for (s, o) in status.iter_mut().zip(out) {
                 *s = o.status.bits();
             }
