@@ -605,7 +605,7 @@ impl PyPolicy {
 
     /// One control-loop step, as `step`, writing into arrays the caller owns: the form
     /// for a control loop, which allocates nothing (on a 2-axis policy it measured 0.5 to
-    /// 1.4 µs more than the library's step, `step` about 4 µs more; python/README.md).
+    /// 1.4 µs more than the library's step, `step` 3 to 4 µs more; python/README.md).
     ///
     /// Parameters
     /// ----------
