@@ -1,16 +1,47 @@
 # Type stubs of the forcegen Python package (the native module and its wrappers).
 import os
-from typing import Any, Literal, Mapping, NamedTuple, Optional, Sequence, Union, overload
+from typing import Any, Literal, Mapping, NamedTuple, Optional, Sequence, TypeVar, Union, final, overload
 
 import numpy as np
 import numpy.typing as npt
 
 from . import plant as plant
 
+__all__ = [
+    "DataWarning",
+    "Demonstration",
+    "ForceProfile",
+    "ForcegenError",
+    "InvalidInput",
+    "LWPR",
+    "LWR",
+    "LinearRegression",
+    "ModelFileError",
+    "NotFittedError",
+    "OutsideData",
+    "Policy",
+    "RFWR",
+    "STATUS_CLAMPED",
+    "STATUS_FAR",
+    "STATUS_NO_SUPPORT",
+    "STATUS_OUT_OF_RANGE",
+    "StepOutput",
+    "TooLarge",
+    "Trajectory",
+    "dtw",
+    "fit_policy",
+    "load_policy",
+    "plant",
+    "read_demonstration",
+    "read_trajectory",
+    "reproduce_table1",
+]
+
 __version__: str
 
 _Path = Union[str, "os.PathLike[str]"]
 _F64 = npt.NDArray[np.float64]
+_Self = TypeVar("_Self")
 
 STATUS_FAR: int
 STATUS_CLAMPED: int
@@ -50,9 +81,10 @@ def dtw(
     max_path_bytes: Optional[int] = ...,
 ) -> tuple[float, npt.NDArray[np.int64]]: ...
 
+@final
 class Trajectory:
-    def __init__(
-        self,
+    def __new__(
+        cls,
         t: _F64,
         x: _F64,
         *,
@@ -61,7 +93,7 @@ class Trajectory:
         axes: Optional[Sequence[str]] = ...,
         savgol_window: float = ...,
         savgol_order: int = ...,
-    ) -> None: ...
+    ) -> Trajectory: ...
     @property
     def axes(self) -> list[str]: ...
     @property
@@ -77,9 +109,10 @@ class Trajectory:
     def __len__(self) -> int: ...
     def write_csv(self, path: _Path) -> None: ...
 
+@final
 class Demonstration:
-    def __init__(
-        self,
+    def __new__(
+        cls,
         t: _F64,
         x: _F64,
         f: _F64,
@@ -89,7 +122,7 @@ class Demonstration:
         axes: Optional[Sequence[str]] = ...,
         savgol_window: float = ...,
         savgol_order: int = ...,
-    ) -> None: ...
+    ) -> Demonstration: ...
     @property
     def trajectory(self) -> Trajectory: ...
     @property
@@ -148,6 +181,7 @@ class StepOutput(NamedTuple):
     nearest: npt.NDArray[np.int64]
     status: npt.NDArray[np.uint8]
 
+@final
 class Policy:
     @overload
     def force_profile(self, t: Union[Trajectory, Demonstration]) -> ForceProfile: ...
@@ -162,6 +196,14 @@ class Policy:
         axes: Optional[Sequence[str]] = ...,
     ) -> ForceProfile: ...
     def step(self, x: _F64, v: _F64, a: _F64) -> StepOutput: ...
+    def step_into(
+        self,
+        x: _F64,
+        v: _F64,
+        a: _F64,
+        force_out: _F64,
+        status_out: Optional[npt.NDArray[np.uint8]] = ...,
+    ) -> int: ...
     def reset(self) -> None: ...
     def save(self, path: _Path) -> None: ...
     def to_bytes(self) -> bytes: ...
@@ -252,7 +294,20 @@ class LWR(_Estimator):
     @property
     def n_receptive_fields_(self) -> int: ...
 
-class LWPR(_Estimator):
+class _Incremental(_Estimator):
+    def fit(self: _Self, X: _F64, y: _F64) -> _Self: ...
+    def partial_fit(self: _Self, X: _F64, y: _F64) -> _Self: ...
+    def update(self: _Self, x: _F64, y: float) -> _Self: ...
+    @overload
+    def predict(self, X: _F64, return_confidence: Literal[False] = ...) -> _F64: ...
+    @overload
+    def predict(self, X: _F64, return_confidence: Literal[True]) -> tuple[_F64, _F64]: ...
+    @property
+    def n_receptive_fields_(self) -> int: ...
+    @property
+    def n_updates_(self) -> int: ...
+
+class LWPR(_Incremental):
     init_d: float
     init_alpha: float
     w_gen: float
@@ -296,14 +351,36 @@ class LWPR(_Estimator):
         shuffle: bool = ...,
         seed: int = ...,
     ) -> None: ...
-    def fit(self, X: _F64, y: _F64) -> LWPR: ...
-    def partial_fit(self, X: _F64, y: _F64) -> LWPR: ...
-    def update(self, x: _F64, y: float) -> LWPR: ...
-    @overload
-    def predict(self, X: _F64, return_confidence: Literal[False] = ...) -> _F64: ...
-    @overload
-    def predict(self, X: _F64, return_confidence: Literal[True]) -> tuple[_F64, _F64]: ...
+
+class RFWR(_Incremental):
+    init_d: float
+    w_gen: float
+    w_prune: float
+    init_p: float
+    init_lambda: float
+    final_lambda: float
+    tau_lambda: float
+    norm_in: Optional[Union[float, Sequence[float]]]
+    cutoff: float
+    max_fields: int
+    epochs: int
+    shuffle: bool
+    seed: int
+    def __init__(
+        self,
+        init_d: float = ...,
+        w_gen: float = ...,
+        w_prune: float = ...,
+        init_p: float = ...,
+        init_lambda: float = ...,
+        final_lambda: float = ...,
+        tau_lambda: float = ...,
+        norm_in: Optional[Union[float, Sequence[float]]] = ...,
+        cutoff: float = ...,
+        max_fields: int = ...,
+        epochs: int = ...,
+        shuffle: bool = ...,
+        seed: int = ...,
+    ) -> None: ...
     @property
-    def n_receptive_fields_(self) -> int: ...
-    @property
-    def n_updates_(self) -> int: ...
+    def n_pruned_(self) -> int: ...
