@@ -503,18 +503,25 @@ pub(crate) fn run_prepared(
         })
         .collect::<Result<_>>()?;
     // DLWR rows: what Δπ was asked along each case (docs/results.md, the diagnostics).
+    // Each DLWR row's training set is built once, for all its cases.
+    let dlwr_sets: Vec<(Row, generalize::TrainingSet)> = rows
+        .iter()
+        .filter(|r| r.method() == Some(generalize::Method::Dlwr))
+        .map(|&row| {
+            let coupling = &policy_of(&policies, row)?.training().coupling;
+            Ok((row, generalize::TrainingSet::new(&aligned.demonstrations, coupling)?))
+        })
+        .collect::<Result<_>>()?;
     let difference_spans: Vec<[Option<DifferenceSpan>; 2]> = jobs
         .par_iter()
         .map(|&(c, row)| {
-            if row.method() != Some(generalize::Method::Dlwr) {
+            let Some((_, set)) = dlwr_sets.iter().find(|(r, _)| *r == row) else {
                 return Ok([None, None]);
-            }
+            };
             let policy = policy_of(&policies, row)?;
-            let set =
-                generalize::TrainingSet::new(&aligned.demonstrations, &policy.training().coupling)?;
             Ok([
-                difference_span(policy, &set, 0, &desired[c])?,
-                difference_span(policy, &set, 1, &desired[c])?,
+                difference_span(policy, set, 0, &desired[c])?,
+                difference_span(policy, set, 1, &desired[c])?,
             ])
         })
         .collect::<Result<_>>()?;
