@@ -1,10 +1,12 @@
 //! Repository hygiene that no compiler checks: file paths quoted in docs and comments
 //! exist, packages named in `cargo -p` commands exist, every declared dependency is used,
 //! constants quoted in docs match the code, and the README's library example is the
-//! downstream example's `main.rs`.
+//! downstream example's `main.rs`; and Rust names quoted in the docs exist (`names.rs`).
 //!
 //! Each check collects every problem and fails once with all of them, each naming the file
 //! and line, so one run shows everything to fix.
+
+mod names;
 
 use std::collections::BTreeSet;
 use std::fs;
@@ -208,8 +210,8 @@ fn foreign_references() -> [String; 3] {
     [["PLANT", ".md"].concat(), ["DES", "IGN"].concat(), ["../", "shared"].concat()]
 }
 
-fn is_this_file(path: &Path) -> bool {
-    path == Path::new("xtask/tests/tidy.rs")
+fn is_this_file(file: &Path) -> bool {
+    file.starts_with("xtask/tests/tidy")
 }
 
 /// The text of a file to scan, or `None` for binary files and links (`crates/*/LICENSE-*`,
@@ -497,4 +499,46 @@ fn readme_example_is_the_downstream_main() {
         block == main,
         "README.md's library example and examples/downstream/src/main.rs differ: edit both"
     );
+}
+
+/// The problems of every Rust name quoted in the repository's Markdown.
+fn name_problems(root: &Path) -> Vec<String> {
+    let files = repo_files(root);
+    let defined = names::Defined::collect(root, &files);
+    let mut problems = Vec::new();
+    for file in files.iter().filter(|f| f.extension().is_some_and(|e| e == "md")) {
+        let Some(text) = scanned_text(root, file) else { continue };
+        for (n, span) in names::code_spans(&text) {
+            if let Some(why) = defined.problem(&span) {
+                problems.push(format!("{}:{n}: {why}", file.display()));
+            }
+        }
+    }
+    problems
+}
+
+#[test]
+fn names_quoted_in_docs_exist() {
+    let problems = name_problems(&root());
+    assert!(problems.is_empty(), "names that do not exist:\n{}", problems.join("\n"));
+}
+
+#[test]
+fn a_misquoted_name_is_caught() {
+    let root = root();
+    let defined = names::Defined::collect(&root, &repo_files(&root));
+    for good in [
+        "TaskPolicy::step",
+        "TaskPolicy::step(x, v, a)",
+        "Row::Oracle",
+        "align::dtw()",
+        "faer::Mat",
+    ] {
+        assert_eq!(defined.problem(good), None, "{good}");
+    }
+    for bad in
+        ["TaskPolicy::stepp", "Lwr::fit_raw()", "GwdlFit", "no_such_function()", "Rw::Oracle"]
+    {
+        assert!(defined.problem(bad).is_some(), "{bad} passed");
+    }
 }
