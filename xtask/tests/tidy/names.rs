@@ -139,20 +139,22 @@ impl<'ast> Visit<'ast> for Collector<'_> {
         syn::visit::visit_item_trait(self, i);
     }
     fn visit_item_impl(&mut self, i: &'ast syn::ItemImpl) {
-        if let syn::Type::Path(ty) = &*i.self_ty {
-            if let Some(owner) = last_ident(&ty.path) {
-                if let Some(trait_name) = i.trait_.as_ref().and_then(|(_, p, _)| last_ident(p)) {
-                    self.defined.traits_of.entry(owner.clone()).or_default().insert(trait_name);
-                }
-                for item in &i.items {
-                    let member = match item {
-                        syn::ImplItem::Fn(f) => f.sig.ident.to_string(),
-                        syn::ImplItem::Const(c) => c.ident.to_string(),
-                        syn::ImplItem::Type(t) => t.ident.to_string(),
-                        _ => continue,
-                    };
-                    self.member(&owner, member);
-                }
+        let owner = match &*i.self_ty {
+            syn::Type::Path(ty) => last_ident(&ty.path),
+            _ => None,
+        };
+        if let Some(owner) = owner {
+            if let Some(trait_name) = i.trait_.as_ref().and_then(|(_, p, _)| last_ident(p)) {
+                self.defined.traits_of.entry(owner.clone()).or_default().insert(trait_name);
+            }
+            for item in &i.items {
+                let member = match item {
+                    syn::ImplItem::Fn(f) => f.sig.ident.to_string(),
+                    syn::ImplItem::Const(c) => c.ident.to_string(),
+                    syn::ImplItem::Type(t) => t.ident.to_string(),
+                    _ => continue,
+                };
+                self.member(&owner, member);
             }
         }
         syn::visit::visit_item_impl(self, i);
@@ -214,10 +216,8 @@ fn foreign_names(text: &str, out: &mut BTreeSet<String>) {
             }
         }
         // C prototypes: `type name(`.
-        if let Some(open) = t.find('(') {
-            if let Some(name) = t[..open].split_whitespace().last() {
-                out.insert(ident(name.trim_start_matches('*')));
-            }
+        if let Some(name) = t.find('(').and_then(|open| t[..open].split_whitespace().last()) {
+            out.insert(ident(name.trim_start_matches('*')));
         }
     }
 }
@@ -255,10 +255,10 @@ impl Defined {
         // Our packages' short names inside the workspace (`generalize::Policy`).
         let manifest = fs::read_to_string(root.join("Cargo.toml")).unwrap();
         for line in manifest.lines() {
-            if let Some((short, rest)) = line.split_once(" = { package = ") {
-                if rest.contains("path = ") {
-                    defined.modules.insert(short.replace('-', "_"));
-                }
+            if let Some((short, rest)) = line.split_once(" = { package = ")
+                && rest.contains("path = ")
+            {
+                defined.modules.insert(short.replace('-', "_"));
             }
         }
         let lock = fs::read_to_string(root.join("Cargo.lock")).unwrap();
