@@ -10,7 +10,7 @@
 //! read come back with it, so a reader can check the verdict. Claims are judged on the
 //! paper's four methods only.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::paper::PAPER_METHODS;
 
@@ -41,7 +41,12 @@ pub enum Quantity {
 }
 
 impl Quantity {
-    fn name(self) -> &'static str {
+    /// Every quantity.
+    pub const ALL: [Quantity; 4] =
+        [Quantity::En, Quantity::Ep, Quantity::EnToDemo3, Quantity::DesiredToDemo3];
+
+    /// Its name in the evidence of a verdict.
+    pub fn name(self) -> &'static str {
         match self {
             Quantity::En => "E_n",
             Quantity::Ep => "E_p",
@@ -85,23 +90,25 @@ pub struct Claim {
 }
 
 /// One table cell a claim read.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Evidence {
     /// Test case.
     pub case: String,
     /// Method.
     pub method: String,
     /// What was read.
-    pub quantity: &'static str,
+    #[serde(deserialize_with = "crate::map_tasks::known_name")]
+    pub quantity: crate::map_tasks::SuiteName,
     /// The value (m²).
     pub value: f64,
 }
 
 /// A claim's verdict on one table.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ClaimResult {
     /// Claim identifier.
-    pub id: &'static str,
+    #[serde(deserialize_with = "crate::map_tasks::known_name")]
+    pub id: crate::map_tasks::SuiteName,
     /// Whether it holds; `None` when the table lacks a value it needs.
     pub holds: Option<bool>,
     /// The values it read.

@@ -21,6 +21,7 @@ mod error;
 pub mod figures;
 pub mod map;
 mod map_render;
+mod map_tasks;
 pub mod paper;
 pub mod render;
 pub mod report;

@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 use motion::Demonstration;
 use plant::{AcceptanceReport, Plant, PlantConfig, Recording};
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::cases::{CASES, TestCase, case};
 use crate::claims::{CLAIMS, ClaimResult, evaluate_claims};
@@ -17,6 +17,8 @@ use crate::paper::PAPER_TABLE1;
 use crate::report::{SetTable, Summary};
 use crate::rows::{ROWS, Row};
 use crate::run::{SetResult, SuiteConfig, run_cases};
+
+pub use crate::map_tasks::{MapPlan, PointScore, SuiteName};
 
 /// The JSON schema identifier of `map.json`.
 pub const MAP_SCHEMA: &str = "forcegen-claims-map/1";
@@ -54,7 +56,7 @@ impl MapConfig {
 }
 
 /// One demonstration set of one configuration.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MapSet {
     /// Set index j.
     pub set: u32,
@@ -83,16 +85,18 @@ pub struct MapConfiguration {
 }
 
 /// One case × row of one set.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MapCell {
     /// Configuration name.
     pub configuration: String,
     /// Set index.
     pub set: u32,
     /// Test case.
-    pub case: &'static str,
+    #[serde(deserialize_with = "crate::map_tasks::known_name")]
+    pub case: crate::map_tasks::SuiteName,
     /// Row.
-    pub row: &'static str,
+    #[serde(deserialize_with = "crate::map_tasks::known_name")]
+    pub row: crate::map_tasks::SuiteName,
     /// Eq. 16 on n (m²), ideal sensors.
     pub e_n: f64,
     /// Eq. 16 on p (m²), ideal sensors.
@@ -144,12 +148,14 @@ pub struct MethodPick {
 }
 
 /// One of the paper's 24 cells beside ours.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct NearestCell {
     /// Test case.
-    pub case: &'static str,
+    #[serde(deserialize_with = "crate::map_tasks::known_name")]
+    pub case: crate::map_tasks::SuiteName,
     /// Method.
-    pub method: &'static str,
+    #[serde(deserialize_with = "crate::map_tasks::known_name")]
+    pub method: crate::map_tasks::SuiteName,
     /// Ours, E_n (m²).
     pub e_n: f64,
     /// Ours, E_p (m²).
@@ -293,7 +299,7 @@ pub fn demonstration_set(
 }
 
 /// What one set of one configuration gave, kept small (the set's profiles are dropped).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SetOutcome {
     /// The set.
     pub set: MapSet,
@@ -478,7 +484,7 @@ impl SearchConfig {
 }
 
 /// Scores `config` on `set` (TC1–TC3 only).
-fn score_point(
+pub(crate) fn score_point(
     suite: &SuiteConfig,
     config: &PlantConfig,
     set: u32,
@@ -502,68 +508,6 @@ fn batch_size() -> usize {
     2 * rayon::current_num_threads()
 }
 
-/// Runs the search: every grid point, the lowest score wins (the first on a tie).
-pub fn search_paper_nearest(
-    suite: &SuiteConfig,
-    search: &SearchConfig,
-    mut progress: impl FnMut(),
-) -> Result<PaperNearest> {
-    let points = search.points();
-    let mut evaluated = Vec::with_capacity(points.len());
-    let mut best: Option<(f64, PlantConfig, Vec<NearestCell>)> = None;
-    // Points are scored side by side, a batch at a time so that progress is reported
-    // from this thread; the winner is chosen in point order, as if one by one.
-    let mut scored = Vec::with_capacity(points.len());
-    for batch in points.chunks(batch_size()) {
-        let results: Vec<_> = batch
-            .par_iter()
-            .map(|p| {
-                let config = SearchConfig::configuration(*p);
-                let result = score_point(suite, &config, search.set);
-                (config, result)
-            })
-            .collect();
-        for r in results {
-            scored.push(r);
-            progress();
-        }
-    }
-    for (p, (config, result)) in points.iter().zip(scored) {
-        let (score, refused) = match result {
-            Ok((score, cells)) => {
-                if score.is_finite() && best.as_ref().is_none_or(|b| score < b.0) {
-                    best = Some((score, config.clone(), cells));
-                }
-                (score.is_finite().then_some(score), None)
-            }
-            Err(e) => (None, Some(e.to_string())),
-        };
-        evaluated.push(SearchPoint {
-            cutting_exponent: p[0],
-            bearing_exponent: p[1],
-            coupling_gain: p[2],
-            damping: p[3],
-            score,
-            refused,
-        });
-    }
-    let (score, mut params, table1) =
-        best.ok_or_else(|| Error::Setup("no point of the search could be scored".into()))?;
-    params.name = "paper-nearest".into();
-    let (default_score, default_table1) = score_point(suite, &PlantConfig::default(), search.set)?;
-    Ok(PaperNearest {
-        method: "grid",
-        budget: points.len(),
-        set: search.set,
-        params,
-        score,
-        default_score,
-        table1,
-        default_table1,
-        evaluated,
-    })
-}
-
 /// Runs the map: every configuration × set, then the search (whose winner is mapped as a
 /// configuration of its own, `paper-nearest`, after the given ones).
 pub fn claims_map(
@@ -572,54 +516,58 @@ pub fn claims_map(
     rustc: String,
     mut progress: impl FnMut(MapProgress),
 ) -> Result<ClaimsMap> {
-    let mut names = std::collections::BTreeSet::new();
-    for c in &map.configurations {
-        c.check().map_err(|e| Error::Setup(format!("configuration `{}`: {e}", c.name)))?;
-        if !names.insert(c.name.clone()) || (map.search.is_some() && c.name == "paper-nearest") {
-            return Err(Error::Setup(format!("two configurations are named `{}`", c.name)));
-        }
-    }
-    if map.sets == 0 {
-        return Err(Error::Setup("a map needs at least one demonstration set".into()));
-    }
-    let search_points = map.search.as_ref().map_or(0, |s| s.points().len() + 1);
+    let plan = MapPlan::new(map.clone())?;
     let k = map.sets as usize;
-    let total = (map.configurations.len() + usize::from(map.search.is_some())) * k + search_points;
+    let points = plan.point_tasks();
+    let total = (map.configurations.len() + usize::from(map.search.is_some())) * k + points;
     let mut done = 0;
-    let mut tick = |progress: &mut dyn FnMut(MapProgress)| {
+    let mut tick = || {
         done += 1;
         progress(MapProgress { done, total });
     };
-    let paper_nearest = match &map.search {
-        Some(s) => Some(search_paper_nearest(&map.suite, s, || tick(&mut progress))?),
-        None => None,
-    };
-    if paper_nearest.is_some() {
-        tick(&mut progress); // the default's score
+    // Tasks run side by side, a batch at a time so that progress is reported from this
+    // thread; results are kept in task order, as if run one by one.
+    let mut scores = Vec::with_capacity(points);
+    let point_tasks: Vec<usize> = (0..points).collect();
+    for batch in point_tasks.chunks(batch_size()) {
+        let results: Vec<PointScore> = batch.par_iter().map(|&i| plan.score_point(i)).collect();
+        for r in results {
+            scores.push(r);
+            tick();
+        }
     }
-    let mut configurations_run = map.configurations.clone();
-    if let Some(n) = &paper_nearest {
-        configurations_run.push(n.params.clone());
+    let configurations = plan.configurations(&scores)?;
+    let jobs = plan.cell_tasks(&configurations);
+    let mut outcomes = Vec::with_capacity(jobs.len());
+    for batch in jobs.chunks(batch_size()) {
+        let results: Vec<Result<SetOutcome>> =
+            batch.par_iter().map(|&(c, set)| plan.run_cell(&configurations[c], set)).collect();
+        for r in results {
+            outcomes.push(r?);
+            tick();
+        }
     }
+    plan.assemble(&scores, outcomes, git_commit, rustc)
+}
+
+/// The map from every configuration's outcomes (set after set, configuration after
+/// configuration) and the search's result.
+pub(crate) fn assemble_map(
+    map: &MapConfig,
+    configurations_run: &[PlantConfig],
+    outcomes: Vec<SetOutcome>,
+    paper_nearest: Option<PaperNearest>,
+    git_commit: String,
+    rustc: String,
+) -> ClaimsMap {
+    let k = map.sets as usize;
+    let mut outcomes = outcomes.into_iter();
+    let outcomes_of: Vec<Vec<SetOutcome>> =
+        configurations_run.iter().map(|_| outcomes.by_ref().take(k).collect()).collect();
     let mut configurations = Vec::new();
     let mut cells = Vec::new();
     let mut claims = Vec::new();
     let mut methods = Vec::new();
-    // Every (configuration, set) cell side by side, a batch at a time; results in order.
-    let jobs: Vec<(usize, u32)> =
-        (0..configurations_run.len()).flat_map(|c| (0..map.sets).map(move |s| (c, s))).collect();
-    let mut outcomes_of: Vec<Vec<SetOutcome>> =
-        configurations_run.iter().map(|_| Vec::with_capacity(k)).collect();
-    for batch in jobs.chunks(batch_size()) {
-        let results: Vec<Result<SetOutcome>> = batch
-            .par_iter()
-            .map(|&(c, set)| map_cell(&map.suite, &configurations_run[c], set))
-            .collect();
-        for (&(c, _), r) in batch.iter().zip(results) {
-            outcomes_of[c].push(r?);
-            tick(&mut progress);
-        }
-    }
     for (config, outcomes) in configurations_run.iter().zip(outcomes_of) {
         let sets: Vec<MapSet> = outcomes.iter().map(|o| o.set.clone()).collect();
         configurations.push(MapConfiguration {
@@ -683,7 +631,7 @@ pub fn claims_map(
         }
         cells.extend(config_cells);
     }
-    Ok(ClaimsMap {
+    ClaimsMap {
         schema: MAP_SCHEMA,
         configurations,
         cells,
@@ -699,5 +647,5 @@ pub fn claims_map(
             demo_seeds: (0..map.sets).map(set_seeds).collect(),
             suite: map.suite.clone(),
         },
-    })
+    }
 }

@@ -3,10 +3,10 @@
 //! LWPR's learner for its predecessor RFWR.
 
 use generalize::Method;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// One row of Table 1: a way of producing a force profile for a desired trajectory.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 pub enum Row {
     /// LWR on the demonstrations (paper column).
     Lwr,

@@ -1,14 +1,16 @@
 //! The claims map: its default column is reproduce-table1's, it is deterministic, and the
-//! ORACLE row stays at rounding level in every configuration. The map runs with K = 1 and
-//! few configurations here; the full map is `cargo xtask claims-map`.
+//! ORACLE row stays at rounding level in every configuration, and its tasks run apart and
+//! merged give the local map. The map runs with K ≤ 2, few configurations and rows here; the
+//! full map is `cargo xtask claims-map`.
 
 use std::path::PathBuf;
 
 use forcegen_bench_suite::map::{
-    MapConfig, SearchConfig, claims_map, demonstration_set, map_cell, paper_score,
+    MapConfig, MapPlan, PointScore, SearchConfig, SetOutcome, claims_map, demonstration_set,
+    map_cell, paper_score,
 };
 use forcegen_bench_suite::score::tracking_error;
-use forcegen_bench_suite::{CASES, SuiteConfig, desired_trajectory, reproduce};
+use forcegen_bench_suite::{CASES, Row, SuiteConfig, desired_trajectory, reproduce};
 use plant::{ExecOptions, PlantConfig};
 
 fn suite() -> SuiteConfig {
@@ -105,4 +107,80 @@ fn the_search_grid_holds_the_default_plant_and_the_papers_table_scores_zero() {
     let mut tenfold = paper.clone();
     tenfold.iter_mut().for_each(|c| c.e_p *= 10.0);
     assert!((paper_score(&tenfold) - 0.5).abs() < 1e-12);
+}
+
+/// A map cheap enough for a test: two sets, two configurations, three rows.
+fn small_map(search: Option<SearchConfig>) -> MapConfig {
+    MapConfig {
+        configurations: vec![
+            PlantConfig::default(),
+            PlantConfig::preset("near-newtonian").unwrap(),
+        ],
+        sets: 2,
+        suite: suite().only(&[Row::Oracle, Row::Lr, Row::Lwr]),
+        search,
+    }
+}
+
+#[test]
+fn tasks_run_apart_and_merged_give_the_local_map_with_several_sets() {
+    let map = small_map(None);
+    let local = claims_map(&map, "c".into(), "r".into(), |_| {}).unwrap();
+    let again = claims_map(&map, "c".into(), "r".into(), |_| {}).unwrap();
+    assert_eq!(local.to_json(), again.to_json(), "two local runs with K = 2 differ");
+    let plan = MapPlan::new(map).unwrap();
+    assert_eq!(plan.point_tasks(), 0);
+    let configurations = plan.configurations(&[]).unwrap();
+    let tasks = plan.cell_tasks(&configurations);
+    assert_eq!(tasks.len(), 4);
+    // In reverse order, as a scheduler might finish them, each through its bytes.
+    let mut outcomes: Vec<(usize, SetOutcome)> = tasks
+        .iter()
+        .enumerate()
+        .rev()
+        .map(|(i, &(c, set))| {
+            let bytes = plan.run_cell(&configurations[c], set).unwrap().to_bytes();
+            (i, SetOutcome::from_bytes(&bytes).unwrap())
+        })
+        .collect();
+    outcomes.sort_by_key(|(i, _)| *i);
+    let merged = plan
+        .assemble(&[], outcomes.into_iter().map(|(_, o)| o).collect(), "c".into(), "r".into())
+        .unwrap();
+    assert_eq!(merged.to_json(), local.to_json());
+    assert_eq!(merged.to_markdown(), local.to_markdown());
+    assert_eq!(merged.map_svg(), local.map_svg());
+}
+
+#[test]
+fn a_search_run_as_tasks_picks_the_local_searchs_plant() {
+    let search = SearchConfig {
+        set: 0,
+        cutting_exponents: vec![2.0],
+        bearing_exponents: vec![7.0],
+        coupling_gains: vec![1.0],
+        dampings: vec![120.0],
+    };
+    let map = MapConfig { sets: 1, configurations: vec![], ..small_map(Some(search)) };
+    let plan = MapPlan::new(map.clone()).unwrap();
+    assert_eq!(plan.point_tasks(), 2);
+    let scores: Vec<PointScore> = (0..plan.point_tasks())
+        .map(|i| PointScore::from_bytes(&plan.score_point(i).to_bytes()).unwrap())
+        .collect();
+    assert_eq!(scores[0], plan.score_point(0), "a point's score changed through its bytes");
+    let configurations = plan.configurations(&scores).unwrap();
+    assert_eq!(configurations.len(), 1);
+    assert_eq!(configurations[0].name, "paper-nearest");
+    let outcomes = plan
+        .cell_tasks(&configurations)
+        .into_iter()
+        .map(|(c, set)| plan.run_cell(&configurations[c], set).unwrap())
+        .collect();
+    let merged = plan.assemble(&scores, outcomes, "c".into(), "r".into()).unwrap();
+    let local = claims_map(&map, "c".into(), "r".into(), |_| {}).unwrap();
+    assert_eq!(merged.to_json(), local.to_json());
+    // Too few results, or bytes of another kind, are refused with a message.
+    assert!(plan.assemble(&scores[..1], vec![], "c".into(), "r".into()).is_err());
+    let err = SetOutcome::from_bytes(b"forcegen-map-task/0\n").unwrap_err().to_string();
+    assert!(err.contains("not a forcegen map task result"), "{err}");
 }
