@@ -1,6 +1,6 @@
 //! The native module `forcegen._forcegen` behind the `forcegen` Python package: DTW,
 //! the LR, LWR and LWPR regressors, demonstrations and task policies, the simulated plant
-//! and the Table 1 benchmark, with numpy arrays in and out.
+//! the Table 1 benchmark and the claims map, with numpy arrays in and out.
 //!
 //! The Python package (`python/python/forcegen`) wraps these functions and classes in
 //! its public API (scikit-learn conventions for the regressors, docstrings, type stubs);
@@ -12,6 +12,7 @@ mod errors;
 mod plant;
 mod policy;
 mod regress;
+mod sweeps;
 mod table1;
 
 use pyo3::prelude::*;
@@ -25,6 +26,7 @@ fn _forcegen(m: &Bound<'_, PyModule>) -> PyResult<()> {
     policy::register(m)?;
     plant::register(m)?;
     table1::register(m)?;
+    sweeps::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

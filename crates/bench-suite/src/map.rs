@@ -537,7 +537,7 @@ pub fn claims_map(
         }
     }
     let configurations = plan.configurations(&scores)?;
-    let jobs = plan.cell_tasks(&configurations);
+    let jobs = plan.cell_tasks(configurations.len());
     let mut outcomes = Vec::with_capacity(jobs.len());
     for batch in jobs.chunks(batch_size()) {
         let results: Vec<Result<SetOutcome>> =

@@ -25,7 +25,7 @@
 //! // No search: the second round is the whole map. Each cell could run anywhere.
 //! let configurations = plan.configurations(&[])?;
 //! let outcomes: Vec<SetOutcome> = plan
-//!     .cell_tasks(&configurations)
+//!     .cell_tasks(configurations.len())
 //!     .into_iter()
 //!     .map(|(c, set)| plan.run_cell(&configurations[c], set))
 //!     .map(|o| SetOutcome::from_bytes(&o?.to_bytes()))
@@ -162,10 +162,11 @@ impl MapPlan {
         Ok(out)
     }
 
-    /// Second-round tasks, in merge order: (index into `configurations`, set).
-    pub fn cell_tasks(&self, configurations: &[PlantConfig]) -> Vec<(usize, u32)> {
+    /// Second-round tasks over that many configurations, in merge order: (index into the
+    /// second round's configurations, set).
+    pub fn cell_tasks(&self, configurations: usize) -> Vec<(usize, u32)> {
         let sets = self.map.sets;
-        (0..configurations.len()).flat_map(|c| (0..sets).map(move |s| (c, s))).collect()
+        (0..configurations).flat_map(|c| (0..sets).map(move |s| (c, s))).collect()
     }
 
     /// Second-round task: Table 1 and its claims on set `set` of `config`.

@@ -131,7 +131,7 @@ fn tasks_run_apart_and_merged_give_the_local_map_with_several_sets() {
     let plan = MapPlan::new(map).unwrap();
     assert_eq!(plan.point_tasks(), 0);
     let configurations = plan.configurations(&[]).unwrap();
-    let tasks = plan.cell_tasks(&configurations);
+    let tasks = plan.cell_tasks(configurations.len());
     assert_eq!(tasks.len(), 4);
     // In reverse order, as a scheduler might finish them, each through its bytes.
     let mut outcomes: Vec<(usize, SetOutcome)> = tasks

@@ -33,6 +33,7 @@ from ._forcegen import (
     read_trajectory,
 )
 from ._regressors import LWPR, LWR, RFWR, LinearRegression
+from ._sweeps import claims_map
 from . import plant
 
 __version__: str = _forcegen.__version__
@@ -58,6 +59,7 @@ __all__ = [
     "StepOutput",
     "TooLarge",
     "Trajectory",
+    "claims_map",
     "dtw",
     "fit_policy",
     "load_policy",

@@ -28,6 +28,7 @@ __all__ = [
     "StepOutput",
     "TooLarge",
     "Trajectory",
+    "claims_map",
     "dtw",
     "fit_policy",
     "load_policy",
@@ -251,6 +252,18 @@ def reproduce_table1(
     fixtures: Optional[_Path] = ...,
     seeds: int = ...,
     demo_sets: int = ...,
+) -> dict[str, Any]: ...
+
+def claims_map(
+    out: Optional[_Path] = ...,
+    *,
+    sets: int = ...,
+    presets: Optional[Sequence[str]] = ...,
+    configurations: Optional[Sequence[dict[str, Any]]] = ...,
+    search: bool = ...,
+    backend: str = ...,
+    git_commit: Optional[str] = ...,
+    rustc: Optional[str] = ...,
 ) -> dict[str, Any]: ...
 
 class _Estimator:
