@@ -9,6 +9,7 @@
 mod arrays;
 mod dtw;
 mod errors;
+mod pickles;
 mod plant;
 mod policy;
 mod regress;

@@ -166,6 +166,13 @@ impl PyTrajectory {
     fn write_csv(&self, path: PathBuf) -> PyResult<()> {
         motion::trajectory_table(&self.inner, &WriteOptions::default()).write(&path).or_raise()
     }
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        crate::pickles::reduce(slf.as_any(), &crate::pickles::trajectory_bytes(&slf.get().inner)?)
+    }
+    #[staticmethod]
+    fn _from_bytes(data: &[u8]) -> PyResult<Self> {
+        Ok(Self { inner: crate::pickles::trajectory_from_bytes(data)? })
+    }
 }
 
 /// A trajectory with the force measured on each axis at each sample.
@@ -250,6 +257,14 @@ impl PyDemonstration {
     /// Writes the demonstration as CSV (`t, x_…, v_…, a_…, f_…`), atomically.
     fn write_csv(&self, path: PathBuf) -> PyResult<()> {
         motion::write_demonstration(&path, &self.inner, &WriteOptions::default()).or_raise()
+    }
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let bytes = crate::pickles::demonstration_bytes(&slf.get().inner)?;
+        crate::pickles::reduce(slf.as_any(), &bytes)
+    }
+    #[staticmethod]
+    fn _from_bytes(data: &[u8]) -> PyResult<Self> {
+        Ok(Self { inner: crate::pickles::demonstration_from_bytes(data)? })
     }
 }
 
