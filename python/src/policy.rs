@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 use forcegen::align::Reference;
 use forcegen::generalize::{
-    ForceLimit, Limits, Method, OutsideData, PolicyParams, StepState, TaskPolicy,
+    AlignmentChoice, ForceLimit, Limits, Method, OutsideData, PolicyParams, StepState, TaskPolicy,
 };
 use forcegen::motion::{
     self, Demonstration, DerivativeMode, ReadOptions, SavitzkyGolay, Trajectory, WriteOptions,
@@ -376,44 +376,28 @@ fn fit_policy(
 ) -> PyResult<(PyPolicy, Vec<String>)> {
     let method: Method = method.parse().or_raise()?;
     let band = crate::dtw::band_of(band)?;
-    let reference = if let Ok(k) = reference.extract::<i64>() {
-        let count = demos.len();
-        match usize::try_from(k) {
-            Ok(k) if k < count => Reference::Index(k),
-            _ => {
-                return Err(invalid(format!(
-                    "invalid parameter `reference` = {k}: an index 0..{count} into the \
-                     demonstrations, or \"medoid\""
-                )));
-            }
-        }
-    } else {
-        match reference.extract::<String>().ok().as_deref() {
-            Some("medoid") => Reference::Medoid,
-            _ => {
-                return Err(invalid(format!(
-                    "invalid parameter `reference` = {reference}: an index into the \
-                     demonstrations, or \"medoid\""
-                )));
-            }
-        }
+    // An index (0-based) or a name, read as the command line reads its `--reference`.
+    let spec = match reference.extract::<i64>() {
+        Ok(k) => k.to_string(),
+        Err(_) => reference.extract::<String>().unwrap_or_else(|_| reference.to_string()),
     };
-    if aligned && band.is_some() {
-        return Err(invalid("`band` sets the alignment; with aligned=True nothing is aligned"));
-    }
+    let reference = Reference::parse(&spec, demos.len(), 0, None)
+        .map_err(|e| invalid(format!("invalid parameter `reference` = {reference}: {e}")))?;
+    let alignment = AlignmentChoice::from_flags(aligned, reference, band).or_raise()?;
     let mode = derivative_mode(derivatives)?;
-    let mut params = PolicyParams::new(method).derivatives(mode).band(band);
+    let mut params = PolicyParams::new(method).derivatives(mode);
     for (k, v) in &options {
         params.set(k, v).or_raise()?;
     }
-    let params = params.reference(reference).check().or_raise()?;
+    let params = params.alignment(alignment).check().or_raise()?;
     let demos: Vec<Demonstration> = demos.iter().map(|d| d.inner.clone()).collect();
     let (fitted, warnings) = py.detach(|| {
-        let warnings: Vec<String> =
-            motion::inspect_demonstrations(&demos).iter().map(ToString::to_string).collect();
-        let fitted =
-            if aligned { params.fit_aligned(&demos) } else { params.fit(&demos).map(|f| f.policy) };
-        (fitted, warnings)
+        let mut warnings = Vec::new();
+        // Python refuses nothing: the warnings go back with the policy.
+        let fitted = forcegen::generalize::fit_policy(&params, &demos, Default::default(), |w| {
+            warnings = w.iter().map(ToString::to_string).collect()
+        });
+        (fitted.map(|f| f.policy), warnings)
     });
     Ok((PyPolicy::new(fitted.or_raise()?), warnings))
 }

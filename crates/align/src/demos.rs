@@ -28,6 +28,42 @@ pub enum Reference {
     },
 }
 
+impl Reference {
+    /// Reads a reference as the front ends take it: `medoid`, `dba` (when
+    /// `dba_iterations` is given: [`Reference::Dba`] with that many refinement steps), or
+    /// a position among `count` demonstrations counted from `first` (1 on the command
+    /// line, 0 in Python). Anything else is [`Error::InvalidReference`].
+    ///
+    /// ```
+    /// use forcegen_align::Reference;
+    /// assert_eq!(Reference::parse("3", 3, 1, None)?, Reference::Index(2));
+    /// assert_eq!(Reference::parse("medoid", 3, 1, None)?, Reference::Medoid);
+    /// assert!(Reference::parse("4", 3, 1, None).is_err());
+    /// assert!(Reference::parse("dba", 3, 1, None).is_err());
+    /// # Ok::<(), forcegen_align::Error>(())
+    /// ```
+    pub fn parse(
+        spec: &str,
+        count: usize,
+        first: usize,
+        dba_iterations: Option<usize>,
+    ) -> Result<Self> {
+        match (spec.trim(), dba_iterations) {
+            ("medoid", _) => Ok(Self::Medoid),
+            ("dba", Some(iterations)) => Ok(Self::Dba { iterations }),
+            (k, _) => match k.parse::<usize>() {
+                Ok(k) if k >= first && k - first < count => Ok(Self::Index(k - first)),
+                _ => Err(Error::InvalidReference {
+                    spec: spec.to_string(),
+                    count,
+                    first,
+                    dba: dba_iterations.is_some(),
+                }),
+            },
+        }
+    }
+}
+
 /// Which channels of every axis enter the DTW cost. All channels are carried through
 /// the warp either way. The cost channels are ordered as in the demonstration CSV: the
 /// enabled kinds in the order x, v, a, f, and within a kind the axes in order (this is

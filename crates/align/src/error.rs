@@ -111,6 +111,23 @@ pub enum Error {
         /// The field of [`crate::Limits`] that holds it.
         limit_name: &'static str,
     },
+    /// A reference that is neither a position in the list of demonstrations nor a
+    /// named reference ([`crate::Reference::parse`]).
+    #[error(
+        "expected a position {} in the file list{}",
+        positions(*first, *count),
+        if *dba { ", medoid or dba" } else { " or medoid" }
+    )]
+    InvalidReference {
+        /// The reference as given.
+        spec: String,
+        /// How many demonstrations there are.
+        count: usize,
+        /// The position of the first demonstration (1 on the command line, 0 in Python).
+        first: usize,
+        /// Whether `dba` was accepted.
+        dba: bool,
+    },
     /// An empty list of demonstrations was given.
     #[error("no demonstrations to align")]
     NoDemonstrations,
@@ -152,6 +169,14 @@ impl Error {
             Self::AxesMismatch { index, .. } | Self::Demonstration { index, .. } => Some(*index),
             _ => None,
         }
+    }
+}
+
+/// `first..=last` for `count` positions from `first`; `none` for none.
+fn positions(first: usize, count: usize) -> String {
+    match count {
+        0 => "(there are none)".to_string(),
+        n => format!("{first}..={}", first + n - 1),
     }
 }
 

@@ -2,8 +2,9 @@
 
 use std::collections::VecDeque;
 
-use crate::dtw::{Band, DtwOptions};
+use crate::dtw::DtwOptions;
 use crate::error::{Error, Result};
+use crate::kernel::Band;
 use crate::series::{check_series, prepare, weight_scales};
 
 /// LB_Keogh of `a` against the envelope of `b` (both n × c, row-major, equal lengths).

@@ -38,6 +38,7 @@
 mod demos;
 mod dtw;
 mod error;
+mod kernel;
 mod lb;
 mod pipeline;
 mod series;

@@ -11,7 +11,9 @@
 
 use std::sync::mpsc;
 
-use crate::dtw::{Band, BlockState, INF, Interior, LANES, first_row, reversed_channels};
+use crate::kernel::{
+    Band, BlockState, INF, Interior, LANES, Rows, first_row, reversed_channels, rows, rows_dispatch,
+};
 
 /// Entries of the row a group hands the next group at a time (at most; an eighth of a
 /// block's steps when that is fewer, so that a band's short blocks still overlap).
@@ -297,4 +299,105 @@ struct InFlight<const C: usize> {
     chunk: usize,
     dblk: Vec<u8>,
     finished: bool,
+}
+
+/// The whole dynamic program of prepared series on `threads` threads: the blocks through
+/// [`crate::pipeline`], the rows left over on this one.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn rows_threads(
+    a: &[f64],
+    b: &[f64],
+    c: usize,
+    n: usize,
+    m: usize,
+    band: Option<usize>,
+    dirs: &mut [u8],
+    threads: usize,
+    chunk: usize,
+) -> Option<f64> {
+    let tick = |_: u64| {};
+    if threads < 2 || n / LANES < 2 || !(1..=8).contains(&c) {
+        return rows_dispatch::<false>(a, b, c, n, m, band, INF, dirs, &tick);
+    }
+    let bd = Band::new(n, m, band);
+    let interior = Interior::detect();
+    let first = (n / LANES) * LANES;
+    let offset =
+        if dirs.is_empty() { 0 } else { (0..first).map(|i| bd.hi(i) - bd.lo(i) + 1).sum() };
+    macro_rules! pipeline {
+        ($c:literal) => {{
+            match crate::pipeline::blocks_on_threads::<$c>(
+                a, b, n, m, bd, dirs, &tick, interior, threads, chunk,
+            ) {
+                Some(row) => rows::<$c, false>(Rows {
+                    a,
+                    b,
+                    c: $c,
+                    n,
+                    m,
+                    bd,
+                    ub2: INF,
+                    dirs,
+                    row_done: &mut |_, _, _| {},
+                    first,
+                    prev: row,
+                    offset,
+                }),
+                None => rows_dispatch::<false>(a, b, c, n, m, band, INF, dirs, &tick),
+            }
+        }};
+    }
+    match c {
+        1 => pipeline!(1),
+        2 => pipeline!(2),
+        3 => pipeline!(3),
+        4 => pipeline!(4),
+        5 => pipeline!(5),
+        6 => pipeline!(6),
+        7 => pipeline!(7),
+        _ => pipeline!(8),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::tests::{SCALAR_ONLY, draw};
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// The pipeline on several threads gives the one-thread bits, paths included, with
+    /// rows handed on in runs as short as one entry, on shapes with bands and leftover
+    /// rows, with AVX2 and without.
+    #[test]
+    fn threads_are_bit_identical_to_one() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let tick = |_: u64| {};
+        for case in 0..240 {
+            SCALAR_ONLY.with(|s| s.set(case % 2 == 1));
+            let c = 1 + case % 8;
+            let n = rng.random_range(16..300);
+            let m = rng.random_range(1..140);
+            let band = match case % 3 {
+                0 => None,
+                1 => Some(rng.random_range(0..6)),
+                _ => Some(rng.random_range(0..50)),
+            };
+            let ties = case % 4 == 0;
+            let (a, b) = (draw(&mut rng, n * c, ties), draw(&mut rng, m * c, ties));
+            let bd = Band::new(n, m, band);
+            let cells: usize = (0..n).map(|i| bd.hi(i) - bd.lo(i) + 1).sum();
+            let mut want_dirs = vec![0u8; cells];
+            let want = rows_dispatch::<false>(&a, &b, c, n, m, band, INF, &mut want_dirs, &tick);
+            let threads = 2 + case % 3;
+            let chunk = [1, 3, 17, CHUNK][case % 4];
+            let mut dirs = vec![0u8; cells];
+            let got = rows_threads(&a, &b, c, n, m, band, &mut dirs, threads, chunk);
+            let what = format!("case {case}: {n}×{m}×{c}, band {band:?}, {threads} threads");
+            assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits), "{what}");
+            assert_eq!(dirs, want_dirs, "{what}");
+            let got = rows_threads(&a, &b, c, n, m, band, &mut [], threads, chunk);
+            assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits), "{what}, distance only");
+        }
+    }
 }

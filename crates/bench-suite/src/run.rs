@@ -339,12 +339,12 @@ impl Prepared {
             .iter()
             .map(|d| Phases::detect(d.position(0), d.position(1)))
             .collect::<Result<_>>()?;
-        let aligned = align::align_demonstrations(
-            raw,
-            align::Reference::Index(REFERENCE_DEMO),
-            &align::AlignOptions::default(),
-        )
-        .map_err(|e| Error::Setup(format!("aligning the demonstrations: {e}")))?;
+        // The demonstrations were read with their derivatives recomputed (`read_set`):
+        // the recipe's alignment step recomputes them bit for bit before aligning.
+        let aligned =
+            generalize::AlignmentChoice::dtw(align::Reference::Index(REFERENCE_DEMO), None)
+                .align(raw, motion::DerivativeMode::Recompute)?
+                .ok_or_else(|| Error::Setup("the demonstrations were not aligned".into()))?;
         Ok(Self { cases: cases.to_vec(), desired, phases, aligned })
     }
 }

@@ -1,11 +1,9 @@
 //! `forcegen align` on demonstration CSVs a user brings.
 
-use std::path::Path;
-use std::process::{Command, Output};
+mod common;
+use common::forcegen;
 
-fn forcegen(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_forcegen")).args(args).output().unwrap()
-}
+use std::path::Path;
 
 /// A demonstration CSV (axes n, p; 1 kHz) of one stroke after `delay` samples of rest.
 fn stroke_csv(delay: usize, tail: usize, axis_p: &str) -> String {

@@ -1,12 +1,10 @@
 //! Demonstrations logged with extra columns: explicit axes read only what they name, and
 //! auto-detection refuses an ambiguous header with the candidates and the flag to use.
 
-use std::fmt::Write as _;
-use std::process::{Command, Output};
+mod common;
+use common::forcegen;
 
-fn forcegen(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_forcegen")).args(args).output().unwrap()
-}
+use std::fmt::Write as _;
 
 /// A 3-axis wiping log at 1 kHz with an `x_cmd` column (a commanded value, no force) and
 /// a `status` column: smooth motion, force a nonlinear function of the state.

@@ -1,8 +1,10 @@
 //! The command line under bad input: every case must exit non-zero without a panic, say
 //! what is wrong in words the case names, and leave an existing output byte-identical.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::{Command, Stdio};
+
+mod common;
 
 const SENTINEL: &[u8] = b"an existing output that no failed run may change\n";
 
@@ -23,8 +25,7 @@ impl Files {
 }
 
 fn fixture(name: &str) -> String {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures").join(name);
-    std::fs::read_to_string(p).unwrap()
+    std::fs::read_to_string(common::fixture(name)).unwrap()
 }
 
 /// `text` with every data row passed through `f(row index, cells)`.
@@ -146,7 +147,7 @@ fn setup() -> Files {
     files.write("train_text.csv", "x,y\n0,1\n1,three\n");
     files.write("forces_2ms.csv", "t,f_n,f_p\n0,0,0\n0.002,0,0\n0.004,0,0\n");
     files.write("garbage.fgp", (0..400u32).map(|i| (i * 37 % 251) as u8).collect::<Vec<_>>());
-    let out = Command::new(env!("CARGO_BIN_EXE_forcegen"))
+    let out = Command::new(common::BIN)
         .args(["fit", "--method", "lr", "--out"])
         .arg(files.path("policy.fgp"))
         .args(["d1.csv", "d2.csv", "d3.csv"].map(|f| files.path(f)))
@@ -520,7 +521,7 @@ fn every_bad_input_fails_clearly_and_keeps_the_output() {
             }
             (p.clone(), std::fs::read(&p).unwrap())
         });
-        let out = Command::new(env!("CARGO_BIN_EXE_forcegen")).args(&args).output().unwrap();
+        let out = Command::new(common::BIN).args(&args).output().unwrap();
         let stderr = String::from_utf8_lossy(&out.stderr);
         let code = out.status.code();
         let mut problems = Vec::new();
@@ -563,7 +564,7 @@ fn every_bad_input_fails_clearly_and_keeps_the_output() {
 #[test]
 fn closed_pipes_end_quietly() {
     let files = setup();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_forcegen"))
+    let mut child = Command::new(common::BIN)
         .args(["predict", "--policy", &files.s("policy.fgp"), "--desired", &files.s("d1.csv")])
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -574,7 +575,7 @@ fn closed_pipes_end_quietly() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(141), "{stderr}");
     assert!(stderr.is_empty(), "{stderr}");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_forcegen"))
+    let mut child = Command::new(common::BIN)
         .args(["predict", "--policy", &files.s("policy.fgp"), "--desired", &files.s("d1.csv")])
         .args(["--clamp", "-1"])
         .stdout(Stdio::null())
@@ -590,7 +591,7 @@ fn closed_pipes_end_quietly() {
 #[test]
 fn fit_into_a_closed_pipe_saves_the_model_and_ends_with_141() {
     let files = setup();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_forcegen"))
+    let mut child = Command::new(common::BIN)
         .args(["fit", "--method", "lr", "--out", &files.s("again.fgp")])
         .args(["d1.csv", "d2.csv", "d3.csv"].map(|f| files.s(f)))
         .stdout(Stdio::piped())

@@ -2,16 +2,12 @@
 //! field supports, a flag value that is not a usable number, a time that runs back, an
 //! axis that never moves, and a desired trajectory at another rate than the policy's.
 
+mod common;
+use common::forcegen;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn forcegen(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_forcegen")).args(args).output().expect("run forcegen")
-}
-
-fn fixture(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures").join(name)
-}
+use common::fixture;
 
 fn s(p: &Path) -> String {
     p.to_string_lossy().into_owned()

@@ -10,59 +10,11 @@
 #[path = "../../motion/examples/support/ros2_bag.rs"]
 mod ros2_bag;
 
+mod common;
+
 use std::path::Path;
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
 
-/// The address-space limit of every run.
-const ADDRESS_SPACE: u64 = 4 << 30;
-/// A run still going after this long is killed and the case fails.
-const DEADLINE: Duration = Duration::from_secs(60);
-
-struct Run {
-    code: Option<i32>,
-    stdout: String,
-    stderr: String,
-}
-
-/// `forcegen args…` under the address-space limit and the deadline.
-fn forcegen(args: &[&str]) -> Run {
-    let mut child = Command::new("prlimit")
-        .arg(format!("--as={ADDRESS_SPACE}"))
-        .arg(env!("CARGO_BIN_EXE_forcegen"))
-        .args(args)
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("prlimit (util-linux) runs");
-    let start = Instant::now();
-    // Drained on threads so a long message cannot block the child.
-    let mut out = child.stdout.take().unwrap();
-    let mut err = child.stderr.take().unwrap();
-    let out = std::thread::spawn(move || {
-        let mut s = String::new();
-        std::io::Read::read_to_string(&mut out, &mut s).ok();
-        s
-    });
-    let err = std::thread::spawn(move || {
-        let mut s = String::new();
-        std::io::Read::read_to_string(&mut err, &mut s).ok();
-        s
-    });
-    let status = loop {
-        if let Some(status) = child.try_wait().unwrap() {
-            break status;
-        }
-        if start.elapsed() > DEADLINE {
-            child.kill().unwrap();
-            child.wait().unwrap();
-            panic!("forcegen {args:?} still ran after {DEADLINE:?}");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    };
-    Run { code: status.code(), stdout: out.join().unwrap(), stderr: err.join().unwrap() }
-}
+use common::{Run, forcegen_limited as forcegen};
 
 /// The run failed with exit code 1 (an error, not an abort) and a message holding every
 /// one of `needles`.
@@ -79,7 +31,7 @@ fn cut(s: &str) -> &str {
 }
 
 fn fixture(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures").join(name).to_string_lossy().into()
+    common::fixture(name).to_string_lossy().into()
 }
 
 fn tmp() -> tempfile::TempDir {

@@ -1,11 +1,10 @@
 //! `forcegen dtw` on files a user brings.
 
-use std::path::Path;
-use std::process::{Command, Output};
+mod common;
+use common::forcegen;
 
-fn forcegen(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_forcegen")).args(args).output().unwrap()
-}
+use std::path::Path;
+use std::process::Output;
 
 fn write(dir: &Path, name: &str, text: &str) -> String {
     let p = dir.join(name);

@@ -1,19 +1,11 @@
 //! `forcegen fit` and `forcegen predict` end to end on demonstrations written as CSV.
 
+mod common;
+use common::{forcegen, ok};
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use motion::{Demonstration, SavitzkyGolay, Trajectory, WriteOptions};
-
-fn forcegen(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_forcegen")).args(args).output().unwrap()
-}
-
-fn ok(args: &[&str]) -> String {
-    let out = forcegen(args);
-    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
-    String::from_utf8(out.stdout).unwrap()
-}
 
 fn axes() -> Vec<String> {
     vec!["n".into(), "p".into()]

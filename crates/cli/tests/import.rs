@@ -3,23 +3,15 @@
 //! `predict` on what it wrote; and every bad bag or flag fails with a message that names
 //! the file, the topic and the time.
 
+mod common;
+use common::{forcegen, ok};
+
 #[path = "../../motion/examples/support/ros2_bag.rs"]
 mod ros2_bag;
 
 use std::path::Path;
-use std::process::{Command, Output};
 
 use ros2_bag::Compress;
-
-fn forcegen(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_forcegen")).args(args).output().unwrap()
-}
-
-fn ok(args: &[&str]) -> String {
-    let out = forcegen(args);
-    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
-    String::from_utf8(out.stdout).unwrap()
-}
 
 fn fails(args: &[&str]) -> String {
     let out = forcegen(args);

@@ -6,14 +6,15 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-const BIN: &str = env!("CARGO_BIN_EXE_forcegen");
+mod common;
+use common::BIN;
 
 fn fixture(k: usize) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../fixtures/demo{k}.csv"))
+    common::fixture(&format!("demo{k}.csv"))
 }
 
 fn run(args: &[&str]) -> Output {
-    Command::new(BIN).args(args).output().unwrap()
+    common::forcegen(args)
 }
 
 fn ok(args: &[&str]) -> Output {

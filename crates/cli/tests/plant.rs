@@ -1,11 +1,9 @@
 //! `forcegen plant …` end to end.
 
-use std::path::Path;
-use std::process::Command;
+mod common;
+use common::forcegen;
 
-fn forcegen(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_forcegen")).args(args).output().unwrap()
-}
+use std::path::Path;
 
 fn read(path: &Path) -> motion::Table {
     motion::Table::read(path, true).unwrap()

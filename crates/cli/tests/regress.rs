@@ -5,7 +5,8 @@ use std::process::{Command, Output};
 
 use motion::push_number;
 
-const BIN: &str = env!("CARGO_BIN_EXE_forcegen");
+mod common;
+use common::BIN;
 
 /// The smooth 2-input function of the fixture: a force in N from a speed in m/s and a depth
 /// in m. Only +, −, ×, ÷ so that every platform computes the same bits.

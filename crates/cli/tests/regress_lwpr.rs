@@ -1,11 +1,9 @@
 //! `forcegen regress --method lwpr` end to end.
 
-use std::path::Path;
-use std::process::Command;
+mod common;
+use common::forcegen;
 
-fn forcegen(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_forcegen")).args(args).output().expect("run forcegen")
-}
+use std::path::Path;
 
 /// Training rows of y = sin(2 a) + 0.5 b on a 25 × 8 grid, columns a, b, y.
 fn write_inputs(dir: &Path) -> (String, String) {

@@ -1,5 +1,7 @@
 //! `forcegen relevance` prints the Eq. 15 table.
 
+mod common;
+
 use std::process::Command;
 
 use motion::{Demonstration, Trajectory, WriteOptions};
@@ -61,7 +63,7 @@ fn relevance(files: &[std::path::PathBuf]) -> std::process::Output {
 }
 
 fn relevance_with(files: &[std::path::PathBuf], extra: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_forcegen"))
+    Command::new(common::BIN)
         .arg("relevance")
         .args(["--derivatives", "logged"])
         .args(extra)

@@ -1,13 +1,11 @@
 //! Logs in other names, units and rates: `--column`, `--unit`, `--rate` on the commands
 //! that read demonstrations, and `forcegen resample`.
 
+mod common;
+use common::forcegen;
+
 use std::fmt::Write as _;
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn forcegen(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_forcegen")).args(args).output().unwrap()
-}
 
 fn ok(args: &[&str]) -> (String, String) {
     let out = forcegen(args);

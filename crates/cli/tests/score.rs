@@ -1,10 +1,7 @@
 //! `forcegen score` end to end.
 
-use std::process::Command;
-
-fn forcegen(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_forcegen")).args(args).output().unwrap()
-}
+mod common;
+use common::forcegen;
 
 #[test]
 fn scores_eq16_final_errors_and_force_rmse() {

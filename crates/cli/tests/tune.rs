@@ -1,15 +1,12 @@
 //! `forcegen tune` end to end: the grid it prints, the options file it writes, and
 //! `forcegen fit --options` reading that file back into the policy it saves.
 
-use std::process::{Command, Output};
+mod common;
+use common::forcegen;
 
 #[path = "support/fixture_slices.rs"]
 mod fixture_slices;
 use fixture_slices::fixture_slices as slices;
-
-fn forcegen(args: &[&std::ffi::OsStr]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_forcegen")).args(args).output().unwrap()
-}
 
 #[test]
 fn tune_scores_the_lwpr_grid_and_fit_reads_the_chosen_init_d() {
@@ -117,4 +114,35 @@ fn an_lwpr_init_d_that_is_not_positive_is_refused_by_name() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success());
     assert!(stderr.contains("fields, bandwidth, ridge"), "{stderr}");
+}
+
+/// `tune` takes `fit`'s alignment flags: `--band` bounds every fold's DTW (a band of 0 on
+/// demonstrations of equal lengths warps nothing, so its report is `--aligned`'s), a band
+/// changes the report against full DTW, and `--band` with `--aligned` is refused.
+#[test]
+fn tune_takes_the_band_of_fit() {
+    let tmp = tempfile::tempdir().unwrap();
+    let demos = slices(tmp.path());
+    let tune = |extra: &[&str]| {
+        let mut args: Vec<&std::ffi::OsStr> =
+            ["tune", "--method", "lwr", "--grid", "fields=8,12", "--json"]
+                .iter()
+                .chain(extra)
+                .map(|s| s.as_ref())
+                .collect();
+        args.extend(demos.iter().map(|d| d.as_os_str()));
+        forcegen(&args)
+    };
+    let report = |extra: &[&str]| {
+        let out = tune(extra);
+        assert!(out.status.success(), "{extra:?}: {}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let banded = report(&["--band", "0"]);
+    assert_eq!(banded, report(&["--aligned"]));
+    assert_ne!(banded, report(&[]), "full DTW warps these demonstrations");
+    let out = tune(&["--aligned", "--band", "3"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("--band sets the alignment"), "{stderr}");
 }

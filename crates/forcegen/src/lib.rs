@@ -57,7 +57,9 @@ pub mod prelude {
     pub use crate::align::Reference;
 
     // Fitting a policy, saving and loading it.
-    pub use crate::generalize::{LwprOptions, LwrOptions, Method, MethodParams, PolicyParams};
+    pub use crate::generalize::{
+        AlignmentChoice, LwprOptions, LwrOptions, Method, MethodParams, PolicyParams, fit_policy,
+    };
 
     // Running it in a loop, with its limits and the status of every force.
     pub use crate::generalize::{

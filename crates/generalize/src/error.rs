@@ -32,6 +32,28 @@ pub enum Error {
         #[source]
         source: motion::Error,
     },
+    /// Demonstrations with outliers, refused by [`crate::Screening`].
+    #[error(
+        "{channels} channel(s) of the demonstrations have outliers: correct or drop those \
+         rows, or allow outliers to fit on them anyway"
+    )]
+    Outliers {
+        /// How many channels have outliers.
+        channels: usize,
+    },
+    /// Every demonstration is a copy of one recording, refused by [`crate::Screening`]
+    /// for the methods that learn from differences.
+    #[error(
+        "all {count} demonstrations are the same recording: {method} learns from the \
+         differences between demonstrations, and every difference is zero; record \
+         demonstrations that differ (another depth, speed or path), or use lwr"
+    )]
+    IdenticalDemonstrations {
+        /// How many demonstrations.
+        count: usize,
+        /// The method that learns from their differences.
+        method: crate::Method,
+    },
     /// Fewer demonstrations than a method needs.
     #[error("too few demonstrations: {found} given, at least {required} needed")]
     TooFewDemonstrations {

@@ -34,6 +34,7 @@
 mod calibrate;
 mod eq12;
 mod error;
+mod fit;
 mod inputs;
 mod limits;
 mod lwpr_baseline;
@@ -42,12 +43,14 @@ mod model_file;
 mod nearest;
 mod params;
 mod policy;
+mod recipe;
 mod relevance;
 mod training;
 mod tune;
 
 pub use eq12::{Eq12Weights, force_profile_eq12, force_profiles_eq12};
 pub use error::{Error, ModelFileError, Result};
+pub use fit::Fitted;
 pub use inputs::{Channel, Coupling, InputLayout, InputMatrix, MAX_INPUTS, Slot, desired_inputs};
 pub use limits::{DEFAULT_FORCE_MARGIN, ForceLimit, Limits, OutsideData, Status};
 pub use lwpr_baseline::{BASELINE_EPOCHS, LWPR_C_CUTOFF, LWPR_INIT_D, LWPR_INTERFACE_CUTOFF};
@@ -55,10 +58,11 @@ pub use methods::{AxisModel, Method};
 pub use model_file::{FORMAT_VERSION, MAGIC, MAX_POLICY_BYTES};
 pub use nearest::{AveragePath, Cursor, NearestMetric};
 pub use params::{
-    Alignment, CheckedPolicyParams, LwprOptions, LwrOptions, MAX_EPOCHS, MAX_FIELDS, MethodParams,
+    CheckedPolicyParams, LwprOptions, LwrOptions, MAX_EPOCHS, MAX_FIELDS, MethodParams,
     PolicyParams, TrainingParams,
 };
-pub use policy::{AxisOutput, AxisPolicy, Fitted, ForceProfile, Query, StepState, TaskPolicy};
+pub use policy::{AxisOutput, AxisPolicy, ForceProfile, Query, StepState, TaskPolicy};
+pub use recipe::{AlignmentChoice, Screening, fit_policy, inspect};
 pub use relevance::{
     MiRelevance, MiRelevanceRow, Relevance, RelevanceRow, mi_relevance, pearson, relevance,
 };

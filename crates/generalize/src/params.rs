@@ -3,7 +3,7 @@
 //! only type that fits. Each method carries only the options it uses ([`MethodParams`]), so
 //! an option a method ignores cannot be given to it.
 
-use align::{AlignOptions, Reference};
+use align::Reference;
 use motion::DerivativeMode;
 use serde::{Deserialize, Serialize};
 
@@ -11,6 +11,7 @@ use crate::error::{Error, Result};
 use crate::inputs::Coupling;
 use crate::methods::Method;
 use crate::nearest::NearestMetric;
+use crate::recipe::AlignmentChoice;
 
 /// Most receptive fields an LWR-based policy accepts: each field is a p × p weighted
 /// least-squares solve per fit and a kernel evaluation per query, so 1000 fields already
@@ -198,22 +199,6 @@ impl From<Method> for MethodParams {
     }
 }
 
-/// Where demonstrations are aligned before fitting, and how (the paper's Section 5.2.1).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Alignment {
-    /// The timeline every demonstration is warped onto (default [`Reference::Medoid`]).
-    pub reference: Reference,
-    /// DTW options: normalization, band, channels (default: z-scored per series, no
-    /// band, x, v and f of every axis).
-    pub options: AlignOptions,
-}
-
-impl Default for Alignment {
-    fn default() -> Self {
-        Self { reference: Reference::Medoid, options: AlignOptions::default() }
-    }
-}
-
 /// What a task policy learns with, besides its method: recorded in the model.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TrainingParams {
@@ -248,7 +233,7 @@ pub struct PolicyParams(CheckedPolicyParams);
 #[derive(Clone, Debug, PartialEq)]
 pub struct CheckedPolicyParams {
     training: TrainingParams,
-    alignment: Alignment,
+    alignment: AlignmentChoice,
 }
 
 impl PolicyParams {
@@ -261,7 +246,7 @@ impl PolicyParams {
                 nearest: NearestMetric::Raw,
                 derivatives: DerivativeMode::Recompute,
             },
-            alignment: Alignment::default(),
+            alignment: AlignmentChoice::default(),
         })
     }
 
@@ -285,18 +270,26 @@ impl PolicyParams {
         self.0.training.derivatives = derivatives;
         self
     }
-    /// Sets the alignment reference.
+    /// Sets the DTW alignment's reference (demonstrations given as aligned are aligned
+    /// by DTW from now on).
     pub fn reference(mut self, reference: Reference) -> Self {
-        self.0.alignment.reference = reference;
+        match &mut self.0.alignment {
+            AlignmentChoice::Dtw { reference: r, .. } => *r = reference,
+            given => *given = AlignmentChoice::dtw(reference, None),
+        }
         self
     }
-    /// Sets the Sakoe–Chiba band half-width of the alignment (samples; `None`: full DTW).
+    /// Sets the Sakoe–Chiba band half-width of the DTW alignment (samples; `None`: full
+    /// DTW; demonstrations given as aligned are aligned by DTW from now on).
     pub fn band(mut self, band: Option<usize>) -> Self {
-        self.0.alignment.options.dtw.band = band;
+        match &mut self.0.alignment {
+            AlignmentChoice::Dtw { options, .. } => options.dtw.band = band,
+            given => *given = AlignmentChoice::dtw(Reference::Medoid, band),
+        }
         self
     }
-    /// Sets every alignment option.
-    pub fn alignment(mut self, alignment: Alignment) -> Self {
+    /// Sets how the demonstrations reach one timeline.
+    pub fn alignment(mut self, alignment: AlignmentChoice) -> Self {
         self.0.alignment = alignment;
         self
     }
@@ -358,7 +351,7 @@ impl PolicyParams {
 impl From<TrainingParams> for PolicyParams {
     /// These training parameters with the default alignment.
     fn from(training: TrainingParams) -> Self {
-        Self(CheckedPolicyParams { training, alignment: Alignment::default() })
+        Self(CheckedPolicyParams { training, alignment: AlignmentChoice::default() })
     }
 }
 
@@ -367,8 +360,8 @@ impl CheckedPolicyParams {
     pub fn training(&self) -> &TrainingParams {
         &self.training
     }
-    /// How raw demonstrations are aligned before fitting.
-    pub fn alignment(&self) -> &Alignment {
+    /// How the demonstrations reach one timeline before fitting.
+    pub fn alignment(&self) -> &AlignmentChoice {
         &self.alignment
     }
     /// The method.

@@ -14,6 +14,7 @@ use crate::error::{Error, Result};
 use crate::limits::Limits;
 use crate::methods::Method;
 use crate::params::{CheckedPolicyParams, LwprOptions, LwrOptions, MethodParams, PolicyParams};
+use crate::recipe::AlignmentChoice;
 use crate::training::TrainingSet;
 
 /// The grid of a method's hyperparameters; a list left empty keeps the base value.
@@ -214,7 +215,7 @@ pub struct LeaveOneOut {
     prepared: Vec<Demonstration>,
     sets: Vec<TrainingSet>,
     training: crate::params::TrainingParams,
-    alignment: crate::params::Alignment,
+    alignment: crate::recipe::AlignmentChoice,
 }
 
 impl LeaveOneOut {
@@ -255,18 +256,23 @@ impl LeaveOneOut {
         crate::training::check_same_axes(demos)?;
         let sg = SavitzkyGolay::default();
         let training = params.training();
+        let alignment = params.alignment();
+        // Demonstrations given aligned are used as they are, as a fit uses them.
+        let derivatives = match alignment {
+            AlignmentChoice::Given => motion::DerivativeMode::Logged,
+            AlignmentChoice::Dtw { .. } => training.derivatives,
+        };
         let prepared: Vec<Demonstration> = demos
             .iter()
             .enumerate()
             .map(|(index, d)| {
                 d.clone()
-                    .with_derivatives(training.derivatives, &sg)
+                    .with_derivatives(derivatives, &sg)
                     .map_err(|source| Error::Demonstration { index, source })
             })
             .collect::<Result<_>>()?;
-        let alignment = params.alignment();
-        let reusable = match (full, &alignment.reference) {
-            (Some(full), Reference::Index(r)) => {
+        let reusable = match (full, alignment) {
+            (Some(full), AlignmentChoice::Dtw { reference: Reference::Index(r), options }) => {
                 let wrong = |reason: String| Error::InvalidParameter {
                     name: "aligned".into(),
                     value: format!(
@@ -288,8 +294,7 @@ impl LeaveOneOut {
                          prepare it"
                     )));
                 }
-                (alignment.options.dtw.normalization != align::Normalization::Pooled)
-                    .then_some((full, *r))
+                (options.dtw.normalization != align::Normalization::Pooled).then_some((full, *r))
             }
             _ => None,
         };
@@ -304,12 +309,18 @@ impl LeaveOneOut {
                         &training.coupling,
                     );
                 }
-                let aligned = align::align_demonstrations(
-                    &without(&prepared, held),
-                    fold_reference(&alignment.reference, held),
-                    &alignment.options,
-                )?;
-                TrainingSet::new(&aligned.demonstrations, &training.coupling)
+                let rest = without(&prepared, held);
+                match alignment {
+                    AlignmentChoice::Dtw { reference, options } => {
+                        let aligned = align::align_demonstrations(
+                            &rest,
+                            fold_reference(reference, held),
+                            options,
+                        )?;
+                        TrainingSet::new(&aligned.demonstrations, &training.coupling)
+                    }
+                    AlignmentChoice::Given => TrainingSet::new(&rest, &training.coupling),
+                }
             })
             .collect::<Vec<Result<TrainingSet>>>()
             .into_iter()

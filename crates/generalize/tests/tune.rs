@@ -218,7 +218,7 @@ fn folds_from_the_full_alignment_are_the_folds_aligned_anew() {
             .unwrap()
     };
     let p = params(1);
-    let full = p.fit(&demos).unwrap().aligned;
+    let full = p.fit(&demos).unwrap().aligned.unwrap();
     let cut = LeaveOneOut::with_alignment(&p, &demos, &full).unwrap();
     let anew = LeaveOneOut::new(&p, &demos).unwrap();
     assert_eq!(

@@ -2,10 +2,6 @@
 
 use std::path::PathBuf;
 
-use align::Reference;
-use generalize::{Method, PolicyParams};
-use motion::DerivativeMode;
-
 use super::CmdResult;
 
 /// Arguments of `forcegen fit`.
@@ -17,56 +13,14 @@ use super::CmdResult;
 /// per axis on the Eq. 14 inputs and writes the model file.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The method: gwdl, dlwr, lwr, lwpr or lr.
-    #[arg(long, value_name = "gwdl|dlwr|lwr|lwpr|lr")]
-    method: Method,
+    #[command(flatten)]
+    recipe: super::recipe_args::RecipeArgs,
     /// The model file to write (replaced atomically).
     #[arg(long, value_name = "policy.fgp")]
     out: PathBuf,
-    /// The alignment reference: a 1-based position in the file list, or `medoid`.
-    #[arg(long, value_name = "K|medoid", default_value = "medoid")]
-    reference: String,
-    /// The files are already on one timeline (equal lengths): do not align.
-    #[arg(long)]
-    aligned: bool,
-    /// Where velocities and accelerations come from: recompute (Savitzky–Golay
-    /// derivatives of the positions) or logged (the file's `v_`/`a_` columns as written).
-    #[arg(long, value_name = "recompute|logged", default_value = "recompute")]
-    derivatives: DerivativeMode,
-    #[command(flatten)]
-    read: super::read_args::ReadArgs,
-    /// Sakoe–Chiba band half-width of the alignment, in samples (default: full DTW).
-    #[arg(long, value_name = "W")]
-    band: Option<usize>,
-    /// A fit option, `key=value` (repeatable): for every method coupling=full|none|x,v…
-    /// and nearest=raw|standardized; for lwr and dlwr fields=30, bandwidth=1.0,
-    /// ridge=1e-6; for lwpr epochs=10, cutoff=0, init_d=25. A key the method does not use
-    /// is an error.
-    #[arg(long = "set", value_name = "key=value")]
-    set: Vec<String>,
-    /// Fit options written by `forcegen tune --write-options`, applied before any `--set`.
-    #[arg(long, value_name = "opts.json")]
-    options: Option<PathBuf>,
-    /// Fit even when a demonstration has outliers (values far outside the rest of their
-    /// channel, each warned about with its file, line and column): by default `fit`
-    /// refuses them, as one wild sample moves every range the policy records.
-    #[arg(long)]
-    allow_outliers: bool,
     /// The demonstrations (at least two).
     #[arg(value_name = "demo.csv", required = true, num_args = 2..)]
     demos: Vec<PathBuf>,
-}
-
-fn reference(spec: &str, count: usize) -> Result<Reference, String> {
-    match spec {
-        "medoid" => Ok(Reference::Medoid),
-        k => match k.parse::<usize>() {
-            Ok(k) if (1..=count).contains(&k) => Ok(Reference::Index(k - 1)),
-            _ => Err(format!(
-                "--reference {k}: expected a position 1..={count} in the file list or medoid"
-            )),
-        },
-    }
 }
 
 /// What to do about input `column` of `axis`'s policy being constant over every
@@ -114,76 +68,16 @@ fn constant_input_hint(
     text
 }
 
-/// The largest `--options` file read: 1 MiB (a file `forcegen tune` writes is a few
-/// hundred bytes).
-const MAX_OPTIONS_BYTES: u64 = 1 << 20;
-
 /// Runs `forcegen fit`.
 pub fn run(args: Args) -> CmdResult {
     super::refuse_overwriting_inputs("--out", &args.out, args.demos.iter().map(PathBuf::as_path))?;
-    let mut params = PolicyParams::new(args.method).derivatives(args.derivatives).band(args.band);
-    if let Some(path) = &args.options {
-        let bytes =
-            motion::read_limited(path, MAX_OPTIONS_BYTES, "an options file", motion::Expect::Text)?;
-        let text = String::from_utf8(bytes)
-            .map_err(|e| format!("{}: not UTF-8 text ({e})", path.display()))?;
-        let file: super::tune::OptionsFile =
-            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-        if file.method != args.method.name() {
-            return Err(format!(
-                "{}: the options are for {}, not for --method {}",
-                path.display(),
-                file.method,
-                args.method
-            )
-            .into());
-        }
-        for (k, v) in &file.set {
-            params.set(k, v).map_err(|e| format!("{}: {e}", path.display()))?;
-        }
-    }
-    for kv in &args.set {
-        let (k, v) = kv.split_once('=').ok_or_else(|| format!("--set {kv}: expected key=value"))?;
-        match k.trim() {
-            "derivatives" => return Err("use --derivatives, not --set derivatives=…".into()),
-            "method" => return Err("use --method, not --set method=…".into()),
-            key => params.set(key, v.trim())?,
-        }
-    }
-    if args.aligned && args.band.is_some() {
-        return Err("--band sets the alignment; with --aligned nothing is aligned".into());
-    }
-    let demos = super::read_args::read_demonstrations(&args.demos, args.derivatives, &args.read)?;
-    let warnings = super::warn_suspicious_read(&demos, &args.demos, &args.read, args.derivatives);
-    let outliers =
-        warnings.iter().filter(|w| matches!(w, motion::DataWarning::Outlier { .. })).count();
-    if outliers > 0 && !args.allow_outliers {
-        return Err(format!(
-            "{outliers} channel(s) of the demonstrations have outliers (warned about above): \
-             correct or drop those rows, or pass --allow-outliers to fit on them anyway (the \
-             default force clamp then leaves them out)"
-        )
-        .into());
-    }
-    let copies = warnings.iter().filter(|w| matches!(w, motion::DataWarning::Identical { .. }));
-    if matches!(args.method, Method::Gwdl | Method::Dlwr) && copies.count() + 1 == demos.len() {
-        return Err(format!(
-            "all {} demonstrations are the same recording: {} learns from the differences \
-             between demonstrations, and every difference is zero; record demonstrations that \
-             differ (another depth, speed or path), or use --method lwr",
-            demos.len(),
-            args.method
-        )
-        .into());
-    }
-    let params = params.reference(reference(&args.reference, demos.len())?).check()?;
-    let fitted = if args.aligned {
-        params.fit_aligned(&demos)
-    } else {
-        // `fit` applies the derivative mode again (recomputing is idempotent) before
-        // aligning, so library and command line follow one path.
-        params.fit(&demos).map(|f| f.policy)
-    };
+    let recipe = &args.recipe;
+    let params = recipe.params(args.demos.len())?;
+    let demos = recipe.read(&args.demos)?;
+    let fitted = generalize::fit_policy(&params, &demos, recipe.screening(), |w| {
+        recipe.warn(w, &args.demos)
+    })
+    .map(|f| f.policy);
     let constant_hint = |e: &generalize::Error| -> String {
         let generalize::Error::Regress {
             axis,
@@ -193,12 +87,15 @@ pub fn run(args: Args) -> CmdResult {
         else {
             return String::new();
         };
-        constant_input_hint(&demos, params.training(), axis, *column, *value, &args.read)
+        constant_input_hint(&demos, params.training(), axis, *column, *value, &recipe.read)
     };
     let policy = fitted.map_err(|e| {
+        if let Some(refusal) = recipe.refusal(&e) {
+            return refusal;
+        }
         let constant = constant_hint(&e);
         let hint = match e {
-            generalize::Error::UnequalLengths { .. } if args.aligned => {
+            generalize::Error::UnequalLengths { .. } if recipe.aligned => {
                 "; without --aligned, fit aligns them"
             }
             _ => constant.as_str(),

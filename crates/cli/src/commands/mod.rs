@@ -8,6 +8,7 @@ pub mod mi;
 pub mod plant;
 pub mod predict;
 pub mod read_args;
+pub mod recipe_args;
 pub mod regress;
 pub mod regress_lwpr;
 pub mod regress_rfwr;
@@ -153,21 +154,23 @@ pub fn warn_suspicious_read(
     read: &read_args::ReadArgs,
     derivatives: motion::DerivativeMode,
 ) -> Vec<motion::DataWarning> {
-    use motion::{DataWarning, Quantity};
-    let mut warnings = motion::inspect_demonstrations(demos);
-    if derivatives == motion::DerivativeMode::Logged {
-        let mut more = motion::find_outliers(demos, &[Quantity::Velocity, Quantity::Acceleration]);
-        // In demonstration order, beside the positions' and forces'.
-        warnings.append(&mut more);
-        warnings.sort_by_key(|w| match w {
-            DataWarning::Outlier { demonstration, .. } => (1, *demonstration),
-            _ => (0, 0),
-        });
-    }
+    let warnings = generalize::inspect(demos, derivatives);
+    print_warnings(&warnings, paths, read);
+    warnings
+}
+
+/// Prints each of `warnings` about the demonstrations read from `paths` with `read`,
+/// naming its file (and an outlier's line and column), as [`warn_suspicious_read`] does.
+pub fn print_warnings(
+    warnings: &[motion::DataWarning],
+    paths: &[std::path::PathBuf],
+    read: &read_args::ReadArgs,
+) {
+    use motion::DataWarning;
     let name = |k: usize| {
         paths.get(k).map_or(format!("demonstration {}", k + 1), |p| p.display().to_string())
     };
-    for w in &warnings {
+    for w in warnings {
         let text = match w {
             DataWarning::Outlier {
                 demonstration,
@@ -210,7 +213,6 @@ pub fn warn_suspicious_read(
         };
         print_stderr(&format!("forcegen: warning: {text}"));
     }
-    warnings
 }
 
 /// The 1-based line of data row `row` (0-based) of the CSV at `path`, counting the lines

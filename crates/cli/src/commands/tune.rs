@@ -2,8 +2,7 @@
 
 use std::path::PathBuf;
 
-use generalize::{Method, PolicyParams, TuneGrid};
-use motion::DerivativeMode;
+use generalize::{Method, TuneGrid};
 use serde::{Deserialize, Serialize};
 
 use super::CmdResult;
@@ -18,21 +17,8 @@ use super::CmdResult;
 /// `forcegen fit` options that use them. With K demonstrations every fit sees K − 1.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The method: lwr, dlwr or lwpr (gwdl and lr have no hyperparameters).
-    #[arg(long, value_name = "lwr|dlwr|lwpr")]
-    method: Method,
-    /// The alignment reference: a 1-based position in the file list, or `medoid`.
-    #[arg(long, value_name = "K|medoid", default_value = "medoid")]
-    reference: String,
-    /// Where velocities and accelerations come from: recompute or logged.
-    #[arg(long, value_name = "recompute|logged", default_value = "recompute")]
-    derivatives: DerivativeMode,
     #[command(flatten)]
-    read: super::read_args::ReadArgs,
-    /// A fixed fit option, `key=value`, as `forcegen fit --set` (repeatable); a key fixed
-    /// here is taken off the grid.
-    #[arg(long = "set", value_name = "key=value")]
-    set: Vec<String>,
+    recipe: super::recipe_args::RecipeArgs,
     /// A grid in place of the documented one, `key=v1,v2,…` (repeatable): fields,
     /// bandwidth, ridge (lwr, dlwr); epochs, cutoff, init_d (lwpr).
     #[arg(long = "grid", value_name = "key=v1,v2,…")]
@@ -123,45 +109,37 @@ pub fn run(args: Args) -> CmdResult {
             args.demos.iter().map(PathBuf::as_path),
         )?;
     }
-    if matches!(args.method, Method::Lr | Method::Gwdl) {
-        return Err(format!("{} has no hyperparameters to tune", args.method).into());
+    if matches!(args.recipe.method, Method::Lr | Method::Gwdl) {
+        return Err(format!("{} has no hyperparameters to tune", args.recipe.method).into());
     }
-    let mut params = PolicyParams::new(args.method).derivatives(args.derivatives);
-    for kv in &args.set {
-        let (k, v) = kv.split_once('=').ok_or_else(|| format!("--set {kv}: expected key=value"))?;
-        params.set(k.trim(), v.trim())?;
-    }
-    let mut grid = TuneGrid::default_for(args.method);
+    let recipe = &args.recipe;
+    let params = recipe.params(args.demos.len())?;
+    let mut grid = TuneGrid::default_for(args.recipe.method);
     let mut gridded = Vec::new();
     for g in &args.grid {
-        gridded.push(parse_grid(&mut grid, args.method, g)?);
+        gridded.push(parse_grid(&mut grid, args.recipe.method, g)?);
     }
-    for kv in &args.set {
-        let key = kv.split_once('=').map_or(kv.as_str(), |(k, _)| k).trim();
-        if gridded.contains(&key) {
-            return Err(format!(
-                "--set {kv} fixes `{key}`, which --grid also varies: give one of them"
-            )
+    for (key, given) in recipe.fixed_keys()? {
+        if gridded.contains(&key.as_str()) {
+            return Err(match given {
+                Some(kv) => {
+                    format!("--set {kv} fixes `{key}`, which --grid also varies: give one of them")
+                }
+                None => {
+                    format!("--options sets `{key}`, which --grid also varies: give one of them")
+                }
+            }
             .into());
         }
-        grid.fix(key);
+        grid.fix(&key);
     }
-    let demos = super::read_args::read_demonstrations(&args.demos, args.derivatives, &args.read)?;
-    let _ = super::warn_suspicious_read(&demos, &args.demos, &args.read, args.derivatives);
-    let reference = match args.reference.as_str() {
-        "medoid" => align::Reference::Medoid,
-        k => match k.parse::<usize>() {
-            Ok(k) if (1..=demos.len()).contains(&k) => align::Reference::Index(k - 1),
-            _ => {
-                return Err(format!(
-                    "--reference {k}: expected a position 1..={} in the file list or medoid",
-                    demos.len()
-                )
-                .into());
-            }
-        },
-    };
-    let params = params.reference(reference).check()?;
+    let demos = recipe.read(&args.demos)?;
+    let warnings = generalize::inspect(&demos, recipe.derivatives);
+    recipe.warn(&warnings, &args.demos);
+    recipe
+        .screening()
+        .check(args.recipe.method, demos.len(), &warnings)
+        .map_err(|e| recipe.refusal(&e).unwrap_or_else(|| e.to_string()))?;
     let report = generalize::tune(&params, &demos, &grid, generalize::Limits::default()).map_err(
         |e| match e.demonstration().and_then(|k| args.demos.get(k)) {
             Some(path) => format!("{}: {e}", path.display()),
@@ -171,7 +149,7 @@ pub fn run(args: Args) -> CmdResult {
     let chosen = report.chosen();
     let set = generalize::method_options(&chosen.method);
     if let Some(path) = &args.write_options {
-        let file = OptionsFile { method: args.method.to_string(), set: set.clone() };
+        let file = OptionsFile { method: args.recipe.method.to_string(), set: set.clone() };
         let mut text = serde_json::to_string_pretty(&file)?;
         text.push('\n');
         motion::write_atomic(path, text.as_bytes())?;
@@ -183,7 +161,7 @@ pub fn run(args: Args) -> CmdResult {
     }
     let mut out = format!(
         "{}: leave-one-demonstration-out over {} demonstrations (each fit sees {}), {} candidates\n",
-        args.method,
+        args.recipe.method,
         report.demonstrations,
         report.demonstrations - 1,
         report.candidates.len()
@@ -212,7 +190,7 @@ pub fn run(args: Args) -> CmdResult {
         "chosen: {} (score {:.4} N)\nfit with: forcegen fit --method {} {}\n",
         describe(&chosen.method),
         chosen.score,
-        args.method,
+        args.recipe.method,
         flags.join(" ")
     ));
     super::print_stdout(&out)
