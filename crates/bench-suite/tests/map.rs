@@ -172,7 +172,7 @@ fn a_search_run_as_tasks_picks_the_local_searchs_plant() {
     assert_eq!(configurations.len(), 1);
     assert_eq!(configurations[0].name, "paper-nearest");
     let outcomes = plan
-        .cell_tasks(&configurations)
+        .cell_tasks(configurations.len())
         .into_iter()
         .map(|(c, set)| plan.run_cell(&configurations[c], set).unwrap())
         .collect();
