@@ -33,6 +33,12 @@ where
     })
 }
 
+/// `D`'s custom error with `reason`, kept for [`take_refusal`] like a failed check's.
+pub(crate) fn refuse<E: serde::de::Error>(reason: String) -> E {
+    LAST_REFUSAL.with(|last| *last.borrow_mut() = Some(reason.clone()));
+    E::custom(reason)
+}
+
 /// The message of the check that last refused deserialized data on this thread (the
 /// innermost one: an outer check never runs once an inner one refused), and forgets it.
 /// Call it once before deserializing, to forget a stale one, and once after a failure.

@@ -38,6 +38,7 @@ mod linear;
 mod lwpr;
 mod lwr;
 mod mi;
+mod incremental;
 mod params;
 mod rfwr;
 mod standardize;
@@ -61,7 +62,7 @@ pub use lwr::{
 pub use mi::{MI_DEFAULT_JITTER, MI_MAX_K, MiParams, digamma, mutual_information};
 pub use params::{Fit, ParamGuard};
 pub use rfwr::{
-    RFWR_MAX_EPOCHS, RFWR_MAX_FIELDS, RFWR_MAX_INPUTS, RfwrModel, RfwrParams, RfwrValidParams,
+    RFWR_FORMAT_VERSION, RFWR_MAX_EPOCHS, RFWR_MAX_FIELDS, RFWR_MAX_INPUTS, RfwrModel, RfwrParams, RfwrValidParams,
 };
 pub use standardize::{CONSTANT_REL, Standardizer};
 

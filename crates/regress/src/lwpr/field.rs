@@ -47,7 +47,6 @@ pub(super) struct Field {
 /// Scratch vectors of one update, allocated once per model.
 #[derive(Clone, Debug, Default)]
 pub(super) struct Workspace {
-    pub(super) xn: Vec<f64>,
     pub(super) dx: Vec<f64>,
     pub(super) xmz: Vec<f64>,
     pub(super) z: Vec<f64>,
@@ -63,7 +62,6 @@ pub(super) struct Workspace {
 impl Workspace {
     pub(super) fn new(n: usize) -> Self {
         Self {
-            xn: vec![0.0; n],
             dx: vec![0.0; n],
             xmz: vec![0.0; n],
             z: vec![0.0; n],
@@ -189,15 +187,16 @@ impl Field {
         params: &LwprValidParams,
         n: usize,
         ws: &mut Workspace,
+        xn: &[f64],
         y: f64,
         w: f64,
     ) {
         let swl = self.sum_w[0] * self.lambda[0];
         let inv = 1.0 / (swl + w);
         for i in 0..n {
-            let mx = (swl * self.mean_x[i] + w * ws.xn[i]) * inv;
+            let mx = (swl * self.mean_x[i] + w * xn[i]) * inv;
             self.mean_x[i] = mx;
-            let d = ws.xn[i] - mx;
+            let d = xn[i] - mx;
             ws.xmz[i] = d;
             self.var_x[i] = (swl * self.var_x[i] + w * d * d) * inv;
         }
@@ -206,7 +205,7 @@ impl Field {
 
         let (e_cv, e) = self.update_regression(n, ws, ymz, w);
         if params.update_d {
-            self.update_metric(params, n, ws, w, e_cv, e);
+            self.update_metric(params, n, ws, xn, w, e_cv, e);
         }
         self.check_add_projection(params, n);
         for r in 0..self.n_reg {
@@ -309,11 +308,13 @@ impl Field {
     /// data contribute, a transient multiplier damps steps while the cost is still being
     /// estimated, and an element whose step would exceed a tenth of `max |M|` is not moved but
     /// has its learning rate halved.
+    #[allow(clippy::too_many_arguments)]
     fn update_metric(
         &mut self,
         params: &LwprValidParams,
         n: usize,
         ws: &mut Workspace,
+        xn: &[f64],
         w: f64,
         e_cv: f64,
         e: f64,
@@ -378,7 +379,7 @@ impl Field {
         let ddwdqdq = 0.25 * w;
         let pen2 = 2.0 * penalty;
         for i in 0..n {
-            ws.dx[i] = ws.xn[i] - self.c[i];
+            ws.dx[i] = xn[i] - self.c[i];
         }
 
         // dJ/dM (and the curvature for meta-learning) on the free elements of M.
@@ -524,12 +525,12 @@ impl Field {
 }
 
 impl Field {
-    /// The local model's prediction at the raw input `x`.
+    /// The local model's prediction at the normalized input `xn`.
     #[inline]
-    pub(super) fn local_prediction(&self, x: &[f64], inv_norm: &[f64]) -> f64 {
+    pub(super) fn local_prediction(&self, xn: &[f64]) -> f64 {
         let mut yk = self.beta0;
-        for (((s, xi), k), m) in self.slope.iter().zip(x).zip(inv_norm).zip(&self.mean_x) {
-            yk += s * (xi * k - m);
+        for ((s, x), m) in self.slope.iter().zip(xn).zip(&self.mean_x) {
+            yk += s * (x - m);
         }
         yk
     }

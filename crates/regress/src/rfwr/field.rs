@@ -1,8 +1,20 @@
-//! One RFWR receptive field: a Gaussian activation with a fixed diagonal metric and a full
-//! local linear regression on `[x − c, 1]`, learned by recursive weighted least squares with
-//! forgetting (Schaal & Atkeson, Neural Computation 10, 1998, Eqs. 8–9).
+//! One RFWR receptive field: a Gaussian activation with a diagonal distance metric
+//! `D = MᵀM` (`M` diagonal) and a full local linear regression on `[x − c, 1]`, learned by
+//! recursive weighted least squares with forgetting, and the gradient step of `M` on the
+//! penalized leave-one-out cost with its memory traces (Schaal & Atkeson, Neural
+//! Computation 10, 1998; docs/methods.md, RFWR).
 
 use serde::{Deserialize, Serialize};
+
+/// What an update does besides the regression: the forgetting factor's annealing and the
+/// metric's adaptation.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Rule {
+    pub(super) tau_lambda: f64,
+    pub(super) final_lambda: f64,
+    pub(super) update_d: bool,
+    pub(super) penalty: f64,
+}
 
 /// One receptive field for n inputs; `q = n + 1` regression coefficients (the slopes on
 /// `x − c`, then the intercept). `p` is q × q row-major and symmetric.
@@ -10,8 +22,18 @@ use serde::{Deserialize, Serialize};
 pub(super) struct Field {
     /// Centre, in normalized units.
     pub(super) c: Vec<f64>,
-    /// Diagonal of the distance metric D, in normalized units (fixed at creation).
+    /// Diagonal of the distance metric's factor M (every entry > 0), normalized units.
+    pub(super) m: Vec<f64>,
+    /// Diagonal of the distance metric `D = MᵀM`, normalized units: `init_d` at creation
+    /// (`m_j = √init_d`), `m_j²` after each step of `m_j`.
     pub(super) d: Vec<f64>,
+    /// Learning rate of each entry of `m` (halved when a step would move it by more than a
+    /// tenth of itself).
+    pub(super) alpha: Vec<f64>,
+    /// Memory trace H of the leave-one-out cost (q values).
+    pub(super) trace_h: Vec<f64>,
+    /// Memory trace R of the leave-one-out cost (q × q, row-major, symmetric).
+    pub(super) trace_r: Vec<f64>,
     /// Coefficients β on `[x − c, 1]`.
     pub(super) beta: Vec<f64>,
     /// The inverse weighted covariance P of the recursive least squares.
@@ -29,9 +51,16 @@ pub(super) struct Field {
 }
 
 impl Field {
-    /// A fresh field at `c` (normalized units) with metric diagonal `d`, intercept `y`, zero
-    /// slopes and `P = init_p · I`.
-    pub(super) fn new(c: &[f64], d: Vec<f64>, y: f64, init_p: f64, init_lambda: f64) -> Self {
+    /// A fresh field at `c` (normalized units) with metric diagonal `d` (each > 0), learning
+    /// rate `alpha`, intercept `y`, zero slopes and `P = init_p · I`.
+    pub(super) fn new(
+        c: &[f64],
+        d: Vec<f64>,
+        alpha: f64,
+        y: f64,
+        init_p: f64,
+        init_lambda: f64,
+    ) -> Self {
         let n = c.len();
         let q = n + 1;
         let mut p = vec![0.0; q * q];
@@ -42,7 +71,11 @@ impl Field {
         beta[n] = y;
         Self {
             c: c.to_vec(),
+            m: d.iter().map(|d| d.sqrt()).collect(),
             d,
+            alpha: vec![alpha; n],
+            trace_h: vec![0.0; q],
+            trace_r: vec![0.0; q * q],
             beta,
             p,
             sum_w: 0.0,
@@ -68,18 +101,20 @@ impl Field {
     }
 
     /// One weighted recursive-least-squares step with the sample `(xn, y)` and activation
-    /// `w`: with `x̃ = [xn − c, 1]` and the a-priori residual `e = y − βᵀx̃`,
-    /// `P ← (P − P x̃ x̃ᵀ P / (λ/w + x̃ᵀ P x̃)) / λ` and `β ← β + w P x̃ e` (the new P).
-    /// `xt` and `px` are scratch of length q. Then λ is annealed towards `final_lambda`.
+    /// `w`: with `x̃ = [xn − c, 1]` and the a-priori residual `e_cv = y − βᵀx̃`,
+    /// `P ← (P − P x̃ x̃ᵀ P / (λ/w + x̃ᵀ P x̃)) / λ` and `β ← β + w P x̃ e_cv` (the new P);
+    /// then, with `rule.update_d` and a trusted field, one gradient step of the metric
+    /// ([`Field::adapt_metric`]). `xt` and `px` are scratch of length q. Then λ is annealed
+    /// towards `final_lambda`. Returns whether the metric moved.
     pub(super) fn update(
         &mut self,
         xn: &[f64],
         y: f64,
         w: f64,
-        (tau_lambda, final_lambda): (f64, f64),
+        rule: &Rule,
         xt: &mut [f64],
         px: &mut [f64],
-    ) {
+    ) -> bool {
         let n = self.c.len();
         let q = n + 1;
         for j in 0..n {
@@ -91,7 +126,8 @@ impl Field {
         for (v, row) in px.iter_mut().zip(self.p.chunks_exact(q)) {
             *v = dot(row, xt);
         }
-        let denom = lam / w + dot(xt, px);
+        let xpx = dot(xt, px);
+        let denom = lam / w + xpx;
         let inv_lam = 1.0 / lam;
         for i in 0..q {
             for j in i..q {
@@ -109,10 +145,92 @@ impl Field {
         self.sum_w = lam * self.sum_w + w;
         self.sum_e_cv2 = lam * self.sum_e_cv2 + w * e * e;
         self.n_data = lam * self.n_data + 1.0;
+        let moved = if rule.update_d && self.trustworthy {
+            // P_new x̃ (into px), the leverage h = w x̃ᵀ P_new x̃ = x̃ᵀPx̃ / denom and the
+            // a-posteriori residual y − β_newᵀx̃ = e_cv (1 − h).
+            for v in px.iter_mut() {
+                *v *= gain / w;
+            }
+            let h = xpx * gain;
+            self.adapt_metric(xn, w, e, e * (1.0 - h), h, rule.penalty, xt, px);
+            true
+        } else {
+            false
+        };
         if self.n_data > 2.0 * q as f64 {
             self.trustworthy = true;
         }
-        self.lambda = tau_lambda * lam + final_lambda * (1.0 - tau_lambda);
+        self.lambda = rule.tau_lambda * lam + rule.final_lambda * (1.0 - rule.tau_lambda);
+        moved
+    }
+
+    /// The derivative `∂J₁/∂w` of the leave-one-out part of the cost with respect to the
+    /// current sample's activation, in the paper's incremental approximation with the
+    /// memory traces: `−E/W² + (e_cv² − 2 e (P x̃)ᵀH − 2 (P x̃)ᵀ R (P x̃)) / W`, where `e` is
+    /// the a-posteriori residual and `px` = `P x̃` with the updated P.
+    pub(super) fn dj1_dw(&self, e_cv: f64, e: f64, px: &[f64]) -> f64 {
+        let q = px.len();
+        let (big_w, big_e) = (self.sum_w, self.sum_e_cv2);
+        let ph = dot(px, &self.trace_h);
+        let prp: f64 = px.iter().zip(self.trace_r.chunks_exact(q)).map(|(p, r)| p * dot(r, px)).sum();
+        -big_e / (big_w * big_w) + (e_cv * e_cv - 2.0 * e * ph - 2.0 * prp) / big_w
+    }
+
+    /// `∂J/∂m_j` for the sample at normalized `xn` with activation `w`:
+    /// `∂J₁/∂w · ∂w/∂m_j + (w/W) ∂J₂/∂m_j`, where `∂w/∂m_j = −w m_j (x_j − c_j)²` (from
+    /// `w = exp(−½ Σ m_j² (x_j − c_j)²)`) and the penalty `J₂ = (γ/n) Σ D_ij²` =
+    /// `(γ/n) Σ m_j⁴` gives `∂J₂/∂m_j = 4 (γ/n) m_j³`.
+    pub(super) fn dj_dm(&self, j: usize, xn: &[f64], w: f64, dj1dw: f64, penalty: f64) -> f64 {
+        let n = self.c.len();
+        let dx = xn[j] - self.c[j];
+        let m = self.m[j];
+        let dw_dm = -w * m * dx * dx;
+        let dj2_dm = 4.0 * penalty / n as f64 * m * m * m;
+        dj1dw * dw_dm + w / self.sum_w * dj2_dm
+    }
+
+    /// One gradient step `m_j ← m_j − α_j ∂J/∂m_j` on every entry of the metric's factor
+    /// (Schaal & Atkeson 1998): a step that would move `m_j` by more than a tenth of itself
+    /// is not taken and halves `α_j` instead, so every `m_j` keeps its sign and `D` stays
+    /// positive definite. Then the memory traces take the sample:
+    /// `H ← λH + w e_cv x̃ / (1 − h)`, `R ← λR + w² e_cv² x̃x̃ᵀ / (1 − h)`.
+    #[allow(clippy::too_many_arguments)]
+    fn adapt_metric(
+        &mut self,
+        xn: &[f64],
+        w: f64,
+        e_cv: f64,
+        e: f64,
+        h: f64,
+        penalty: f64,
+        xt: &[f64],
+        px: &[f64],
+    ) {
+        let n = self.c.len();
+        let q = n + 1;
+        let dj1dw = self.dj1_dw(e_cv, e, px);
+        for j in 0..n {
+            let delta = self.alpha[j] * self.dj_dm(j, xn, w, dj1dw, penalty);
+            if delta.abs() > 0.1 * self.m[j] {
+                self.alpha[j] *= 0.5;
+            } else {
+                self.m[j] -= delta;
+                self.d[j] = self.m[j] * self.m[j];
+            }
+        }
+        let lam = self.lambda;
+        let a = w * e_cv / (1.0 - h);
+        for (t, x) in self.trace_h.iter_mut().zip(xt) {
+            *t = lam * *t + a * x;
+        }
+        let b = a * w * e_cv;
+        for i in 0..q {
+            for k in i..q {
+                let v = lam * self.trace_r[i * q + k] + b * xt[i] * xt[k];
+                self.trace_r[i * q + k] = v;
+                self.trace_r[k * q + i] = v;
+            }
+        }
     }
 
     /// The local prediction `βᵀ[xn − c, 1]` at the normalized input `xn`.
@@ -139,11 +257,20 @@ impl Field {
     }
 
     /// Checks a loaded field for a model of n inputs: every array of its length, every value
-    /// finite, a positive metric, a symmetric P, counts ≥ 0 and λ in (0, 1].
+    /// finite, a positive metric factor `m` and metric `d`, positive learning rates, a
+    /// symmetric P and R, counts ≥ 0 and λ in (0, 1].
     pub(super) fn check_loaded(&self, n: usize) -> Result<(), String> {
         let q = n + 1;
-        let vectors: [(&str, &Vec<f64>, usize); 4] =
-            [("c", &self.c, n), ("d", &self.d, n), ("beta", &self.beta, q), ("p", &self.p, q * q)];
+        let vectors: [(&str, &Vec<f64>, usize); 8] = [
+            ("c", &self.c, n),
+            ("m", &self.m, n),
+            ("d", &self.d, n),
+            ("alpha", &self.alpha, n),
+            ("beta", &self.beta, q),
+            ("p", &self.p, q * q),
+            ("trace_h", &self.trace_h, q),
+            ("trace_r", &self.trace_r, q * q),
+        ];
         for (name, v, len) in vectors {
             if v.len() != len {
                 return Err(format!("{name}: {} values, {len} expected for {n} inputs", v.len()));
@@ -152,13 +279,17 @@ impl Field {
                 return Err(format!("{name}[{i}] = {} is not finite", v[i]));
             }
         }
-        if let Some(j) = self.d.iter().position(|d| *d <= 0.0) {
-            return Err(format!("d[{j}] = {} is not positive", self.d[j]));
+        for (name, v) in [("m", &self.m), ("d", &self.d), ("alpha", &self.alpha)] {
+            if let Some(j) = v.iter().position(|v| *v <= 0.0) {
+                return Err(format!("{name}[{j}] = {} is not positive", v[j]));
+            }
         }
-        for i in 0..q {
-            for j in 0..i {
-                if self.p[i * q + j] != self.p[j * q + i] {
-                    return Err(format!("p is not symmetric at ({i}, {j})"));
+        for (name, a) in [("p", &self.p), ("trace_r", &self.trace_r)] {
+            for i in 0..q {
+                for j in 0..i {
+                    if a[i * q + j] != a[j * q + i] {
+                        return Err(format!("{name} is not symmetric at ({i}, {j})"));
+                    }
                 }
             }
         }
@@ -189,12 +320,13 @@ mod tests {
     /// least-squares fit of a line.
     #[test]
     fn rls_matches_batch_least_squares() {
-        let mut f = Field::new(&[0.0], vec![1.0], 0.0, 1e8, 1.0);
+        let mut f = Field::new(&[0.0], vec![1.0], 50.0, 0.0, 1e8, 1.0);
+        let rule = Rule { tau_lambda: 0.0, final_lambda: 1.0, update_d: false, penalty: 0.0 };
         let (mut xt, mut px) = (vec![0.0; 2], vec![0.0; 2]);
         let xs = [-1.0, -0.5, 0.0, 0.3, 0.9, 1.4];
         let ys = [-1.1, 0.1, 0.9, 1.7, 2.6, 3.9];
         for (x, y) in xs.iter().zip(&ys) {
-            f.update(&[*x], *y, 1.0, (0.0, 1.0), &mut xt, &mut px);
+            f.update(&[*x], *y, 1.0, &rule, &mut xt, &mut px);
         }
         // Batch: slope = cov/var, intercept = ȳ − slope x̄.
         let n = xs.len() as f64;

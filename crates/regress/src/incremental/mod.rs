@@ -1,0 +1,409 @@
+//! The population of receptive fields that LWPR and RFWR share (docs/decisions/0080):
+//! normalization of the inputs by `norm_in`, the activation pass over every field with its
+//! grouped copy of centres and metric diagonals, the update of every field activated above
+//! [`W_UPDATE`], the creation of a field where none is activated above `w_gen`, the pruning
+//! of one of two fields activated above `w_prune`, the training epochs in file or shuffled
+//! order, and the prediction as the activation-weighted mean of the trusted active fields.
+//! What a receptive field learns is its own: LWPR's PLS field and RFWR's RLS field implement
+//! [`LocalModel`].
+
+use rand::SeedableRng;
+use rand::seq::SliceRandom;
+use rand_chacha::ChaCha8Rng;
+
+use crate::activations::{ACT_LANES, Activations};
+use crate::data::{Dataset, check_query};
+use crate::error::{Error, Result, bad_model, invalid};
+use crate::{FitOrder, Prediction};
+
+/// A receptive field is updated by a sample only when its activation exceeds this (the LWPR
+/// library's constant, RFWR's too).
+pub(crate) const W_UPDATE: f64 = 0.001;
+
+/// The most inputs an incremental model takes; predictions work in stack buffers of this
+/// size so that they never allocate.
+pub(crate) const MAX_INPUTS: usize = 32;
+
+/// The largest number of epochs of one call of `train`.
+pub(crate) const MAX_EPOCHS: usize = 100_000;
+
+/// One receptive field of a [`Population`]: its Gaussian activation and its local model.
+pub(crate) trait LocalModel: Sized {
+    /// The checked parameters a field is created and updated with.
+    type Params;
+    /// Scratch of one update, allocated once per model.
+    type Scratch;
+
+    /// The centre, in normalized units (n values).
+    fn centre(&self) -> &[f64];
+    /// The diagonal of the distance metric D (n values).
+    fn metric_diagonal(&self) -> impl Iterator<Item = f64> + '_;
+    /// Whether the field predicts (it has seen enough samples).
+    fn trustworthy(&self) -> bool;
+    /// `(x − c)ᵀ D (x − c)` at normalized `xn`, from the field's own arrays: the distance of
+    /// the passes that do not read the grouped copy.
+    fn dist(&self, xn: &[f64]) -> f64;
+    /// The grouped update pass's distances of group `g` (the same arithmetic as the field's
+    /// own distance in the update, lane by lane).
+    fn update_distances(act: &Activations, g: usize, xn: &[f64]) -> [f64; ACT_LANES];
+    /// One sample `(xn, y)` with activation `w > W_UPDATE`; returns whether the metric
+    /// changed (so the grouped copy must follow).
+    fn update(
+        &mut self,
+        params: &Self::Params,
+        scratch: &mut Self::Scratch,
+        xn: &[f64],
+        y: f64,
+        w: f64,
+    ) -> bool;
+    /// A new field at normalized `xn` with target `y`; `nearest` is the most activated field
+    /// and its activation (at most `w_gen`), if any field was activated at all.
+    fn spawn(params: &Self::Params, xn: &[f64], y: f64, nearest: Option<(&Self, f64)>) -> Self;
+    /// The local model's prediction at normalized `xn`.
+    fn local_prediction(&self, xn: &[f64]) -> f64;
+}
+
+/// How a population creates and prunes fields and which passes read the grouped copy.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Rules {
+    /// A new field where no field is activated above this.
+    pub(crate) w_gen: f64,
+    /// One of two fields activated above this is pruned.
+    pub(crate) w_prune: f64,
+    /// The most fields.
+    pub(crate) max_fields: usize,
+    /// The squared distance beyond which an update needs no activation: below `W_UPDATE`
+    /// and below what creation and pruning read, with a margin against rounding.
+    pub(crate) skip_bound: f64,
+    /// Whether the updates read (and keep) the grouped copy of centres and metrics.
+    pub(crate) grouped_updates: bool,
+    /// Whether the queries read the grouped copy (with `grouped_updates` only).
+    pub(crate) grouped_queries: bool,
+}
+
+/// The per-input reciprocals of `norm_in` for `n_in` inputs (1 to [`MAX_INPUTS`]): empty
+/// means all 1, one value applies to every input, otherwise one per input.
+pub(crate) fn inv_norm(method: &'static str, norm_in: &[f64], n_in: usize) -> Result<Vec<f64>> {
+    if n_in == 0 {
+        return Err(Error::DimensionMismatch {
+            what: match method {
+                "LWPR" => "number of LWPR inputs",
+                _ => "number of RFWR inputs",
+            },
+            expected: 1,
+            found: 0,
+        });
+    }
+    if n_in > MAX_INPUTS {
+        return Err(Error::TooManyInputs { method, found: n_in, max: MAX_INPUTS });
+    }
+    match norm_in.len() {
+        0 => Ok(vec![1.0; n_in]),
+        1 => Ok(vec![1.0 / norm_in[0]; n_in]),
+        len if len == n_in => Ok(norm_in.iter().map(|v| 1.0 / v).collect()),
+        len => Err(Error::DimensionMismatch {
+            what: "entries of norm_in (one per input, or one for all)",
+            expected: n_in,
+            found: len,
+        }),
+    }
+}
+
+/// A growing set of receptive fields of one kind, with what every incremental learner keeps
+/// beside them.
+#[derive(Clone, Debug)]
+pub(crate) struct Population<F> {
+    pub(crate) method: &'static str,
+    pub(crate) n_in: usize,
+    pub(crate) inv_norm: Vec<f64>,
+    pub(crate) rfs: Vec<F>,
+    pub(crate) n_updates: u64,
+    pub(crate) n_pruned: u64,
+    pub(crate) rules: Rules,
+    /// The activation pass's copy of every field's centre and metric diagonal; kept only
+    /// with `rules.grouped_updates`.
+    pub(crate) act: Activations,
+    /// The normalized input of the current update.
+    xn: Vec<f64>,
+}
+
+impl<F: LocalModel> Population<F> {
+    /// An empty population for `n_in` inputs.
+    pub(crate) fn new(
+        method: &'static str,
+        norm_in: &[f64],
+        n_in: usize,
+        rules: Rules,
+    ) -> Result<Self> {
+        Ok(Self {
+            method,
+            inv_norm: inv_norm(method, norm_in, n_in)?,
+            n_in,
+            rfs: Vec::new(),
+            n_updates: 0,
+            n_pruned: 0,
+            rules,
+            act: Activations::default(),
+            xn: vec![0.0; n_in],
+        })
+    }
+
+    /// Takes the fields and counters of a loaded model, checking each field with `check`
+    /// (its index named in the error) and their number against `max_fields`.
+    pub(crate) fn load(
+        &mut self,
+        rfs: Vec<F>,
+        n_updates: u64,
+        n_pruned: u64,
+        check: impl Fn(&F) -> std::result::Result<(), String>,
+    ) -> Result<()> {
+        let m = self.method;
+        if rfs.len() > self.rules.max_fields {
+            return Err(bad_model(
+                m,
+                "receptive fields",
+                format!("{} of them, more than max_fields = {}", rfs.len(), self.rules.max_fields),
+            ));
+        }
+        for (k, rf) in rfs.iter().enumerate() {
+            check(rf).map_err(|reason| bad_model(m, format!("receptive field {k}"), reason))?;
+        }
+        self.rfs = rfs;
+        self.act = Activations::default();
+        if self.rules.grouped_updates {
+            for rf in &self.rfs {
+                self.act.push(rf.centre(), rf.metric_diagonal());
+            }
+        }
+        self.n_updates = n_updates;
+        self.n_pruned = n_pruned;
+        Ok(())
+    }
+
+    /// One checked update with the sample `(x, y)`: errors on a wrong length or a
+    /// non-finite value, leaving the population unchanged.
+    pub(crate) fn update(
+        &mut self,
+        params: &F::Params,
+        scratch: &mut F::Scratch,
+        x: &[f64],
+        y: f64,
+    ) -> Result<()> {
+        check_query(x, self.n_in)?;
+        if !y.is_finite() {
+            return Err(Error::NonFinite { what: "targets", row: 0, column: 0, value: y });
+        }
+        self.update_unchecked(params, scratch, x, y);
+        Ok(())
+    }
+
+    /// `epochs` (1 to [`MAX_EPOCHS`]) passes of updates over the rows of `data` (no per-row
+    /// weights), in file order or in a fresh ChaCha8 permutation every epoch.
+    pub(crate) fn train(
+        &mut self,
+        params: &F::Params,
+        scratch: &mut F::Scratch,
+        data: &Dataset<'_>,
+        epochs: usize,
+        order: FitOrder,
+    ) -> Result<()> {
+        if data.weights().is_some() {
+            return Err(Error::UnusedWeights { method: self.method });
+        }
+        if !(1..=MAX_EPOCHS).contains(&epochs) {
+            return Err(invalid(
+                "epochs",
+                epochs,
+                format!("must lie in 1 to {MAX_EPOCHS}: each epoch is a full pass of updates"),
+            ));
+        }
+        let (x, y) = (data.x(), data.y());
+        if x.ncols() != self.n_in {
+            return Err(Error::DimensionMismatch {
+                what: match self.method {
+                    "LWPR" => "input columns vs LWPR inputs",
+                    _ => "input columns vs RFWR inputs",
+                },
+                expected: self.n_in,
+                found: x.ncols(),
+            });
+        }
+        let mut rng = match order {
+            FitOrder::File => None,
+            FitOrder::Shuffled { seed, stream } => {
+                let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                rng.set_stream(stream);
+                Some(rng)
+            }
+        };
+        let mut rows: Vec<usize> = (0..x.nrows()).collect();
+        let mut buf = vec![0.0; self.n_in];
+        for _ in 0..epochs {
+            if let Some(rng) = rng.as_mut() {
+                for (k, r) in rows.iter_mut().enumerate() {
+                    *r = k;
+                }
+                rows.shuffle(rng);
+            }
+            for &i in &rows {
+                for (j, b) in buf.iter_mut().enumerate() {
+                    *b = x[(i, j)];
+                }
+                self.update_unchecked(params, scratch, &buf, y[i]);
+            }
+        }
+        Ok(())
+    }
+
+    /// The update: every field activated above [`W_UPDATE`] takes the sample; then a field
+    /// is added at `x` if none was activated above `w_gen` (and fewer than `max_fields`
+    /// exist), or else of two fields activated above `w_prune` the one with the smaller
+    /// trace of D (the wider) is removed, the second most activated on a tie.
+    fn update_unchecked(&mut self, params: &F::Params, scratch: &mut F::Scratch, x: &[f64], y: f64) {
+        let n = self.n_in;
+        if self.xn.len() != n {
+            self.xn = vec![0.0; n];
+        }
+        for ((xn, xi), s) in self.xn.iter_mut().zip(x).zip(&self.inv_norm) {
+            *xn = xi * s;
+        }
+        let xn = &self.xn[..];
+        self.n_updates += 1;
+        let rules = self.rules;
+        let (mut w_max, mut i_max, mut w_sec, mut i_sec) = (0.0, usize::MAX, 0.0, usize::MAX);
+        let mut group = [0.0; ACT_LANES];
+        for (k, rf) in self.rfs.iter_mut().enumerate() {
+            let q = if rules.grouped_updates {
+                // A field's update changes only its own metric, so the distances of the rest
+                // of its group, computed before, are still current.
+                if k.is_multiple_of(ACT_LANES) {
+                    group = F::update_distances(&self.act, k / ACT_LANES, xn);
+                }
+                group[k % ACT_LANES]
+            } else {
+                rf.dist(xn)
+            };
+            // A field this far is neither updated, nor the most active one a new field
+            // could copy, nor one of two to prune: its activation is not needed.
+            if q > rules.skip_bound {
+                continue;
+            }
+            let w = (-0.5 * q).exp();
+            if w > w_sec {
+                if w > w_max {
+                    (w_sec, i_sec) = (w_max, i_max);
+                    (w_max, i_max) = (w, k);
+                } else {
+                    (w_sec, i_sec) = (w, k);
+                }
+            }
+            if w > W_UPDATE
+                && rf.update(params, scratch, xn, y, w)
+                && rules.grouped_updates
+            {
+                self.act.set_metric(k, n, rf.metric_diagonal());
+            }
+        }
+        if w_max <= rules.w_gen {
+            if self.rfs.len() >= rules.max_fields {
+                return;
+            }
+            let nearest = (i_max != usize::MAX).then(|| (&self.rfs[i_max], w_max));
+            let field = F::spawn(params, xn, y, nearest);
+            if rules.grouped_updates {
+                self.act.push(field.centre(), field.metric_diagonal());
+            }
+            self.rfs.push(field);
+        } else if w_sec > rules.w_prune && i_sec != usize::MAX {
+            let trace = |rf: &F| rf.metric_diagonal().sum::<f64>();
+            let victim =
+                if trace(&self.rfs[i_max]) < trace(&self.rfs[i_sec]) { i_max } else { i_sec };
+            self.rfs.swap_remove(victim);
+            if rules.grouped_updates {
+                self.act.swap_remove(victim, n);
+            }
+            self.n_pruned += 1;
+        }
+    }
+
+    /// `x` (raw units) times the reciprocals of `norm_in`, into `buf`.
+    #[inline]
+    pub(crate) fn normalize<'b>(&self, x: &[f64], buf: &'b mut [f64; MAX_INPUTS]) -> &'b [f64] {
+        let xn = &mut buf[..self.n_in];
+        for ((v, xi), s) in xn.iter_mut().zip(x).zip(&self.inv_norm) {
+            *v = xi * s;
+        }
+        xn
+    }
+
+    /// The trusted fields whose activation at normalized `xn` exceeds `cutoff`, with their
+    /// activations; `bound` is a squared distance at and beyond which the activation is at
+    /// or below the cutoff (with a margin against rounding).
+    #[inline]
+    pub(crate) fn active<'m>(
+        &'m self,
+        xn: &'m [f64],
+        cutoff: f64,
+        bound: f64,
+    ) -> impl Iterator<Item = (&'m F, f64)> + 'm {
+        let grouped = self.rules.grouped_updates && self.rules.grouped_queries;
+        let mut group = [0.0; ACT_LANES];
+        self.rfs.iter().enumerate().filter_map(move |(k, rf)| {
+            let q = if grouped {
+                // From the contiguous copy of every centre and metric diagonal: a query
+                // tests every field, and with a cutoff most are too far for their own data
+                // to be read.
+                if k.is_multiple_of(ACT_LANES) {
+                    group = self.act.distances_dv_v(k / ACT_LANES, xn);
+                }
+                group[k % ACT_LANES]
+            } else {
+                if !rf.trustworthy() {
+                    return None;
+                }
+                rf.dist(xn)
+            };
+            if q >= bound {
+                return None;
+            }
+            let w = (-0.5 * q).exp();
+            (w > cutoff && rf.trustworthy()).then_some((rf, w))
+        })
+    }
+
+    /// The activation-weighted mean of the active fields' local predictions at raw `x`; not
+    /// supported (value 0) where none is active. Never allocates.
+    pub(crate) fn evaluate(&self, x: &[f64], cutoff: f64, bound: f64) -> Prediction {
+        let mut buf = [0.0; MAX_INPUTS];
+        let xn = self.normalize(x, &mut buf);
+        let (mut sw, mut swy) = (0.0, 0.0);
+        for (rf, w) in self.active(xn, cutoff, bound) {
+            sw += w;
+            swy += w * rf.local_prediction(xn);
+        }
+        if sw > 0.0 {
+            Prediction { value: swy / sw, supported: true }
+        } else {
+            Prediction { value: 0.0, supported: false }
+        }
+    }
+
+    /// Centres of the fields in input units.
+    pub(crate) fn centres(&self) -> Vec<Vec<f64>> {
+        self.rfs
+            .iter()
+            .map(|rf| rf.centre().iter().zip(&self.inv_norm).map(|(c, s)| c / s).collect())
+            .collect()
+    }
+}
+
+/// The squared distance at and beyond which the activation `exp(−q/2)` is at or below
+/// `cutoff` (with a relative margin, so that rounding cannot drop a field the cutoff keeps);
+/// at cutoff 0, where the activation underflows to 0 (e^−750 is below half the smallest
+/// subnormal), which no cutoff keeps either.
+pub(crate) fn dist_bound(cutoff: f64) -> f64 {
+    if cutoff > 0.0 { -2.0 * cutoff.ln() * (1.0 + 1e-12) } else { ACTIVATION_UNDERFLOW_Q }
+}
+
+/// The squared distance at and beyond which an activation `exp(−q / 2)` is 0 in f64.
+pub(crate) const ACTIVATION_UNDERFLOW_Q: f64 = 1500.0;
