@@ -338,4 +338,138 @@ mod tests {
         assert!((f.beta[1] - (my - slope * mx)).abs() < 1e-6);
         assert!(f.trustworthy);
     }
+
+    /// The leave-one-out cost of a batch with λ = 1: `J₁ = Σ w_i e_cv,i² / Σ w_i` with
+    /// `e_cv,i = r_i / (1 − w_i x̃_iᵀ P x̃_i)`, `r_i = y_i − x̃_iᵀβ`, where β and P are the
+    /// weighted least squares of all samples with the prior `P₀ = p0 · I`, `β₀ = 0` (one
+    /// input, x̃ = [x, 1]). Returns J₁ with the field's statistics set to the batch's:
+    /// W, E, P, β and the exact memory traces H and R.
+    fn batch(xs: &[f64], ys: &[f64], ws: &[f64], p0: f64) -> (f64, Field) {
+        let mut a = [1.0 / p0, 0.0, 0.0, 1.0 / p0];
+        let mut b = [0.0; 2];
+        for ((x, y), w) in xs.iter().zip(ys).zip(ws) {
+            let t = [*x, 1.0];
+            for i in 0..2 {
+                b[i] += w * t[i] * y;
+                for j in 0..2 {
+                    a[i * 2 + j] += w * t[i] * t[j];
+                }
+            }
+        }
+        let det = a[0] * a[3] - a[1] * a[2];
+        let p = vec![a[3] / det, -a[1] / det, -a[2] / det, a[0] / det];
+        let beta = vec![p[0] * b[0] + p[1] * b[1], p[2] * b[0] + p[3] * b[1]];
+        let mut f = Field::new(&[0.0], vec![1.0], 1.0, 0.0, p0, 1.0);
+        f.p = p;
+        f.beta = beta;
+        let (mut sw, mut se) = (0.0, 0.0);
+        for ((x, y), w) in xs.iter().zip(ys).zip(ws) {
+            let t = [*x, 1.0];
+            let r = y - dot(&f.beta, &t);
+            let h = w * f.leverage(&[*x], &mut [0.0; 2]);
+            let e_cv = r / (1.0 - h);
+            sw += w;
+            se += w * e_cv * e_cv;
+            for i in 0..2 {
+                f.trace_h[i] += w * t[i] * e_cv / (1.0 - h);
+                for j in 0..2 {
+                    f.trace_r[i * 2 + j] += w * w * e_cv * e_cv * t[i] * t[j] / (1.0 - h);
+                }
+            }
+        }
+        f.sum_w = sw;
+        f.sum_e_cv2 = se;
+        (se / sw, f)
+    }
+
+    /// `∂J₁/∂w` of the last sample, as [`Field::dj1_dw`] computes it from the statistics and
+    /// memory traces, against central differences of the batch cost in that sample's
+    /// weight. The paper's approximation leaves out one term, `2 w r² x̃ᵀPx̃ / ((1 − h)³ W)`
+    /// (the derivative of the sample's own leverage); the test adds it back.
+    #[test]
+    fn dj1_dw_matches_finite_differences_of_the_cost() {
+        let xs = [-0.9, -0.5, -0.2, 0.1, 0.3, 0.6, 0.8, 0.45];
+        let ys = [0.2, -0.4, 0.5, 0.1, 0.9, 0.3, -0.2, 0.7];
+        let ws = [0.3, 0.8, 0.5, 1.0, 0.9, 0.6, 0.2, 0.7];
+        let k = xs.len() - 1;
+        let (_, f) = batch(&xs, &ys, &ws, 1e3);
+        let t = [xs[k], 1.0];
+        let r = ys[k] - dot(&f.beta, &t);
+        let px: Vec<f64> = f.p.chunks_exact(2).map(|row| dot(row, &t)).collect();
+        let s = dot(&t, &px);
+        let h = ws[k] * s;
+        let e_cv = r / (1.0 - h);
+        let own = 2.0 * ws[k] * r * r * s / ((1.0 - h).powi(3) * f.sum_w);
+        let analytic = f.dj1_dw(e_cv, r, &px) + own;
+        let eps = 1e-6;
+        let cost = |wk: f64| {
+            let mut w = ws;
+            w[k] = wk;
+            batch(&xs, &ys, &w, 1e3).0
+        };
+        let numeric = (cost(ws[k] + eps) - cost(ws[k] - eps)) / (2.0 * eps);
+        assert!(
+            (analytic - numeric).abs() < 1e-6 * numeric.abs().max(1.0),
+            "analytic {analytic} vs numeric {numeric}"
+        );
+        // The term the approximation leaves out matters here: without it the two differ.
+        assert!((analytic - own - numeric).abs() > 1e-3 * numeric.abs(), "{own}");
+    }
+
+    /// `∂J/∂m_j` = `∂J₁/∂w ∂w/∂m_j + (w/W) ∂J₂/∂m_j`: each factor against central
+    /// differences of the activation and of the penalty in `m_j`, in two dimensions.
+    #[test]
+    fn dj_dm_matches_finite_differences() {
+        let mut f = Field::new(&[0.1, -0.3], vec![20.0, 35.0], 1.0, 0.0, 1e4, 1.0);
+        f.sum_w = 3.5;
+        let xn = [0.25, -0.1];
+        let activation = |m: &[f64]| {
+            let q: f64 = (0..2).map(|j| (m[j] * (xn[j] - f.c[j])).powi(2)).sum();
+            (-0.5 * q).exp()
+        };
+        let gamma = 0.3;
+        let penalty = |m: &[f64]| gamma / 2.0 * m.iter().map(|m| m.powi(4)).sum::<f64>();
+        let w = activation(&f.m);
+        let eps = 1e-6;
+        for j in 0..2 {
+            let (mut up, mut down) = (f.m.clone(), f.m.clone());
+            up[j] += eps;
+            down[j] -= eps;
+            let dw = (activation(&up) - activation(&down)) / (2.0 * eps);
+            let dj2 = (penalty(&up) - penalty(&down)) / (2.0 * eps);
+            let a = f.dj_dm(j, &xn, w, 1.0, 0.0);
+            assert!((a - dw).abs() < 1e-7 * dw.abs().max(1e-3), "∂w/∂m_{j}: {a} vs {dw}");
+            let b = f.dj_dm(j, &xn, w, 0.0, gamma);
+            let want = w / f.sum_w * dj2;
+            assert!((b - want).abs() < 1e-6 * want.abs(), "∂J₂/∂m_{j}: {b} vs {want}");
+        }
+    }
+
+    /// With the metric adapted, every step keeps each `m_j` within a tenth of itself, so
+    /// D stays positive definite even under large learning rates.
+    #[test]
+    fn metric_steps_keep_the_metric_positive() {
+        let mut f = Field::new(&[0.0, 0.0], vec![25.0, 25.0], 1e6, 0.0, 1e4, 0.999);
+        let rule = Rule { tau_lambda: 0.99, final_lambda: 0.9999, update_d: true, penalty: 1e-2 };
+        let (mut xt, mut px) = (vec![0.0; 3], vec![0.0; 3]);
+        let mut state = 5u64;
+        let mut moved = 0;
+        for _ in 0..5000 {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let a = (state >> 11) as f64 / (1u64 << 53) as f64 * 0.6 - 0.3;
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let b = (state >> 11) as f64 / (1u64 << 53) as f64 * 0.6 - 0.3;
+            let w = (-0.5 * f.dist(&[a, b])).exp();
+            if w > 0.001 {
+                let before = f.m.clone();
+                moved += usize::from(f.update(&[a, b], (8.0 * a).sin() + b, w, &rule, &mut xt, &mut px));
+                for (m, m0) in f.m.iter().zip(&before) {
+                    assert!(*m > 0.0 && (m - m0).abs() <= 0.1 * m0, "{m} from {m0}");
+                }
+            }
+        }
+        assert!(moved > 100, "{moved} metric steps");
+        assert!(f.alpha.iter().all(|a| *a < 1e6), "learning rates halved: {:?}", f.alpha);
+        assert!(f.check_loaded(2).is_ok());
+    }
 }
