@@ -551,7 +551,7 @@ fn rfwr_params(p: &Bound<'_, PyDict>) -> PyResult<RfwrParams> {
         .norm_in(norm_in_item(p)?))
 }
 
-/// An RFWR model (fixed metric), trained in batches (`fit`, `train`) or one sample at a
+/// An RFWR model, trained in batches (`fit`, `train`) or one sample at a
 /// time (`update`).
 #[pyclass(module = "forcegen._forcegen", name = "_RfwrModel")]
 struct NativeRfwr {

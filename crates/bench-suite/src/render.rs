@@ -192,8 +192,8 @@ impl Report {
              - Eq. 9, the nearest point s_min: distance in {} units in the DLWR and GWDL \
              columns (docs/decisions/0076-eq9-distance-units.md), in {} units in their \
              sensitivity rows\n\
-             - RFWR row: receptive field weighted regression with a fixed metric in place of \
-             LWPR, everything else of the LWPR column kept (docs/methods.md, RFWR)\n",
+             - RFWR row: receptive field weighted regression (its metric adapted) in place \
+             of LWPR, everything else of the LWPR column kept (docs/methods.md, RFWR)\n",
             c.lwpr_cutoff,
             c.lwpr_sensitivity_cutoff,
             c.eq12_weights,

@@ -1,11 +1,12 @@
-//! The RFWR row: receptive field weighted regression (fixed-metric variant,
-//! `forcegen_regress::RfwrModel`) as a direct baseline beside the LWPR column, a
-//! sensitivity row that swaps the LWPR learner for its predecessor and keeps everything
-//! else of the LWPR column: the same `{s_d, f_d}` of the aligned demonstrations with the
-//! same inputs, `norm_in` the inputs' standard deviations, [`generalize::BASELINE_EPOCHS`]
-//! shuffled epochs on ChaCha8 stream = axis index, prediction cutoff
-//! [`generalize::LWPR_INTERFACE_CUTOFF`], forces clamped at the actuator limit, and 0 N
-//! where no receptive field is active (LWPR's answer there).
+//! The RFWR row: receptive field weighted regression (`forcegen_regress::RfwrModel`, its
+//! metric adapted) as a direct baseline beside the LWPR column, a sensitivity row that
+//! swaps the LWPR learner for its predecessor and keeps everything else of the LWPR column:
+//! the same `{s_d, f_d}` of the aligned demonstrations with the same inputs, the baseline's
+//! recipe ([`generalize::fit_baseline`]: `norm_in` the inputs' standard deviations,
+//! [`generalize::BASELINE_EPOCHS`] shuffled epochs on ChaCha8 stream = axis index,
+//! prediction cutoff [`generalize::LWPR_INTERFACE_CUTOFF`], `init_d` =
+//! [`generalize::LWPR_INIT_D`]), forces clamped at the actuator limit, and 0 N where no
+//! receptive field is active (LWPR's answer there).
 //!
 //! It is fitted here rather than as a `generalize::Method`: it is a sensitivity check of
 //! one column, not a policy the library offers (docs/decisions/0052-rfwr-row-in-bench-suite.md).
@@ -13,7 +14,7 @@
 use generalize::{Coupling, InputLayout, TrainingSet};
 use motion::{Demonstration, Trajectory};
 use rayon::prelude::*;
-use regress::{Dataset, Fit, FitOrder, Predict, RfwrModel, RfwrParams, Standardizer};
+use regress::{Predict, RfwrModel, RfwrParams};
 
 use crate::error::Result;
 
@@ -46,15 +47,16 @@ impl RfwrPolicy {
                     what: "rfwr",
                     source,
                 };
-                let x = a.s.as_mat();
-                let scale = Standardizer::fit(x).map_err(wrap)?.scale().to_vec();
-                RfwrParams::default()
-                    .norm_in(scale)
-                    .cutoff(generalize::LWPR_INTERFACE_CUTOFF)
-                    .epochs(generalize::BASELINE_EPOCHS)
-                    .order(FitOrder::Shuffled { seed: 0, stream: axis as u64 })
-                    .fit(&Dataset::new(x, &a.f).map_err(wrap)?)
-                    .map_err(wrap)
+                generalize::fit_baseline(
+                    RfwrParams::default(),
+                    a.s.as_mat(),
+                    &a.f,
+                    generalize::BASELINE_EPOCHS,
+                    generalize::LWPR_INTERFACE_CUTOFF,
+                    generalize::LWPR_INIT_D,
+                    axis as u64,
+                )
+                .map_err(wrap)
             })
             .collect::<std::result::Result<_, generalize::Error>>()?;
         Ok(Self { layout: set.layout, models })

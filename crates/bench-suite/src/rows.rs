@@ -27,7 +27,7 @@ pub enum Row {
     LwprOtherCutoff,
     /// DLWR with the other reading of Eq. 12 (sensitivity row of [`Row::Dlwr`]).
     DlwrOtherEq12,
-    /// RFWR (fixed metric) in place of LWPR, everything else of the LWPR column kept
+    /// RFWR (its metric adapted) in place of LWPR, everything else of the LWPR column kept
     /// (sensitivity row of [`Row::Lwpr`]; fitted by `rfwr_row`, not by a
     /// `generalize::Method`).
     Rfwr,

@@ -28,9 +28,7 @@ fn write_inputs(dir: &Path) -> (String, String) {
 fn rfwr_predicts_with_confidence_and_is_deterministic() {
     let dir = tempfile::tempdir().unwrap();
     let (t, q) = write_inputs(dir.path());
-    // RFWR's metric stays at init_d (it does not adapt like LWPR's), so init_d sets the
-    // resolution: init_d = 4 (kernel σ = 0.5) smooths sin(2a) by about 0.13 at a = 0.3;
-    // init_d = 25 (σ = 0.2) follows it.
+    // init_d = 25 (kernel σ = 0.2 at the start) follows sin(2a); the metric then adapts.
     let args = [
         "regress",
         "--method",
@@ -78,8 +76,11 @@ fn rfwr_rejects_bad_parameters_and_lwpr_only_keys() {
     let (t, q) = write_inputs(dir.path());
     for (set, needle) in [
         ("init_d=0", "init_d"),
+        ("update_d=maybe", "update_d"),
+        ("init_alpha=0", "init_alpha"),
+        ("penalty=-1", "penalty"),
         ("w_gen=1.5", "w_gen"),
-        ("init_alpha=5", "init_alpha"),
+        ("add_threshold=0.5", "add_threshold"),
         ("norm_in=1,2,3", "norm_in"),
         ("init_p=-1", "init_p"),
     ] {

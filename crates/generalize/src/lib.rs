@@ -50,7 +50,10 @@ pub use eq12::{Eq12Weights, force_profile_eq12, force_profiles_eq12};
 pub use error::{Error, ModelFileError, Result};
 pub use inputs::{Channel, Coupling, InputLayout, InputMatrix, MAX_INPUTS, Slot, desired_inputs};
 pub use limits::{DEFAULT_FORCE_MARGIN, ForceLimit, Limits, OutsideData, Status};
-pub use lwpr_baseline::{BASELINE_EPOCHS, LWPR_C_CUTOFF, LWPR_INIT_D, LWPR_INTERFACE_CUTOFF};
+pub use lwpr_baseline::{
+    BASELINE_EPOCHS, BaselineLearner, LWPR_C_CUTOFF, LWPR_INIT_D, LWPR_INTERFACE_CUTOFF,
+    fit_baseline,
+};
 pub use methods::{AxisModel, Method};
 pub use model_file::{FORMAT_VERSION, MAGIC, MAX_POLICY_BYTES};
 pub use nearest::{AveragePath, Cursor, NearestMetric};

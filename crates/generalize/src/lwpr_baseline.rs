@@ -1,9 +1,10 @@
 //! The paper's LWPR baseline (the LWPR column of Table 1): the reference library's defaults
 //! with every input divided by its standard deviation, trained for a fixed number of shuffled
-//! epochs. Kept here, with the paper, rather than in `regress`, which knows no robots.
+//! epochs. Kept here, with the paper, rather than in `regress`, which knows no robots. The
+//! same recipe trains RFWR for bench-suite's sensitivity row ([`fit_baseline`]).
 
 use regress::faer::MatRef;
-use regress::{Dataset, Fit, FitOrder, LwprModel, LwprParams, Standardizer};
+use regress::{Dataset, Fit, FitOrder, LwprModel, LwprParams, RfwrParams, Standardizer};
 
 /// Number of epochs of the paper's LWPR baseline (passes over the shuffled training set).
 pub const BASELINE_EPOCHS: usize = 10;
@@ -23,13 +24,81 @@ pub const LWPR_C_CUTOFF: f64 = 0.001;
 /// library's default, `D = 25 · I` in `norm_in` units.
 pub const LWPR_INIT_D: f64 = 25.0;
 
-/// The paper's LWPR baseline on `x` (n × p) and `y` (n): the library's defaults with
-/// `norm_in` = the population standard deviation of every column of `x` (the
-/// [`Standardizer`]'s scale, so 1 for a constant column), trained for `epochs` epochs
-/// (the paper's baseline: [`BASELINE_EPOCHS`]) in `Shuffled { seed: 0, stream }` order,
-/// predicting with the given cutoff (training is the same whatever the cutoff: updates
-/// use their own fixed activation threshold); new fields start at `D = init_d · I`
-/// (the paper's baseline: [`LWPR_INIT_D`]).
+/// An incremental learner the baseline's recipe trains: LWPR, and RFWR (its predecessor)
+/// for the sensitivity row of Table 1.
+pub trait BaselineLearner: Sized {
+    /// The trained model.
+    type Model;
+    /// The parameters with the recipe's `norm_in`, cutoff, initial metric, epochs and order.
+    fn recipe(
+        self,
+        norm_in: Vec<f64>,
+        cutoff: f64,
+        init_d: f64,
+        epochs: usize,
+        order: FitOrder,
+    ) -> Self;
+    /// Trains from an empty model.
+    fn train(self, data: &Dataset<'_>) -> regress::Result<Self::Model>;
+}
+
+impl BaselineLearner for LwprParams {
+    type Model = LwprModel;
+    fn recipe(
+        self,
+        norm_in: Vec<f64>,
+        cutoff: f64,
+        init_d: f64,
+        epochs: usize,
+        order: FitOrder,
+    ) -> Self {
+        self.norm_in(norm_in).cutoff(cutoff).init_d(init_d).epochs(epochs).order(order)
+    }
+    fn train(self, data: &Dataset<'_>) -> regress::Result<LwprModel> {
+        self.fit(data)
+    }
+}
+
+impl BaselineLearner for RfwrParams {
+    type Model = regress::RfwrModel;
+    fn recipe(
+        self,
+        norm_in: Vec<f64>,
+        cutoff: f64,
+        init_d: f64,
+        epochs: usize,
+        order: FitOrder,
+    ) -> Self {
+        self.norm_in(norm_in).cutoff(cutoff).init_d(init_d).epochs(epochs).order(order)
+    }
+    fn train(self, data: &Dataset<'_>) -> regress::Result<regress::RfwrModel> {
+        self.fit(data)
+    }
+}
+
+/// The baseline's recipe with the learner `params` on `x` (n × p) and `y` (n): `norm_in` =
+/// the population standard deviation of every column of `x` (the [`Standardizer`]'s scale,
+/// so 1 for a constant column), trained for `epochs` epochs (the paper's baseline:
+/// [`BASELINE_EPOCHS`]) in `Shuffled { seed: 0, stream }` order, predicting with the given
+/// cutoff (training is the same whatever the cutoff: updates use their own fixed
+/// activation threshold); new fields start at `D = init_d · I` (the paper's baseline:
+/// [`LWPR_INIT_D`]).
+pub fn fit_baseline<P: BaselineLearner>(
+    params: P,
+    x: MatRef<'_, f64>,
+    y: &[f64],
+    epochs: usize,
+    cutoff: f64,
+    init_d: f64,
+    stream: u64,
+) -> regress::Result<P::Model> {
+    let data = Dataset::new(x, y)?;
+    let norm_in = Standardizer::fit(x)?.scale().to_vec();
+    let order = FitOrder::Shuffled { seed: 0, stream };
+    params.recipe(norm_in, cutoff, init_d, epochs, order).train(&data)
+}
+
+/// The paper's LWPR baseline: [`fit_baseline`] with LWPR's defaults.
 pub(crate) fn fit_lwpr_baseline(
     x: MatRef<'_, f64>,
     y: &[f64],
@@ -38,14 +107,7 @@ pub(crate) fn fit_lwpr_baseline(
     init_d: f64,
     stream: u64,
 ) -> regress::Result<LwprModel> {
-    let data = Dataset::new(x, y)?;
-    LwprParams::default()
-        .norm_in(Standardizer::fit(x)?.scale().to_vec())
-        .cutoff(cutoff)
-        .init_d(init_d)
-        .epochs(epochs)
-        .order(FitOrder::Shuffled { seed: 0, stream })
-        .fit(&data)
+    fit_baseline(LwprParams::default(), x, y, epochs, cutoff, init_d, stream)
 }
 
 #[cfg(test)]

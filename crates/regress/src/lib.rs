@@ -1,6 +1,6 @@
 //! Regression on [faer]: linear least squares (LR), weighted least squares (WLS),
 //! locally weighted regression (LWR), locally weighted projection regression (LWPR) and its
-//! predecessor receptive field weighted regression (RFWR, fixed-metric variant), with input
+//! predecessor receptive field weighted regression (RFWR), with input
 //! standardization and a k-nearest-neighbour mutual-information estimator (KSG). The crate
 //! knows nothing of where its data come from.
 //!
@@ -34,11 +34,11 @@ mod centres;
 mod checked;
 mod data;
 mod error;
+mod incremental;
 mod linear;
 mod lwpr;
 mod lwr;
 mod mi;
-mod incremental;
 mod params;
 mod rfwr;
 mod standardize;
@@ -62,7 +62,8 @@ pub use lwr::{
 pub use mi::{MI_DEFAULT_JITTER, MI_MAX_K, MiParams, digamma, mutual_information};
 pub use params::{Fit, ParamGuard};
 pub use rfwr::{
-    RFWR_FORMAT_VERSION, RFWR_MAX_EPOCHS, RFWR_MAX_FIELDS, RFWR_MAX_INPUTS, RfwrModel, RfwrParams, RfwrValidParams,
+    RFWR_FORMAT_VERSION, RFWR_MAX_EPOCHS, RFWR_MAX_FIELDS, RFWR_MAX_INPUTS, RfwrModel, RfwrParams,
+    RfwrValidParams,
 };
 pub use standardize::{CONSTANT_REL, Standardizer};
 

@@ -496,11 +496,12 @@ class LWPR(_Incremental):
 
 class RFWR(_Incremental):
     """Receptive field weighted regression (Schaal & Atkeson 1998), the predecessor of
-    LWPR, in the library's fixed-metric variant: an incremental learner that grows
-    Gaussian receptive fields (one at a sample that activates none above ``w_gen``) with
-    the fixed metric ``D = init_d * I`` (in units of ``1 / norm_in**2``), each with a
-    full local linear regression learned by recursive weighted least squares with a
-    forgetting factor. The prediction is the activation-weighted mean of the trusted
+    LWPR: an incremental learner that grows Gaussian receptive fields (one at a sample
+    that activates none above ``w_gen``) starting at the metric ``D = init_d * I`` (in
+    units of ``1 / norm_in**2``), which each field then adapts by gradient descent on
+    its penalized leave-one-out cost (the library's defaults: learning rate 50, penalty
+    1e-6), each with a full local linear regression learned by recursive weighted least
+    squares with a forgetting factor. The prediction is the activation-weighted mean of the trusted
     active fields' local models (0 where none is active).
 
     ``fit`` trains a new model for ``epochs`` passes over the rows (shuffled with
@@ -510,11 +511,11 @@ class RFWR(_Incremental):
     Parameters
     ----------
     init_d:
-        The metric of every receptive field (> 0).
+        The metric of a new receptive field (> 0).
     w_gen:
         A sample activating no field above this creates one ((0, 1)).
     w_prune:
-        Of two fields both activated above this, one is removed (> ``w_gen``; the
+        Of two fields both activated above this, the wider is removed (> ``w_gen``; the
         default 1.0 never prunes).
     init_p:
         Initial inverse covariance of a new field's regression, ``P = init_p * I``

@@ -1,6 +1,6 @@
 //! `forcegen regress`: fit a regression on a training CSV and predict a query CSV.
 //!
-//! One function per method (`run_lr`, `run_wls`, `run_lwr`, `run_lwpr`, `run_rfwr`); each reads its
+//! One function per method (`run_lr`, `run_wls`, `run_lwr`, `run_incremental` for lwpr and rfwr); each reads its
 //! `--set` keys with [`Settings`] and returns the output table's columns.
 
 use std::path::{Path, PathBuf};
@@ -22,7 +22,7 @@ pub enum Method {
     Lwr,
     /// Locally weighted projection regression: `--epochs`, `--order`, `--seed`.
     Lwpr,
-    /// Receptive field weighted regression (fixed metric): the flags of lwpr.
+    /// Receptive field weighted regression: the flags of lwpr.
     Rfwr,
 }
 
@@ -133,8 +133,8 @@ pub fn run(args: Args) -> CmdResult {
         Method::Lr => run_lr(&args, &train, &query)?,
         Method::Wls => run_wls(&args, &train, &query)?,
         Method::Lwr => run_lwr(&args, &train, &query)?,
-        Method::Lwpr => run_lwpr(&args, &train, &query)?,
-        Method::Rfwr => run_rfwr(&args, &train, &query)?,
+        Method::Lwpr => run_incremental::<regress::LwprParams>(&args, &train, &query)?,
+        Method::Rfwr => run_incremental::<regress::RfwrParams>(&args, &train, &query)?,
     };
     if matches!(args.method, Method::Lwpr | Method::Rfwr) {
         return super::emit(args.out.as_deref(), &csv_with_blanks(&headers, &columns));
@@ -144,7 +144,7 @@ pub fn run(args: Args) -> CmdResult {
 }
 
 /// The columns as CSV with a NaN cell written empty: the `confidence` of a query row that
-/// no receptive field supports (see [`super::regress_lwpr::COLUMNS`]).
+/// no receptive field supports (see [`super::regress_incremental::COLUMNS`]).
 fn csv_with_blanks(headers: &[&str], columns: &[Vec<f64>]) -> String {
     let rows = columns.first().map_or(0, Vec::len);
     let mut s = headers.join(",");
@@ -228,12 +228,13 @@ fn run_lwr(
     Ok((vec!["y_pred"], vec![model.predict_batch(query.as_ref())?]))
 }
 
-fn run_lwpr(
+/// The lwpr and rfwr methods (see [`super::regress_incremental`]).
+fn run_incremental<P: super::regress_incremental::Incremental>(
     args: &Args,
     train: &Train,
     query: &Mat<f64>,
 ) -> Result<Output, Box<dyn std::error::Error + Send + Sync>> {
-    let columns = super::regress_lwpr::fit_predict(
+    let columns = super::regress_incremental::fit_predict::<P>(
         train.x.as_ref(),
         &train.y,
         query.as_ref(),
@@ -242,24 +243,7 @@ fn run_lwpr(
         args.order.as_deref(),
         args.seed,
     )?;
-    Ok((super::regress_lwpr::COLUMNS.to_vec(), columns))
-}
-
-fn run_rfwr(
-    args: &Args,
-    train: &Train,
-    query: &Mat<f64>,
-) -> Result<Output, Box<dyn std::error::Error + Send + Sync>> {
-    let columns = super::regress_rfwr::fit_predict(
-        train.x.as_ref(),
-        &train.y,
-        query.as_ref(),
-        &args.set,
-        args.epochs,
-        args.order.as_deref(),
-        args.seed,
-    )?;
-    Ok((super::regress_lwpr::COLUMNS.to_vec(), columns))
+    Ok((super::regress_incremental::COLUMNS.to_vec(), columns))
 }
 
 /// `--epochs`, `--order` and `--seed` belong to lwpr and rfwr; `--weights` to wls.

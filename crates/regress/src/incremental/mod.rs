@@ -259,7 +259,13 @@ impl<F: LocalModel> Population<F> {
     /// is added at `x` if none was activated above `w_gen` (and fewer than `max_fields`
     /// exist), or else of two fields activated above `w_prune` the one with the smaller
     /// trace of D (the wider) is removed, the second most activated on a tie.
-    fn update_unchecked(&mut self, params: &F::Params, scratch: &mut F::Scratch, x: &[f64], y: f64) {
+    fn update_unchecked(
+        &mut self,
+        params: &F::Params,
+        scratch: &mut F::Scratch,
+        x: &[f64],
+        y: f64,
+    ) {
         let n = self.n_in;
         if self.xn.len() != n {
             self.xn = vec![0.0; n];
@@ -297,10 +303,7 @@ impl<F: LocalModel> Population<F> {
                     (w_sec, i_sec) = (w, k);
                 }
             }
-            if w > W_UPDATE
-                && rf.update(params, scratch, xn, y, w)
-                && rules.grouped_updates
-            {
+            if w > W_UPDATE && rf.update(params, scratch, xn, y, w) && rules.grouped_updates {
                 self.act.set_metric(k, n, rf.metric_diagonal());
             }
         }

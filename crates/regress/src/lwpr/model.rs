@@ -278,9 +278,8 @@ impl LocalModel for Field {
     /// A field born next to a trusted one activated above `w_gen / 10` inherits its metric
     /// (the library's rule).
     fn spawn(params: &LwprValidParams, xn: &[f64], y: f64, nearest: Option<(&Self, f64)>) -> Self {
-        let template = nearest
-            .filter(|(rf, w)| *w > 0.1 * params.w_gen && rf.trustworthy)
-            .map(|(rf, _)| rf);
+        let template =
+            nearest.filter(|(rf, w)| *w > 0.1 * params.w_gen && rf.trustworthy).map(|(rf, _)| rf);
         Field::new(xn.len(), params, xn, y, template)
     }
 
@@ -292,8 +291,8 @@ impl LocalModel for Field {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ParamGuard;
     use crate::LwprParams;
+    use crate::ParamGuard;
 
     #[test]
     fn slope_matches_pls_pass() {
@@ -339,8 +338,12 @@ mod tests {
             }
             let k = model.pop.rfs.len();
             checked_odd_count |= !k.is_multiple_of(ACT_LANES);
-            let fields: Vec<(&[f64], Vec<f64>)> =
-                model.pop.rfs.iter().map(|rf| (&rf.c[..], rf.metric_diagonal(n).collect())).collect();
+            let fields: Vec<(&[f64], Vec<f64>)> = model
+                .pop
+                .rfs
+                .iter()
+                .map(|rf| (&rf.c[..], rf.metric_diagonal(n).collect()))
+                .collect();
             let probe = [next(), next(), next()];
             model.pop.act.assert_mirrors(&fields, &probe, Activations::distances_d_vv, |f| {
                 model.pop.rfs[f].dist(&probe, n, true)

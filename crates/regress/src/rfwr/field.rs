@@ -172,7 +172,8 @@ impl Field {
         let q = px.len();
         let (big_w, big_e) = (self.sum_w, self.sum_e_cv2);
         let ph = dot(px, &self.trace_h);
-        let prp: f64 = px.iter().zip(self.trace_r.chunks_exact(q)).map(|(p, r)| p * dot(r, px)).sum();
+        let prp: f64 =
+            px.iter().zip(self.trace_r.chunks_exact(q)).map(|(p, r)| p * dot(r, px)).sum();
         -big_e / (big_w * big_w) + (e_cv * e_cv - 2.0 * e * ph - 2.0 * prp) / big_w
     }
 
@@ -462,7 +463,8 @@ mod tests {
             let w = (-0.5 * f.dist(&[a, b])).exp();
             if w > 0.001 {
                 let before = f.m.clone();
-                moved += usize::from(f.update(&[a, b], (8.0 * a).sin() + b, w, &rule, &mut xt, &mut px));
+                moved +=
+                    usize::from(f.update(&[a, b], (8.0 * a).sin() + b, w, &rule, &mut xt, &mut px));
                 for (m, m0) in f.m.iter().zip(&before) {
                     assert!(*m > 0.0 && (m - m0).abs() <= 0.1 * m0, "{m} from {m0}");
                 }

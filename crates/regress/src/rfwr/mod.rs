@@ -1,19 +1,19 @@
 //! Receptive field weighted regression (RFWR): Schaal & Atkeson, "Constructive incremental
 //! learning from only local information" (Neural Computation 10, 1998), the predecessor of
-//! LWPR, here in a **fixed-metric** variant.
+//! LWPR, on the population of receptive fields it shares with LWPR (`incremental/`).
 //!
-//! A model is a growing set of receptive fields, managed as in LWPR: a sample that activates
-//! no field above `w_gen` creates one at itself (while fewer than `max_fields` exist); when
-//! two fields are both activated above `w_prune`, one is removed. Receptive field k has a
-//! centre `c_k`, a diagonal distance metric `D_k = init_d · I` (in `norm_in` units), the
-//! activation `w_k = exp(−½ (x − c_k)ᵀ D_k (x − c_k))` and a **full** local linear regression
+//! A sample that activates no field above `w_gen` creates one at itself (while fewer than
+//! `max_fields` exist); when two fields are both activated above `w_prune`, the wider is
+//! removed. Receptive field k has a centre `c_k`, a diagonal distance metric
+//! `D_k = M_kᵀ M_k`, starting at `init_d · I` (in `norm_in` units), the activation
+//! `w_k = exp(−½ (x − c_k)ᵀ D_k (x − c_k))` and a **full** local linear regression
 //! `y_k = β_kᵀ [x − c_k, 1]` learned by recursive weighted least squares with a forgetting
 //! factor λ (annealed like LWPR's), where LWPR learns partial-least-squares projections.
-//!
-//! What this variant does not do: it does not adapt `D_k`. The 1998 paper moves `D_k` by
-//! gradient descent on a penalized leave-one-out cost; here every field keeps its initial
-//! metric, so `init_d` sets the resolution of the whole model (docs/methods.md, RFWR). The
-//! prediction is the activation-weighted mean of the trusted active fields' local models.
+//! With `update_d` (the default) each trusted field moves `M_k` by gradient descent on its
+//! penalized leave-one-out cost, from memory traces of its RLS statistics (`field.rs`;
+//! docs/methods.md, RFWR; decision 0080). The prediction is the activation-weighted mean of
+//! the trusted active fields' local models. The parameters are here, the model in
+//! `model.rs`.
 //!
 //! ```
 //! use forcegen_regress::{Dataset, Fit, FitOrder, RfwrParams, Predict};
@@ -404,5 +404,4 @@ impl RfwrValidParams {
         }
         Ok(())
     }
-
 }
