@@ -23,41 +23,31 @@ pub trait Incremental: Default + Sized {
     fn predict_with_confidence(model: &Self::Model, x: &[f64]) -> (f64, f64);
 }
 
-impl Incremental for LwprParams {
-    type Model = regress::LwprModel;
-    fn set(&mut self, key: &str, value: &str) -> regress::Result<()> {
-        LwprParams::set(self, key, value)
-    }
-    fn fit(
-        self,
-        epochs: usize,
-        order: FitOrder,
-        data: &Dataset<'_>,
-    ) -> regress::Result<Self::Model> {
-        self.epochs(epochs).order(order).fit(data)
-    }
-    fn predict_with_confidence(model: &Self::Model, x: &[f64]) -> (f64, f64) {
-        model.predict_with_confidence(x)
-    }
+/// [`Incremental`] for a learner whose parameters and model have the same methods.
+macro_rules! incremental {
+    ($params:ty, $model:ty) => {
+        impl Incremental for $params {
+            type Model = $model;
+            fn set(&mut self, key: &str, value: &str) -> regress::Result<()> {
+                <$params>::set(self, key, value)
+            }
+            fn fit(
+                self,
+                epochs: usize,
+                order: FitOrder,
+                data: &Dataset<'_>,
+            ) -> regress::Result<$model> {
+                Fit::fit(&self.epochs(epochs).order(order), data)
+            }
+            fn predict_with_confidence(model: &$model, x: &[f64]) -> (f64, f64) {
+                model.predict_with_confidence(x)
+            }
+        }
+    };
 }
 
-impl Incremental for RfwrParams {
-    type Model = regress::RfwrModel;
-    fn set(&mut self, key: &str, value: &str) -> regress::Result<()> {
-        RfwrParams::set(self, key, value)
-    }
-    fn fit(
-        self,
-        epochs: usize,
-        order: FitOrder,
-        data: &Dataset<'_>,
-    ) -> regress::Result<Self::Model> {
-        self.epochs(epochs).order(order).fit(data)
-    }
-    fn predict_with_confidence(model: &Self::Model, x: &[f64]) -> (f64, f64) {
-        model.predict_with_confidence(x)
-    }
-}
+incremental!(LwprParams, regress::LwprModel);
+incremental!(RfwrParams, regress::RfwrModel);
 
 /// Epochs over the training rows unless `--epochs` says otherwise.
 pub const DEFAULT_EPOCHS: usize = 20;

@@ -391,6 +391,35 @@ impl<F: LocalModel> Population<F> {
         }
     }
 
+    /// The prediction and the confidence bound of LWPR's 2005 paper (Section 3.4) at raw `x`:
+    /// `local(field, xn, w)` gives an active field's prediction `y_k` and variance `σ²_k`,
+    /// and `conf = √|Σ w_k σ²_k + Σ w_k y_k² − (Σ w_k) ŷ²| / Σ w_k`. None active: `(0, ∞)`.
+    /// Never allocates.
+    pub(crate) fn predict_with_confidence(
+        &self,
+        x: &[f64],
+        cutoff: f64,
+        bound: f64,
+        mut local: impl FnMut(&F, &[f64], f64) -> (f64, f64),
+    ) -> (f64, f64) {
+        let mut buf = [0.0; MAX_INPUTS];
+        let xn = self.normalize(x, &mut buf);
+        let (mut sw, mut swy, mut swyy, mut sconf) = (0.0, 0.0, 0.0, 0.0);
+        for (rf, w) in self.active(xn, cutoff, bound) {
+            let (yk, sigma2) = local(rf, xn, w);
+            sw += w;
+            swy += w * yk;
+            swyy += w * yk * yk;
+            sconf += w * sigma2;
+        }
+        if sw > 0.0 {
+            let yp = swy / sw;
+            (yp, (sconf + swyy - swy * yp).abs().sqrt() / sw)
+        } else {
+            (0.0, f64::INFINITY)
+        }
+    }
+
     /// Centres of the fields in input units.
     pub(crate) fn centres(&self) -> Vec<Vec<f64>> {
         self.rfs

@@ -128,11 +128,8 @@ impl LwprModel {
     pub fn predict_with_confidence(&self, x: &[f64]) -> (f64, f64) {
         let n = self.pop.n_in;
         let mut buf = [0.0; LWPR_MAX_INPUTS];
-        let mut xbuf = [0.0; LWPR_MAX_INPUTS];
-        let xn = self.pop.normalize(x, &mut xbuf);
         let z = &mut buf[..n];
-        let (mut sw, mut swy, mut swyy, mut sconf) = (0.0, 0.0, 0.0, 0.0);
-        for (rf, w) in self.pop.active(xn, self.params.cutoff, self.dist_bound) {
+        self.pop.predict_with_confidence(x, self.params.cutoff, self.dist_bound, |rf, xn, w| {
             for j in 0..n {
                 z[j] = xn[j] - rf.mean_x[j];
             }
@@ -147,18 +144,8 @@ impl LwprModel {
                 sps += s * s / rf.ss2[r];
             }
             let last = r_used.max(1) - 1;
-            let sigma2 = rf.sum_e_cv2[last] / (rf.sum_w[last] - rf.ssp) * (1.0 + w * sps);
-            sw += w;
-            swy += w * yk;
-            swyy += w * yk * yk;
-            sconf += w * sigma2;
-        }
-        if sw > 0.0 {
-            let yp = swy / sw;
-            (yp, (sconf + swyy - swy * yp).abs().sqrt() / sw)
-        } else {
-            (0.0, f64::INFINITY)
-        }
+            (yk, rf.sum_e_cv2[last] / (rf.sum_w[last] - rf.ssp) * (1.0 + w * sps))
+        })
     }
 
     /// The parameters the model was built with.

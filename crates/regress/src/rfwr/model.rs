@@ -192,24 +192,11 @@ impl RfwrModel {
     /// None active: `(0, ∞)`. Unchecked like [`Predict::predict`]; does not allocate.
     pub fn predict_with_confidence(&self, x: &[f64]) -> (f64, f64) {
         let n = self.pop.n_in;
-        let mut xbuf = [0.0; RFWR_MAX_INPUTS];
         let mut tbuf = [0.0; RFWR_MAX_INPUTS + 1];
-        let xn = self.pop.normalize(x, &mut xbuf);
-        let (mut sw, mut swy, mut swyy, mut sconf) = (0.0, 0.0, 0.0, 0.0);
-        for (rf, w) in self.pop.active(xn, self.params.cutoff, self.dist_bound) {
+        self.pop.predict_with_confidence(x, self.params.cutoff, self.dist_bound, |rf, xn, w| {
             let yk = rf.local_prediction(xn);
-            let sigma2 = rf.sum_e_cv2 / rf.sum_w * (1.0 + w * rf.leverage(xn, &mut tbuf[..n + 1]));
-            sw += w;
-            swy += w * yk;
-            swyy += w * yk * yk;
-            sconf += w * sigma2;
-        }
-        if sw > 0.0 {
-            let yp = swy / sw;
-            (yp, (sconf + swyy - swy * yp).abs().sqrt() / sw)
-        } else {
-            (0.0, f64::INFINITY)
-        }
+            (yk, rf.sum_e_cv2 / rf.sum_w * (1.0 + w * rf.leverage(xn, &mut tbuf[..n + 1])))
+        })
     }
 
     /// The parameters the model was built with.
