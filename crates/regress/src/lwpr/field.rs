@@ -182,6 +182,7 @@ impl Field {
 
     /// One sample with activation `w > 0.001`: means, PLS regression, distance metric,
     /// projection growth, then the data counts and forgetting factors (library order).
+    #[allow(clippy::needless_range_loop)]
     pub(super) fn update(
         &mut self,
         params: &LwprValidParams,
@@ -378,8 +379,8 @@ impl Field {
         let dwdq = -0.5 * w;
         let ddwdqdq = 0.25 * w;
         let pen2 = 2.0 * penalty;
-        for i in 0..n {
-            ws.dx[i] = xn[i] - self.c[i];
+        for ((d, x), c) in ws.dx.iter_mut().zip(xn).zip(&self.c) {
+            *d = x - c;
         }
 
         // dJ/dM (and the curvature for meta-learning) on the free elements of M.
