@@ -113,9 +113,9 @@ impl LwprModel {
         self.pop.update(&self.params, &mut self.ws, x, y)
     }
 
-    /// `epochs` (1 to [`LWPR_MAX_EPOCHS`]) further passes of [`LwprModel::update`] over the
-    /// rows of `data` (no per-row weights), in file order or shuffled; what a fit does after
-    /// [`LwprModel::new`], offered for training in stages.
+    /// `epochs` (1 to [`LWPR_MAX_EPOCHS`](crate::LWPR_MAX_EPOCHS)) further passes of
+    /// [`LwprModel::update`] over the rows of `data` (no per-row weights), in file order or
+    /// shuffled; what a fit does after [`LwprModel::new`], offered for training in stages.
     pub fn train(&mut self, data: &Dataset<'_>, epochs: usize, order: FitOrder) -> Result<()> {
         self.pop.train(&self.params, &mut self.ws, data, epochs, order)
     }
