@@ -1,9 +1,53 @@
-//! The `lwpr` method of `forcegen regress`: incremental LWPR trained for a number of epochs
-//! over the training rows, then a prediction, its confidence bound and whether a receptive
-//! field supports it, per query row.
+//! The `lwpr` and `rfwr` methods of `forcegen regress`: an incremental learner (LWPR, or
+//! RFWR, its predecessor) trained for a number of epochs over the training rows, then a
+//! prediction, its confidence bound and whether a receptive field supports it, per query
+//! row. One path for both: [`Incremental`] is what differs.
 
 use regress::faer::MatRef;
-use regress::{Dataset, Fit, FitOrder, LwprParams};
+use regress::{Dataset, Fit, FitOrder, LwprParams, RfwrParams};
+
+/// An incremental learner's parameters as the `regress` command uses them.
+pub trait Incremental: Default + Sized {
+    /// The trained model.
+    type Model;
+    /// Sets one parameter from `--set key=value` (keys as the parameters' `KEYS`).
+    fn set(&mut self, key: &str, value: &str) -> regress::Result<()>;
+    /// Trains for `epochs` passes over `data` in `order`.
+    fn fit(
+        self,
+        epochs: usize,
+        order: FitOrder,
+        data: &Dataset<'_>,
+    ) -> regress::Result<Self::Model>;
+    /// The model's prediction and confidence bound at `x` (infinite without support).
+    fn predict_with_confidence(model: &Self::Model, x: &[f64]) -> (f64, f64);
+}
+
+/// [`Incremental`] for a learner whose parameters and model have the same methods.
+macro_rules! incremental {
+    ($params:ty, $model:ty) => {
+        impl Incremental for $params {
+            type Model = $model;
+            fn set(&mut self, key: &str, value: &str) -> regress::Result<()> {
+                <$params>::set(self, key, value)
+            }
+            fn fit(
+                self,
+                epochs: usize,
+                order: FitOrder,
+                data: &Dataset<'_>,
+            ) -> regress::Result<$model> {
+                Fit::fit(&self.epochs(epochs).order(order), data)
+            }
+            fn predict_with_confidence(model: &$model, x: &[f64]) -> (f64, f64) {
+                model.predict_with_confidence(x)
+            }
+        }
+    };
+}
+
+incremental!(LwprParams, regress::LwprModel);
+incremental!(RfwrParams, regress::RfwrModel);
 
 /// Epochs over the training rows unless `--epochs` says otherwise.
 pub const DEFAULT_EPOCHS: usize = 20;
@@ -23,10 +67,11 @@ pub fn with_support(pred: Vec<f64>, conf: Vec<f64>) -> Vec<Vec<f64>> {
     vec![pred, conf, supported]
 }
 
-/// Builds the parameters from `--set` items (`name=value`, names as [`LwprParams::KEYS`];
-/// booleans `true`/`false`; `norm_in` one number for every input or a comma-separated list).
-pub fn params_from_sets(sets: &[String]) -> Result<LwprParams, String> {
-    let mut params = LwprParams::default();
+/// Builds the parameters from `--set` items (`name=value`, names as [`LwprParams::KEYS`] or
+/// [`RfwrParams::KEYS`]; booleans `true`/`false`; `norm_in` one number for every input or a
+/// comma-separated list).
+pub fn params_from_sets<P: Incremental>(sets: &[String]) -> Result<P, String> {
+    let mut params = P::default();
     for item in sets {
         let (key, value) =
             item.split_once('=').ok_or_else(|| format!("--set `{item}`: expected key=value"))?;
@@ -48,10 +93,11 @@ pub fn fit_order(order: Option<&str>, seed: Option<u64>) -> Result<FitOrder, Str
     }
 }
 
-/// Trains LWPR on `x` (n × p) and `y` (n) with the `--set` items, `epochs` (default
-/// [`DEFAULT_EPOCHS`]) and the given order, then returns the columns [`COLUMNS`] for every
-/// row of `query` (m × p), see [`with_support`].
-pub fn fit_predict(
+/// Trains the learner `P` on `x` (n × p) and `y` (n) with the `--set` items, `epochs`
+/// (default [`DEFAULT_EPOCHS`]) and the given order, then returns the columns [`COLUMNS`]
+/// for every row of `query` (m × p), see [`with_support`]: infinite confidence where no
+/// receptive field is active.
+pub fn fit_predict<P: Incremental>(
     x: MatRef<'_, f64>,
     y: &[f64],
     query: MatRef<'_, f64>,
@@ -60,13 +106,13 @@ pub fn fit_predict(
     order: Option<&str>,
     seed: Option<u64>,
 ) -> Result<Vec<Vec<f64>>, Box<dyn std::error::Error + Send + Sync>> {
-    let params = params_from_sets(sets)?;
+    let params = params_from_sets::<P>(sets)?;
     let order = fit_order(order, seed)?;
     let epochs = epochs.unwrap_or(DEFAULT_EPOCHS);
     if epochs == 0 {
         return Err("--epochs must be at least 1".into());
     }
-    let model = params.epochs(epochs).order(order).fit(&Dataset::new(x, y)?)?;
+    let model = params.fit(epochs, order, &Dataset::new(x, y)?)?;
     if query.ncols() != x.ncols() {
         return Err(format!(
             "query has {} feature columns, training has {}",
@@ -82,7 +128,7 @@ pub fn fit_predict(
         for (j, r) in row.iter_mut().enumerate() {
             *r = query[(i, j)];
         }
-        let (p, c) = model.predict_with_confidence(&row);
+        let (p, c) = P::predict_with_confidence(&model, &row);
         pred.push(p);
         conf.push(c);
     }
