@@ -114,7 +114,7 @@ pub enum Error {
     /// A reference that is neither a position in the list of demonstrations nor a
     /// named reference ([`crate::Reference::parse`]).
     #[error(
-        "expected a position {} in the file list{}",
+        "expected a position {} in the list of demonstrations{}",
         positions(*first, *count),
         if *dba { ", medoid or dba" } else { " or medoid" }
     )]

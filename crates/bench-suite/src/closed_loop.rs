@@ -402,14 +402,4 @@ impl ClosedLoopTable {
         }
         out
     }
-
-    /// The figure of case `case_index` (SVG): measured positions and feedback forces of
-    /// every row with ideal sensors.
-    pub fn case_figure(&self, case_index: usize) -> Result<String> {
-        let tr = self
-            .traces
-            .get(case_index)
-            .ok_or_else(|| Error::Setup(format!("no closed-loop case with index {case_index}")))?;
-        crate::figures::closed_loop_figure(tr)
-    }
 }

@@ -530,3 +530,22 @@ pub fn tuning_figure(table: &crate::tuned::TunedTable) -> Result<String> {
     }
     Ok(svg)
 }
+
+impl crate::closed_loop::ClosedLoopTable {
+    /// The figure of case `case_index` (SVG): measured positions and feedback forces of
+    /// every row with ideal sensors.
+    pub fn case_figure(&self, case_index: usize) -> Result<String> {
+        let tr = self
+            .traces
+            .get(case_index)
+            .ok_or_else(|| Error::Setup(format!("no closed-loop case with index {case_index}")))?;
+        closed_loop_figure(tr)
+    }
+}
+
+impl crate::tuned::TunedTable {
+    /// The validation curves as SVG: score against σ, one line per M, per tuned row.
+    pub fn figure(&self) -> Result<String> {
+        tuning_figure(self)
+    }
+}

@@ -366,9 +366,4 @@ impl TunedTable {
         }
         out
     }
-
-    /// The validation curves as SVG: score against σ, one line per M, per tuned row.
-    pub fn figure(&self) -> Result<String> {
-        crate::figures::tuning_figure(self)
-    }
 }

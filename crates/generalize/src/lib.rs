@@ -38,6 +38,7 @@ mod fit;
 mod inputs;
 mod limits;
 mod lwpr_baseline;
+mod method;
 mod methods;
 mod model_file;
 mod nearest;
@@ -54,7 +55,8 @@ pub use fit::Fitted;
 pub use inputs::{Channel, Coupling, InputLayout, InputMatrix, MAX_INPUTS, Slot, desired_inputs};
 pub use limits::{DEFAULT_FORCE_MARGIN, ForceLimit, Limits, OutsideData, Status};
 pub use lwpr_baseline::{BASELINE_EPOCHS, LWPR_C_CUTOFF, LWPR_INIT_D, LWPR_INTERFACE_CUTOFF};
-pub use methods::{AxisModel, Method};
+pub use method::Method;
+pub use methods::AxisModel;
 pub use model_file::{FORMAT_VERSION, MAGIC, MAX_POLICY_BYTES};
 pub use nearest::{AveragePath, Cursor, NearestMetric};
 pub use params::{

@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use crate::error::{Error, ModelFileError, Result};
-use crate::methods::Method;
+use crate::method::Method;
 use crate::policy::{Payload, TaskPolicy};
 
 /// The first bytes of a policy file.

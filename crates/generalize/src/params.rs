@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::inputs::Coupling;
-use crate::methods::Method;
+use crate::method::Method;
 use crate::nearest::NearestMetric;
 use crate::recipe::AlignmentChoice;
 

@@ -8,7 +8,7 @@ use motion::{DataWarning, Demonstration, DerivativeMode, Quantity, SavitzkyGolay
 
 use crate::error::{Error, Result};
 use crate::fit::Fitted;
-use crate::methods::Method;
+use crate::method::Method;
 use crate::params::CheckedPolicyParams;
 
 /// How demonstrations reach one timeline before fitting. A band belongs to DTW, so a

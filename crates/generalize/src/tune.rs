@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::limits::Limits;
-use crate::methods::Method;
+use crate::method::Method;
 use crate::params::{CheckedPolicyParams, LwprOptions, LwrOptions, MethodParams, PolicyParams};
 use crate::recipe::AlignmentChoice;
 use crate::training::TrainingSet;

@@ -22,6 +22,7 @@ mod output;
 mod resampling;
 mod savgol;
 mod schema;
+mod table;
 mod trajectory;
 
 #[cfg(feature = "mcap")]
@@ -31,8 +32,8 @@ pub use bag::{
 };
 pub use causal::CausalDerivatives;
 pub use csvio::{
-    ReadOptions, Table, WriteOptions, axes_of, demonstration_from_table,
-    demonstration_from_table_with_report, demonstration_table, push_number, read_demonstration,
+    ReadOptions, WriteOptions, axes_of, demonstration_from_table,
+    demonstration_from_table_with_report, demonstration_table, read_demonstration,
     read_demonstration_with_report, read_trajectory, read_trajectory_with_report,
     trajectory_from_table, trajectory_from_table_with_report, trajectory_table,
     write_demonstration,
@@ -50,6 +51,7 @@ pub use resampling::{
 };
 pub use savgol::{MAX_FILTER_WORK, SavitzkyGolay};
 pub use schema::{ColumnMap, Quantity, Schema, UNITS, Units, quantity_of};
+pub use table::{Table, push_number};
 pub use trajectory::{
     Demonstration, DerivativeMode, MAX_MAGNITUDE, TIME_UNIFORMITY_TOLERANCE, Trajectory,
     TrajectoryParts, check_uniform_time, resample,

@@ -8,9 +8,9 @@
 //! consecutive samples is measured in median steps: above [`GAP_WARNING_STEPS`] it is
 //! worth a warning, above [`Resampling::max_gap_steps`] it is an error.
 
-use crate::csvio::Table;
 use crate::error::{Error, Result};
 use crate::schema::quantity_of;
+use crate::table::Table;
 use crate::trajectory::resample;
 
 /// Default limit on a gap between samples, in median steps: resampling refuses to

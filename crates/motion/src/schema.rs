@@ -10,8 +10,8 @@
 
 use std::str::FromStr;
 
-use crate::csvio::Table;
 use crate::error::{Error, Result};
+use crate::table::Table;
 
 /// The physical quantity of a role.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

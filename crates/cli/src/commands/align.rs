@@ -47,16 +47,8 @@ pub struct Args {
 }
 
 fn reference(spec: &str, count: usize, iterations: usize) -> Result<Reference, String> {
-    match spec {
-        "medoid" => Ok(Reference::Medoid),
-        "dba" => Ok(Reference::Dba { iterations }),
-        k => match k.parse::<usize>() {
-            Ok(k) if (1..=count).contains(&k) => Ok(Reference::Index(k - 1)),
-            _ => Err(format!(
-                "--reference {k}: expected a position 1..={count} in the file list, medoid or dba"
-            )),
-        },
-    }
+    Reference::parse(spec, count, 1, Some(iterations))
+        .map_err(|e| format!("--reference {spec}: {e}"))
 }
 
 /// Runs `forcegen align`.
