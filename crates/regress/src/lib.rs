@@ -32,6 +32,7 @@
 mod activations;
 mod centres;
 mod checked;
+mod cholesky;
 mod data;
 mod error;
 mod linear;
@@ -51,17 +52,18 @@ pub use data::{Dataset, check_matrix, check_query};
 pub use error::{Error, Result};
 pub use linear::{LinearModel, LrParams, LrValidParams, WlsParams, WlsValidParams};
 pub use lwpr::{
-    FitOrder, LWPR_MAX_EPOCHS, LWPR_MAX_FIELDS, LWPR_MAX_INPUTS, LwprModel, LwprParams,
+    FitOrder, LWPR_MAX_EPOCHS, LWPR_MAX_FIELDS, LWPR_MAX_INPUTS, LwprKey, LwprModel, LwprParams,
     LwprValidParams,
 };
 pub use lwr::{
-    Centres, LWR_MAX_FIELDS, LWR_MAX_INPUTS, LWR_MIN_WEIGHT, LwrModel, LwrParams, LwrValidParams,
-    SkipReason, SkippedField,
+    Centres, LWR_MAX_FIELDS, LWR_MAX_INPUTS, LWR_MIN_WEIGHT, LwrKey, LwrModel, LwrParams,
+    LwrValidParams, SkipReason, SkippedField,
 };
 pub use mi::{MI_DEFAULT_JITTER, MI_MAX_K, MiParams, digamma, mutual_information};
 pub use params::{Fit, ParamGuard};
 pub use rfwr::{
-    RFWR_MAX_EPOCHS, RFWR_MAX_FIELDS, RFWR_MAX_INPUTS, RfwrModel, RfwrParams, RfwrValidParams,
+    RFWR_MAX_EPOCHS, RFWR_MAX_FIELDS, RFWR_MAX_INPUTS, RfwrKey, RfwrModel, RfwrParams,
+    RfwrValidParams,
 };
 pub use standardize::{CONSTANT_REL, Standardizer};
 

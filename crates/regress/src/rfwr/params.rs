@@ -1,0 +1,82 @@
+//! RFWR's parameters, declared once (see `crate::params::learner_params`).
+
+use crate::FitOrder;
+use crate::error::Result;
+use crate::params::{Above, Count, EachPositive, End, Free, Positive, Unit};
+
+/// The most inputs an RFWR model takes: each receptive field holds (n + 1)² numbers, and
+/// predictions work in stack buffers of this size plus one so that they never allocate.
+pub const RFWR_MAX_INPUTS: usize = 32;
+
+/// The largest `epochs` (as LWPR's).
+pub const RFWR_MAX_EPOCHS: usize = 100_000;
+
+/// The largest `max_fields`, and its default (as LWPR's): every update and query visits
+/// every receptive field.
+pub const RFWR_MAX_FIELDS: usize = 10_000;
+
+crate::params::learner_params! {
+    method: "RFWR",
+    /// Hyperparameters of RFWR: unchecked, with LWPR's defaults where the two share a
+    /// parameter, and builder setters. [`ParamGuard::check`](crate::ParamGuard) gives
+    /// [`RfwrValidParams`], which fits from an empty model; [`RfwrModel::new`](crate::RfwrModel::new)
+    /// and [`RfwrModel::update`](crate::RfwrModel::update) train incrementally instead.
+    ///
+    /// Units: every input is multiplied by the reciprocal of its `norm_in` entry before
+    /// anything else, so `init_d` is in units of `1 / norm_in²`; the output is used as given.
+    unchecked: RfwrParams,
+    /// Checked parameters of RFWR, built by [`RfwrParams::check`](crate::ParamGuard::check);
+    /// see [`RfwrParams`] for their meaning and defaults. Stored in every
+    /// [`RfwrModel`](crate::RfwrModel); deserializing one checks it.
+    checked: RfwrValidParams,
+    /// A key of [`RfwrParams::set`], named as the parameter.
+    keys: RfwrKey,
+    rows(p) {
+        /// The distance metric of every receptive field, `D = init_d · I`, fixed (> 0; the
+        /// default is LWPR's initial metric).
+        init_d [key]: f64 = 25.0 => Positive;
+        /// A new receptive field is created at a sample that activates none above this
+        /// ((0, 1)).
+        w_gen [key]: f64 = 0.1 => Unit(End::Open, End::Open);
+        /// When two receptive fields are both activated above this, the second most
+        /// activated is removed (> `w_gen`; the default 1.0 never prunes because activations
+        /// are ≤ 1).
+        w_prune [key]: f64 = 1.0 => Above("w_gen", p.w_gen);
+        /// Initial inverse covariance of a new field's regression, `P = init_p · I` (> 0):
+        /// the prior ties the coefficients to their start (slopes 0, intercept the creating
+        /// sample's target) with the weight of `1 / init_p` samples.
+        init_p [key]: f64 = 1e4 => Positive;
+        /// Initial forgetting factor λ of a receptive field's statistics ((0, 1]).
+        init_lambda [key]: f64 = 0.999 => Unit(End::Open, End::Closed);
+        /// Final forgetting factor ((0, 1]).
+        final_lambda [key]: f64 = 0.99999 => Unit(End::Open, End::Closed);
+        /// Annealing rate: `λ ← τ λ + (1 − τ) final_lambda` after each update ([0, 1)).
+        tau_lambda [key]: f64 = 0.9999 => Unit(End::Closed, End::Open);
+        /// Per-input divisors applied to every input (each finite and > 0). Empty (the
+        /// default) means all 1; a single value applies to every input; otherwise one per
+        /// input.
+        norm_in [key]: Vec<f64> as &[f64] = Vec::new() => EachPositive;
+        /// A receptive field is active at `x` when it is trusted and its activation exceeds
+        /// this; a query with none active is not supported ([0, 1)).
+        cutoff [key]: f64 = 0.001 => Unit(End::Closed, End::Open);
+        /// The most receptive fields the model grows (1 to [`RFWR_MAX_FIELDS`], the default).
+        max_fields [key]: usize = RFWR_MAX_FIELDS => Count(1, RFWR_MAX_FIELDS, "");
+        /// Passes over the training rows of a fit (1 to [`RFWR_MAX_EPOCHS`]).
+        epochs: usize = 10 => Count(1, RFWR_MAX_EPOCHS, "");
+        /// The order of the rows in each epoch (default shuffled with seed 0, stream 0).
+        order: FitOrder = FitOrder::Shuffled { seed: 0, stream: 0 } => Free;
+    }
+}
+
+impl RfwrValidParams {
+    /// The per-input reciprocals of `norm_in` for `n_in` inputs.
+    pub(crate) fn inv_norm(&self, n_in: usize) -> Result<Vec<f64>> {
+        crate::params::inv_norm(
+            "RFWR",
+            "number of RFWR inputs",
+            &self.norm_in,
+            n_in,
+            RFWR_MAX_INPUTS,
+        )
+    }
+}
