@@ -163,10 +163,11 @@ pub enum Error {
         reason: String,
     },
     /// A parameter is out of its domain, unknown, or not used by the method.
-    #[error("invalid parameter `{name}` = `{value}`: {reason}")]
+    #[error("invalid parameter `{name}` = {value}: {reason}")]
     InvalidParameter {
-        /// Parameter name, as in [`crate::PolicyParams::set`] and `--set`.
-        name: String,
+        /// Parameter name, as in [`crate::PolicyParams::set`] and `--set` (`key` for an
+        /// unknown key, which is then the value).
+        name: &'static str,
         /// Its value.
         value: String,
         /// What it must satisfy.

@@ -77,7 +77,7 @@ impl std::str::FromStr for Coupling {
                         "a" => Channel::Acceleration,
                         _ => {
                             return Err(Error::InvalidParameter {
-                                name: "coupling".into(),
+                                name: "coupling",
                                 value: s.into(),
                                 reason: "expected full, none, or a comma list of x, v, a".into(),
                             });
@@ -85,7 +85,7 @@ impl std::str::FromStr for Coupling {
                     };
                     if c.contains(&ch) {
                         return Err(Error::InvalidParameter {
-                            name: "coupling".into(),
+                            name: "coupling",
                             value: s.into(),
                             reason: "a channel appears twice".into(),
                         });
@@ -148,7 +148,7 @@ impl InputLayout {
             }
             if s.len() > MAX_INPUTS {
                 return Err(Error::InvalidParameter {
-                    name: "coupling".into(),
+                    name: "coupling",
                     value: coupling.to_string(),
                     reason: format!(
                         "{} axes give {} inputs per axis, at most {MAX_INPUTS} are supported",

@@ -56,7 +56,7 @@ pub use model_file::{FORMAT_VERSION, MAGIC, MAX_POLICY_BYTES};
 pub use nearest::{AveragePath, Cursor, NearestMetric};
 pub use params::{
     Alignment, CheckedPolicyParams, LwprOptions, LwrOptions, MAX_EPOCHS, MAX_FIELDS, MethodParams,
-    PolicyParams, TrainingParams,
+    OptionKey, PolicyParams, TrainingParams,
 };
 pub use policy::{AxisOutput, AxisPolicy, Fitted, ForceProfile, Query, StepState, TaskPolicy};
 pub use relevance::{

@@ -96,9 +96,9 @@ impl Limits {
 
     /// Checks every limit's domain.
     pub fn check(&self) -> Result<()> {
-        let bad = |name: &str, value: f64, reason: &str| {
+        let bad = |name: &'static str, value: f64, reason: &str| {
             Err(Error::InvalidParameter {
-                name: name.into(),
+                name,
                 value: value.to_string(),
                 reason: reason.into(),
             })

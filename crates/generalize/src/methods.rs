@@ -67,7 +67,7 @@ impl std::str::FromStr for Method {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
         Self::ALL.into_iter().find(|m| m.name() == s).ok_or_else(|| Error::InvalidParameter {
-            name: "method".into(),
+            name: "method",
             value: s.into(),
             reason: "expected one of gwdl, dlwr, lwr, lwpr, lr".into(),
         })

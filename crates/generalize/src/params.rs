@@ -11,6 +11,7 @@ use crate::error::{Error, Result};
 use crate::inputs::Coupling;
 use crate::methods::Method;
 use crate::nearest::NearestMetric;
+use regress::{LwprKey, LwprParams, LwrKey, LwrParams};
 
 /// Most receptive fields an LWR-based policy accepts: each field is a p × p weighted
 /// least-squares solve per fit and a kernel evaluation per query, so 1000 fields already
@@ -57,16 +58,14 @@ impl LwrOptions {
     fn check(&self) -> Result<()> {
         if !(2..=MAX_FIELDS).contains(&self.fields) {
             return Err(invalid(
-                "fields",
+                OptionKey::Fields.name(),
                 self.fields,
                 format!("between 2 and {MAX_FIELDS} receptive fields"),
             ));
         }
-        if !(self.bandwidth.is_finite() && self.bandwidth > 0.0) {
-            return Err(invalid("bandwidth", self.bandwidth, "a positive width in z-units"));
-        }
-        if !(self.ridge.is_finite() && self.ridge >= 0.0) {
-            return Err(invalid("ridge", self.ridge, "a finite value ≥ 0"));
+        let lwr = LwrParams::default().bandwidth(self.bandwidth).ridge(self.ridge);
+        for key in [LwrKey::bandwidth, LwrKey::ridge] {
+            lwr.check_key(key).map_err(from_regress)?;
         }
         Ok(())
     }
@@ -117,22 +116,83 @@ impl LwprOptions {
         self
     }
 
+    /// The cutoff's domain: LWPR's own check of it.
     pub(crate) fn check_cutoff(&self) -> Result<()> {
-        if !(0.0..1.0).contains(&self.cutoff) {
-            return Err(invalid("cutoff", self.cutoff, "an activation in [0, 1)"));
-        }
-        Ok(())
+        LwprParams::default().cutoff(self.cutoff).check_key(LwprKey::cutoff).map_err(from_regress)
     }
 
     fn check(&self) -> Result<()> {
         if !(1..=MAX_EPOCHS).contains(&self.epochs) {
-            return Err(invalid("epochs", self.epochs, format!("between 1 and {MAX_EPOCHS}")));
+            return Err(invalid(
+                OptionKey::Epochs.name(),
+                self.epochs,
+                format!("between 1 and {MAX_EPOCHS}"),
+            ));
         }
         self.check_cutoff()?;
-        if !(self.init_d.is_finite() && self.init_d > 0.0) {
-            return Err(invalid("init_d", self.init_d, "a positive metric, in 1 / norm_in²"));
+        LwprParams::default().init_d(self.init_d).check_key(LwprKey::init_d).map_err(from_regress)
+    }
+}
+
+/// A key of [`PolicyParams::set`], of `tune`'s grid ([`crate::TuneGrid`]) and of the
+/// command line's `--set` and `--grid`. The method's keys are the learners' own
+/// ([`regress::LwrKey`], [`regress::LwprKey`]), so each is spelled once.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum OptionKey {
+    /// The coupling states of Eq. 14 (every method).
+    Coupling,
+    /// The units of Eq. 9's distance (every method).
+    Nearest,
+    /// LWR and DLWR: receptive fields M ([`LwrOptions::fields`]).
+    Fields,
+    /// LWR and DLWR: the kernel bandwidth σ ([`LwrOptions::bandwidth`]).
+    Bandwidth,
+    /// LWR and DLWR: the relative ridge ([`LwrOptions::ridge`]).
+    Ridge,
+    /// LWPR: training epochs ([`LwprOptions::epochs`]).
+    Epochs,
+    /// LWPR: the prediction cutoff ([`LwprOptions::cutoff`]).
+    Cutoff,
+    /// LWPR: the initial distance metric ([`LwprOptions::init_d`]).
+    InitD,
+}
+
+impl OptionKey {
+    /// Every key.
+    pub const ALL: [OptionKey; 8] = [
+        Self::Coupling,
+        Self::Nearest,
+        Self::Fields,
+        Self::Bandwidth,
+        Self::Ridge,
+        Self::Epochs,
+        Self::Cutoff,
+        Self::InitD,
+    ];
+
+    /// The key as `--set` spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Coupling => "coupling",
+            Self::Nearest => "nearest",
+            Self::Fields => LwrKey::fields.name(),
+            Self::Bandwidth => LwrKey::bandwidth.name(),
+            Self::Ridge => LwrKey::ridge.name(),
+            Self::Epochs => "epochs",
+            Self::Cutoff => LwprKey::cutoff.name(),
+            Self::InitD => LwprKey::init_d.name(),
         }
-        Ok(())
+    }
+
+    /// The key spelled `name`, if there is one.
+    pub fn parse(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|k| k.name() == name)
+    }
+}
+
+impl std::fmt::Display for OptionKey {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 
@@ -174,12 +234,15 @@ impl MethodParams {
         }
     }
 
-    /// The keys [`PolicyParams::set`] accepts for this method, besides the common ones.
-    pub fn keys(&self) -> &'static [&'static str] {
+    /// The keys [`PolicyParams::set`] accepts for this method, besides the common ones
+    /// (`coupling`, `nearest`): the method's hyperparameters, which `tune` varies.
+    pub fn keys(&self) -> &'static [OptionKey] {
         match self {
             Self::Lr | Self::Gwdl => &[],
-            Self::Lwr(_) | Self::Dlwr(_) => &["fields", "bandwidth", "ridge"],
-            Self::Lwpr(_) => &["epochs", "cutoff", "init_d"],
+            Self::Lwr(_) | Self::Dlwr(_) => {
+                &[OptionKey::Fields, OptionKey::Bandwidth, OptionKey::Ridge]
+            }
+            Self::Lwpr(_) => &[OptionKey::Epochs, OptionKey::Cutoff, OptionKey::InitD],
         }
     }
 
@@ -312,32 +375,38 @@ impl PolicyParams {
     /// and DLWR, `epochs`, `cutoff`, `init_d` for LWPR). A key the method does not use is an error that lists
     /// the keys it does use. The value is checked at once.
     pub fn set(&mut self, key: &str, value: &str) -> Result<()> {
-        let bad = |reason: String| Error::InvalidParameter {
-            name: key.into(),
-            value: value.into(),
-            reason,
+        let unused = |m: &MethodParams| {
+            let mut keys = vec![OptionKey::Coupling.name(), OptionKey::Nearest.name()];
+            keys.extend(m.keys().iter().map(|k| k.name()));
+            invalid(
+                "key",
+                key,
+                format!("{} does not use this key (its keys: {})", m.method(), keys.join(", ")),
+            )
         };
-        let whole = || value.parse::<usize>().map_err(|_| bad("not a whole number".into()));
-        let num = || value.parse::<f64>().map_err(|_| bad("not a number".into()));
+        let Some(parsed) = OptionKey::parse(key) else {
+            return Err(unused(&self.0.training.method));
+        };
+        let bad = |reason: &str| invalid(parsed.name(), value, reason);
+        let whole = || value.parse::<usize>().map_err(|_| bad("not a whole number"));
+        let num = || value.parse::<f64>().map_err(|_| bad("not a number"));
         let t = &mut self.0.training;
-        match (key, &mut t.method) {
-            ("coupling", _) => t.coupling = value.parse()?,
-            ("nearest", _) => t.nearest = value.parse().map_err(bad)?,
-            ("fields", MethodParams::Lwr(o) | MethodParams::Dlwr(o)) => o.fields = whole()?,
-            ("bandwidth", MethodParams::Lwr(o) | MethodParams::Dlwr(o)) => o.bandwidth = num()?,
-            ("ridge", MethodParams::Lwr(o) | MethodParams::Dlwr(o)) => o.ridge = num()?,
-            ("epochs", MethodParams::Lwpr(o)) => o.epochs = whole()?,
-            ("cutoff", MethodParams::Lwpr(o)) => o.cutoff = num()?,
-            ("init_d", MethodParams::Lwpr(o)) => o.init_d = num()?,
-            (_, m) => {
-                let mut keys = vec!["coupling", "nearest"];
-                keys.extend_from_slice(m.keys());
-                return Err(bad(format!(
-                    "{} does not use this key (its keys: {})",
-                    m.method(),
-                    keys.join(", ")
-                )));
+        match (parsed, &mut t.method) {
+            (OptionKey::Coupling, _) => t.coupling = value.parse()?,
+            (OptionKey::Nearest, _) => {
+                t.nearest = value.parse().map_err(|reason: String| bad(&reason))?
             }
+            (OptionKey::Fields, MethodParams::Lwr(o) | MethodParams::Dlwr(o)) => {
+                o.fields = whole()?
+            }
+            (OptionKey::Bandwidth, MethodParams::Lwr(o) | MethodParams::Dlwr(o)) => {
+                o.bandwidth = num()?
+            }
+            (OptionKey::Ridge, MethodParams::Lwr(o) | MethodParams::Dlwr(o)) => o.ridge = num()?,
+            (OptionKey::Epochs, MethodParams::Lwpr(o)) => o.epochs = whole()?,
+            (OptionKey::Cutoff, MethodParams::Lwpr(o)) => o.cutoff = num()?,
+            (OptionKey::InitD, MethodParams::Lwpr(o)) => o.init_d = num()?,
+            (_, m) => return Err(unused(m)),
         }
         self.check_ref().map(|_| ())
     }
@@ -377,6 +446,16 @@ impl CheckedPolicyParams {
     }
 }
 
-fn invalid(name: &str, value: impl std::fmt::Display, reason: impl Into<String>) -> Error {
-    Error::InvalidParameter { name: name.into(), value: value.to_string(), reason: reason.into() }
+fn invalid(name: &'static str, value: impl std::fmt::Display, reason: impl Into<String>) -> Error {
+    Error::InvalidParameter { name, value: value.to_string(), reason: reason.into() }
+}
+
+/// A learner's refusal of a parameter, as this crate's error of the same shape.
+fn from_regress(e: regress::Error) -> Error {
+    match e {
+        regress::Error::InvalidParameter { name, value, reason } => {
+            Error::InvalidParameter { name, value, reason }
+        }
+        other => invalid("parameter", "", other.to_string()),
+    }
 }

@@ -13,7 +13,9 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 use crate::limits::Limits;
 use crate::methods::Method;
-use crate::params::{CheckedPolicyParams, LwprOptions, LwrOptions, MethodParams, PolicyParams};
+use crate::params::{
+    CheckedPolicyParams, LwprOptions, LwrOptions, MethodParams, OptionKey, PolicyParams,
+};
 use crate::training::TrainingSet;
 
 /// The grid of a method's hyperparameters; a list left empty keeps the base value.
@@ -79,16 +81,50 @@ impl TuneGrid {
 
     /// Takes the option `key` (a `--set` key, [`PolicyParams::set`]) off the grid, so that
     /// every candidate keeps the base value; a key that is not on the grid is left alone.
-    pub fn fix(&mut self, key: &str) {
+    pub fn fix(&mut self, key: OptionKey) {
         match key {
-            "fields" => self.fields.clear(),
-            "bandwidth" => self.bandwidth.clear(),
-            "ridge" => self.ridge.clear(),
-            "epochs" => self.epochs.clear(),
-            "cutoff" => self.cutoff.clear(),
-            "init_d" => self.init_d.clear(),
-            _ => {}
+            OptionKey::Fields => self.fields.clear(),
+            OptionKey::Bandwidth => self.bandwidth.clear(),
+            OptionKey::Ridge => self.ridge.clear(),
+            OptionKey::Epochs => self.epochs.clear(),
+            OptionKey::Cutoff => self.cutoff.clear(),
+            OptionKey::InitD => self.init_d.clear(),
+            OptionKey::Coupling | OptionKey::Nearest => {}
         }
+    }
+
+    /// Replaces the values of `key` with `values`, comma-separated numbers (the command
+    /// line's `--grid key=v1,v2,…`). A key with no grid (`coupling`, `nearest`) is an error.
+    pub fn set(&mut self, key: OptionKey, values: &str) -> Result<()> {
+        fn list<T: std::str::FromStr>(key: OptionKey, values: &str) -> Result<Vec<T>> {
+            values
+                .split(',')
+                .map(str::trim)
+                .map(|v| {
+                    v.parse().map_err(|_| Error::InvalidParameter {
+                        name: key.name(),
+                        value: v.to_string(),
+                        reason: "not a number".into(),
+                    })
+                })
+                .collect()
+        }
+        match key {
+            OptionKey::Fields => self.fields = list(key, values)?,
+            OptionKey::Bandwidth => self.bandwidth = list(key, values)?,
+            OptionKey::Ridge => self.ridge = list(key, values)?,
+            OptionKey::Epochs => self.epochs = list(key, values)?,
+            OptionKey::Cutoff => self.cutoff = list(key, values)?,
+            OptionKey::InitD => self.init_d = list(key, values)?,
+            OptionKey::Coupling | OptionKey::Nearest => {
+                return Err(Error::InvalidParameter {
+                    name: key.name(),
+                    value: values.to_string(),
+                    reason: "not a hyperparameter: give it with --set".into(),
+                });
+            }
+        }
+        Ok(())
     }
 
     /// Every candidate of the grid around `base` (the base itself when the method has no
@@ -133,21 +169,18 @@ impl TuneGrid {
 /// The `--set key=value` options of a method's hyperparameters (the keys
 /// [`PolicyParams::set`] reads), in a fixed order.
 pub fn method_options(method: &MethodParams) -> Vec<(String, String)> {
-    match method {
-        MethodParams::Lwr(o) | MethodParams::Dlwr(o) => vec![
-            ("fields".into(), o.fields.to_string()),
-            ("bandwidth".into(), o.bandwidth.to_string()),
-            ("ridge".into(), o.ridge.to_string()),
-        ],
-        MethodParams::Lwpr(o) => {
-            vec![
-                ("epochs".into(), o.epochs.to_string()),
-                ("cutoff".into(), o.cutoff.to_string()),
-                ("init_d".into(), o.init_d.to_string()),
-            ]
+    let value = |key: &OptionKey| match (key, method) {
+        (OptionKey::Fields, MethodParams::Lwr(o) | MethodParams::Dlwr(o)) => o.fields.to_string(),
+        (OptionKey::Bandwidth, MethodParams::Lwr(o) | MethodParams::Dlwr(o)) => {
+            o.bandwidth.to_string()
         }
-        MethodParams::Lr | MethodParams::Gwdl => Vec::new(),
-    }
+        (OptionKey::Ridge, MethodParams::Lwr(o) | MethodParams::Dlwr(o)) => o.ridge.to_string(),
+        (OptionKey::Epochs, MethodParams::Lwpr(o)) => o.epochs.to_string(),
+        (OptionKey::Cutoff, MethodParams::Lwpr(o)) => o.cutoff.to_string(),
+        (OptionKey::InitD, MethodParams::Lwpr(o)) => o.init_d.to_string(),
+        _ => String::new(),
+    };
+    method.keys().iter().map(|k| (k.name().to_string(), value(k))).collect()
 }
 
 /// One candidate's validation scores.
@@ -268,7 +301,7 @@ impl LeaveOneOut {
         let reusable = match (full, &alignment.reference) {
             (Some(full), Reference::Index(r)) => {
                 let wrong = |reason: String| Error::InvalidParameter {
-                    name: "aligned".into(),
+                    name: "aligned",
                     value: format!(
                         "{} demonstrations onto {}",
                         full.demonstrations.len(),
@@ -439,7 +472,7 @@ impl LeaveOneOut {
         match differs {
             None => Ok(()),
             Some(setting) => Err(Error::InvalidParameter {
-                name: "folds".into(),
+                name: "folds",
                 value: setting.into(),
                 reason: format!(
                     "the {} parameters' {setting} differs from the one the folds were \
@@ -537,7 +570,7 @@ fn report(axes: Vec<String>, folds: usize, scores: Vec<CandidateScore>) -> Resul
         })
         .map(|(i, _)| i)
         .ok_or_else(|| Error::InvalidParameter {
-            name: "grid".into(),
+            name: "grid",
             value: format!("{} candidates", scores.len()),
             reason: match scores.iter().find_map(|s| s.failure.as_deref()) {
                 Some(first) => {

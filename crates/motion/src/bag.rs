@@ -607,14 +607,14 @@ fn check_bag_options(opts: &BagOptions) -> Result<()> {
         return Err(Error::InvalidParameter {
             name: "rate",
             value: opts.rate.to_string(),
-            reason: "must be a positive number of Hz",
+            reason: "must be a positive number of Hz".into(),
         });
     }
     if opts.max_gap_steps.is_nan() || opts.max_gap_steps < 1.0 {
         return Err(Error::InvalidParameter {
             name: "max_gap_steps",
             value: opts.max_gap_steps.to_string(),
-            reason: "must be at least 1 (median steps)",
+            reason: "must be at least 1 (median steps)".into(),
         });
     }
     Ok(())
@@ -750,7 +750,7 @@ pub fn import_bag_bytes(bytes: &[u8], source: &Path, opts: &BagOptions) -> Resul
         return Err(Error::InvalidParameter {
             name: "rate",
             value: opts.rate.to_string(),
-            reason: "gives more than 20 000 000 samples over the bag",
+            reason: "gives more than 20 000 000 samples over the bag".into(),
         });
     }
     let count = (span * opts.rate + 1e-9).floor() as usize + 1;

@@ -203,7 +203,7 @@ pub enum Error {
         /// Its value, as given.
         value: String,
         /// Why it is invalid.
-        reason: &'static str,
+        reason: String,
     },
     /// A CSV file is malformed; `line` is the 1-based line of the file (the header is line 1).
     #[error("{}: {}{}{message}", file.display(), line.map(|l| format!("line {l}: ")).unwrap_or_default(), column.as_ref().map(|c| format!("column `{c}`: ")).unwrap_or_default())]

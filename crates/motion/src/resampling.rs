@@ -105,14 +105,14 @@ fn check(opts: &Resampling) -> Result<()> {
         return Err(Error::InvalidParameter {
             name: "rate",
             value: opts.rate.to_string(),
-            reason: "must be a positive number of Hz",
+            reason: "must be a positive number of Hz".into(),
         });
     }
     if opts.max_gap_steps.is_nan() || opts.max_gap_steps < 1.0 {
         return Err(Error::InvalidParameter {
             name: "max_gap_steps",
             value: opts.max_gap_steps.to_string(),
-            reason: "must be at least 1 (median steps)",
+            reason: "must be at least 1 (median steps)".into(),
         });
     }
     Ok(())
@@ -144,7 +144,7 @@ pub fn resample_uniform(
                 name: "rate",
                 value: opts.rate.to_string(),
                 reason: "gives more than 20 000 000 samples over the recording (is the rate \
-                         in Hz and the time in seconds?)",
+                         in Hz and the time in seconds?)".into(),
             });
         }
     }

@@ -47,14 +47,14 @@ impl SavitzkyGolay {
             return Err(Error::InvalidParameter {
                 name: "window",
                 value: self.window.to_string(),
-                reason: "must be a positive number of seconds",
+                reason: "must be a positive number of seconds".into(),
             });
         }
         if !(dt.is_finite() && dt > 0.0) {
             return Err(Error::InvalidParameter {
                 name: "dt",
                 value: dt.to_string(),
-                reason: "must be positive",
+                reason: "must be positive".into(),
             });
         }
         let mut w = (self.window / dt).round() as usize;
@@ -108,7 +108,7 @@ impl SavitzkyGolay {
             return Err(Error::InvalidParameter {
                 name: "deriv",
                 value: deriv.to_string(),
-                reason: "a Savitzky-Golay derivative cannot exceed the polynomial order",
+                reason: "a Savitzky-Golay derivative cannot exceed the polynomial order".into(),
             });
         }
         if y.len() < w {

@@ -288,7 +288,7 @@ pub fn resample(t: &[f64], columns: &[Vec<f64>], dt: f64) -> Result<(Vec<f64>, V
         return Err(Error::InvalidParameter {
             name: "dt",
             value: dt.to_string(),
-            reason: "must be positive",
+            reason: "must be positive".into(),
         });
     }
     check_increasing_time("resampling", t)?;

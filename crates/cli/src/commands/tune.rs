@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use generalize::{Method, PolicyParams, TuneGrid};
+use generalize::{Method, MethodParams, OptionKey, PolicyParams, TuneGrid};
 use motion::DerivativeMode;
 use serde::{Deserialize, Serialize};
 
@@ -58,52 +58,21 @@ pub struct OptionsFile {
     pub set: Vec<(String, String)>,
 }
 
-/// The keys `--grid` takes for `method`.
-fn grid_keys(method: Method) -> &'static [&'static str] {
-    match method {
-        Method::Lwr | Method::Dlwr => &["fields", "bandwidth", "ridge"],
-        Method::Lwpr => &["epochs", "cutoff", "init_d"],
-        Method::Lr | Method::Gwdl => &[],
-    }
-}
-
 /// Reads one `--grid key=v1,v2,…` for `method` into `grid`; returns the key.
-fn parse_grid<'s>(grid: &mut TuneGrid, method: Method, spec: &'s str) -> Result<&'s str, String> {
+fn parse_grid(grid: &mut TuneGrid, method: Method, spec: &str) -> Result<OptionKey, String> {
     let (key, values) =
         spec.split_once('=').ok_or_else(|| format!("--grid {spec}: expected key=v1,v2,…"))?;
-    let keys = grid_keys(method);
-    if !keys.contains(&key.trim()) {
+    let keys = MethodParams::defaults(method).keys();
+    let Some(key) = OptionKey::parse(key.trim()).filter(|k| keys.contains(k)) else {
+        let names: Vec<&str> = keys.iter().map(|k| k.name()).collect();
         return Err(format!(
             "--grid {spec}: {method} does not tune `{}` (its keys: {})",
             key.trim(),
-            keys.join(", ")
+            names.join(", ")
         ));
-    }
-    let list = values.split(',').map(str::trim);
-    let bad = |v: &str| format!("--grid {spec}: `{v}` is not a number");
-    match key.trim() {
-        "fields" => {
-            grid.fields = list.map(|v| v.parse().map_err(|_| bad(v))).collect::<Result<_, _>>()?
-        }
-        "epochs" => {
-            grid.epochs = list.map(|v| v.parse().map_err(|_| bad(v))).collect::<Result<_, _>>()?
-        }
-        "bandwidth" => {
-            grid.bandwidth =
-                list.map(|v| v.parse().map_err(|_| bad(v))).collect::<Result<_, _>>()?
-        }
-        "ridge" => {
-            grid.ridge = list.map(|v| v.parse().map_err(|_| bad(v))).collect::<Result<_, _>>()?
-        }
-        "cutoff" => {
-            grid.cutoff = list.map(|v| v.parse().map_err(|_| bad(v))).collect::<Result<_, _>>()?
-        }
-        "init_d" => {
-            grid.init_d = list.map(|v| v.parse().map_err(|_| bad(v))).collect::<Result<_, _>>()?
-        }
-        other => return Err(format!("--grid {spec}: unknown key `{other}`")),
-    }
-    Ok(key.trim())
+    };
+    grid.set(key, values).map_err(|e| format!("--grid {spec}: {e}"))?;
+    Ok(key)
 }
 
 fn describe(m: &generalize::MethodParams) -> String {
@@ -137,7 +106,8 @@ pub fn run(args: Args) -> CmdResult {
         gridded.push(parse_grid(&mut grid, args.method, g)?);
     }
     for kv in &args.set {
-        let key = kv.split_once('=').map_or(kv.as_str(), |(k, _)| k).trim();
+        let name = kv.split_once('=').map_or(kv.as_str(), |(k, _)| k).trim();
+        let Some(key) = OptionKey::parse(name) else { continue };
         if gridded.contains(&key) {
             return Err(format!(
                 "--set {kv} fixes `{key}`, which --grid also varies: give one of them"
