@@ -109,7 +109,7 @@ fn an_lwpr_init_d_that_is_not_positive_is_refused_by_name() {
     let out = forcegen(&fit);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{stderr}");
-    assert!(stderr.contains("init_d") && stderr.contains("positive"), "{stderr}");
+    assert!(stderr.contains("`init_d` = 0: must be finite and > 0"), "{stderr}");
     assert!(!policy.exists(), "a refused fit wrote {}", policy.display());
     // The key belongs to LWPR only; LWR lists its own keys.
     fit[2] = "lwr".as_ref();

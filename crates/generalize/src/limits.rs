@@ -97,11 +97,7 @@ impl Limits {
     /// Checks every limit's domain.
     pub fn check(&self) -> Result<()> {
         let bad = |name: &'static str, value: f64, reason: &str| {
-            Err(Error::InvalidParameter {
-                name,
-                value: value.to_string(),
-                reason: reason.into(),
-            })
+            Err(Error::InvalidParameter { name, value: value.to_string(), reason: reason.into() })
         };
         match self.force {
             ForceLimit::Margin(m) if !(m.is_finite() && m >= 0.0) => {

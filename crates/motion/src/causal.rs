@@ -57,7 +57,8 @@ impl CausalDerivatives {
             return Err(Error::InvalidParameter {
                 name: "order",
                 value: filter.order.to_string(),
-                reason: "a causal estimate of accelerations needs a polynomial order of at least 2".into(),
+                reason: "a causal estimate of accelerations needs a polynomial order of at least 2"
+                    .into(),
             });
         }
         let last = w - 1;

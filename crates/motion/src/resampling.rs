@@ -144,7 +144,8 @@ pub fn resample_uniform(
                 name: "rate",
                 value: opts.rate.to_string(),
                 reason: "gives more than 20 000 000 samples over the recording (is the rate \
-                         in Hz and the time in seconds?)".into(),
+                         in Hz and the time in seconds?)"
+                    .into(),
             });
         }
     }

@@ -282,9 +282,19 @@ pub(crate) fn admit<T: ShowValue + ?Sized>(
         .map_err(|r| crate::error::invalid(name, r.value.unwrap_or_else(|| value.show()), r.reason))
 }
 
-/// One line of a parameter table's help text.
+/// One line of a parameter table's help text: the doc's first clause (up to `. ` or `: `;
+/// a table's docs leave the domain and the default to the table), the domain and the
+/// default.
 pub(crate) fn help_line(name: &str, doc: &str, domain: &str, default: &str) -> String {
-    let first = doc.split(". ").next().unwrap_or(doc).trim().trim_end_matches('.');
+    let doc = doc.split_whitespace().collect::<Vec<_>>().join(" ");
+    let doc = doc.replace("[`", "`").replace("`]", "`");
+    let mut first = doc.as_str();
+    for stop in [". ", ": "] {
+        if let Some(i) = first.find(stop) {
+            first = &first[..i];
+        }
+    }
+    let first = first.trim().trim_end_matches('.');
     format!("  {name:<14} {first} ({domain}; default {default})\n")
 }
 
@@ -366,7 +376,7 @@ macro_rules! learner_params {
             $(
                 $(#[doc = $doc])*
                 #[doc = ""]
-                #[doc = concat!("Default: `", stringify!($default), "`.")]
+                #[doc = concat!("Default `", stringify!($default), "`; domain `", stringify!($domain), "`.")]
                 pub fn $name(mut self, $name: $ty) -> Self {
                     self.0.$name = $name;
                     self

@@ -45,9 +45,9 @@ pub struct Args {
     /// Weight column of the training CSV (wls only; not a feature; default: all weights 1).
     #[arg(long, value_name = "NAME")]
     weights: Option<String>,
-    /// A method parameter, `key=value` (repeatable): wls `ridge`; lwr `fields`,
-    /// `bandwidth`, `ridge`, `seed`; lwpr and rfwr their parameter names.
-    #[arg(long = "set", value_name = "KEY=VALUE")]
+    /// A method parameter, `key=value` (repeatable): wls `ridge`; lwr its parameters and
+    /// `seed`; lwpr and rfwr their parameter names (`--help` lists them).
+    #[arg(long = "set", value_name = "KEY=VALUE", long_help = set_help())]
     set: Vec<String>,
     /// Output CSV (default: stdout); written only when everything succeeded.
     #[arg(long, value_name = "P.csv")]
@@ -61,6 +61,17 @@ pub struct Args {
     /// Seed of the shuffled order (lwpr and rfwr only; lwr takes `--set seed=S`).
     #[arg(long, value_name = "S", allow_negative_numbers = true)]
     seed: Option<u64>,
+}
+
+/// The long help of `--set`: every method's keys from its parameter table.
+fn set_help() -> String {
+    format!(
+        "A method parameter, `key=value` (repeatable).\n\nwls:\n  ridge\n\nlwr (and `seed`, \
+         the k-means++ seed of the centres):\n{}\nlwpr:\n{}\nrfwr:\n{}",
+        LwrParams::help(),
+        regress::LwprParams::help(),
+        regress::RfwrParams::help()
+    )
 }
 
 /// Training data: features (n × p), target, optional weights, feature names.
@@ -202,19 +213,27 @@ fn run_lwr(
     train: &Train,
     query: &Mat<f64>,
 ) -> Result<Output, Box<dyn std::error::Error + Send + Sync>> {
-    let set = Settings::parse("lwr", &["fields", "bandwidth", "ridge", "seed"], &args.set)?;
+    // `seed` is the k-means++ seed of the centres; every other key is LWR's own.
+    const SEED: &str = "seed";
     let mut params = LwrParams::default();
-    if let Some(v) = set.get("fields")? {
-        params = params.fields(v);
-    }
-    if let Some(v) = set.get("bandwidth")? {
-        params = params.bandwidth(v);
-    }
-    if let Some(v) = set.get("ridge")? {
-        params = params.ridge(v);
-    }
-    if let Some(seed) = set.get("seed")? {
-        params = params.centres(Centres::KMeansPlusPlus { seed });
+    for item in &args.set {
+        let (k, v) =
+            item.split_once('=').ok_or_else(|| format!("--set `{item}`: expected key=value"))?;
+        let (k, v) = (k.trim(), v.trim());
+        if k == SEED {
+            let seed = v.parse().map_err(|_| {
+                format!("--set {k}={v}: not a valid value for `{k}` of --method lwr")
+            })?;
+            params = params.centres(Centres::KMeansPlusPlus { seed });
+        } else if LwrParams::KEYS.contains(&k) {
+            params.set(k, v).map_err(|e| format!("--set `{item}`: {e}"))?;
+        } else {
+            return Err(format!(
+                "--set `{k}`: unknown parameter for --method lwr (valid: {}, {SEED})",
+                LwrParams::KEYS.join(", ")
+            )
+            .into());
+        }
     }
     let model = params.fit(&Dataset::new(train.x.as_ref(), &train.y)?)?;
     if !model.skipped_fields().is_empty() {

@@ -33,9 +33,9 @@ pub struct Args {
     /// here is taken off the grid.
     #[arg(long = "set", value_name = "key=value")]
     set: Vec<String>,
-    /// A grid in place of the documented one, `key=v1,v2,…` (repeatable): fields,
-    /// bandwidth, ridge (lwr, dlwr); epochs, cutoff, init_d (lwpr).
-    #[arg(long = "grid", value_name = "key=v1,v2,…")]
+    /// A grid in place of the documented one, `key=v1,v2,…` (repeatable; `--help` lists
+    /// each method's keys).
+    #[arg(long = "grid", value_name = "key=v1,v2,…", long_help = grid_help())]
     grid: Vec<String>,
     /// Print the report as JSON instead of a table.
     #[arg(long)]
@@ -56,6 +56,19 @@ pub struct OptionsFile {
     pub method: String,
     /// `key=value` pairs, applied as `--set` in order.
     pub set: Vec<(String, String)>,
+}
+
+/// The long help of `--grid`: each method's keys, as `tune` varies them.
+fn grid_help() -> String {
+    let mut out =
+        String::from("A grid in place of the documented one, `key=v1,v2,…` (repeatable):");
+    for m in Method::ALL {
+        let keys: Vec<&str> = MethodParams::defaults(m).keys().iter().map(|k| k.name()).collect();
+        if !keys.is_empty() {
+            out.push_str(&format!("\n  {m}: {}", keys.join(", ")));
+        }
+    }
+    out
 }
 
 /// Reads one `--grid key=v1,v2,…` for `method` into `grid`; returns the key.

@@ -64,18 +64,16 @@ crate::params::learner_params! {
     /// A key of [`LwprParams::set`], named as the parameter.
     keys: LwprKey,
     rows(p) {
-        /// Initial distance metric of a new receptive field, `D = init_d · I` (> 0).
+        /// Initial distance metric of a new receptive field, `D = init_d · I`.
         init_d [key]: f64 = 25.0 => Positive;
-        /// Initial learning rate of every element of `M` (> 0).
+        /// Initial learning rate of every element of `M`.
         init_alpha [key]: f64 = 50.0 => Positive;
-        /// A new receptive field is created at a sample that activates none above this
-        /// ((0, 1)).
+        /// A new receptive field is created at a sample that activates none above this.
         w_gen [key]: f64 = 0.1 => Unit(End::Open, End::Open);
-        /// When two receptive fields are both activated above this, the wider one is pruned
-        /// (> `w_gen`; the default 1.0 never prunes because activations are ≤ 1).
+        /// When two receptive fields are both activated above this, the wider one is pruned.
+        /// The default 1.0 never prunes: activations are ≤ 1.
         w_prune [key]: f64 = 1.0 => Above("w_gen", p.w_gen);
-        /// Weight γ of the penalty `γ/n Σ D_ij²` that keeps receptive fields from shrinking
-        /// (≥ 0).
+        /// Weight γ of the penalty `γ/n Σ D_ij²` that keeps receptive fields from shrinking.
         penalty [key]: f64 = 1e-6 => NonNegative;
         /// Learn only the diagonal of `D`.
         diag_only [key]: bool = true => Free;
@@ -83,19 +81,19 @@ crate::params::learner_params! {
         update_d [key]: bool = true => Free;
         /// Adapt the learning rates by incremental delta-bar-delta meta-learning.
         meta [key]: bool = false => Free;
-        /// Meta-learning rate (> 0).
+        /// Meta-learning rate.
         meta_rate [key]: f64 = 250.0 => Positive;
-        /// Initial forgetting factor λ of a receptive field's statistics ((0, 1]).
+        /// Initial forgetting factor λ of a receptive field's statistics.
         init_lambda [key]: f64 = 0.999 => Unit(End::Open, End::Closed);
-        /// Final forgetting factor ((0, 1]).
+        /// Final forgetting factor.
         final_lambda [key]: f64 = 0.99999 => Unit(End::Open, End::Closed);
-        /// Annealing rate: `λ ← τ λ + (1 − τ) final_lambda` after each update ([0, 1)).
+        /// Annealing rate `τ`: `λ ← τ λ + (1 − τ) final_lambda` after each update.
         tau_lambda [key]: f64 = 0.9999 => Unit(End::Closed, End::Open);
-        /// Initial weighted variance of a new projection (> 0).
+        /// Initial weighted variance of a new projection.
         init_s2 [key]: f64 = 1e-10 => Positive;
-        /// A projection is added when the last one's error ratio falls below this (> 0).
+        /// A projection is added when the last one's error ratio falls below this.
         add_threshold [key]: f64 = 0.5 => Positive;
-        /// Per-input divisors applied to every input (each finite and > 0). Empty (the
+        /// Per-input divisors applied to every input. Empty (the
         /// default) means all 1; a single value applies to every input; otherwise one per
         /// input. The standard deviations of the training inputs
         /// (`Standardizer::fit(x)?.scale()`) put `init_d` in z-units, as the library's
@@ -103,10 +101,9 @@ crate::params::learner_params! {
         norm_in [key]: Vec<f64> as &[f64] = Vec::new() => EachPositive;
         /// A receptive field is active at `x` when it is trusted and its activation exceeds
         /// this; only active receptive fields enter a prediction, and a query with none is not
-        /// supported ([0, 1)).
+        /// supported.
         cutoff [key]: f64 = 0.001 => Unit(End::Closed, End::Open);
-        /// The most receptive fields the model grows (1 to [`LWPR_MAX_FIELDS`], the default):
-        /// at the limit a sample that activates no receptive field above `w_gen` still updates
+        /// The most receptive fields the model grows. At the limit a sample that activates no receptive field above `w_gen` still updates
         /// the others but creates none.
         max_fields [key]: usize = LWPR_MAX_FIELDS => Count(
             1,
@@ -114,11 +111,11 @@ crate::params::learner_params! {
             "every update and query visits every receptive field, so time and memory grow \
              with their number",
         );
-        /// Passes over the training rows of a fit (1 to [`LWPR_MAX_EPOCHS`]; the default 10
-        /// is the paper's baseline).
+        /// Passes over the training rows of a fit; the default 10 is the paper's
+        /// baseline.
         epochs: usize = 10 => Count(1, LWPR_MAX_EPOCHS, EPOCHS_WHY);
-        /// The order of the rows in each epoch (default shuffled with seed 0, stream 0: an
-        /// incremental learner fed sorted rows drifts towards the last ones).
+        /// The order of the rows in each epoch. Shuffled by default: an incremental learner
+        /// fed sorted rows drifts towards the last ones.
         order: FitOrder = FitOrder::Shuffled { seed: 0, stream: 0 } => Free;
     }
 }

@@ -151,19 +151,18 @@ crate::params::learner_params! {
     /// A key of [`LwrParams::set`], named as the parameter.
     keys: LwrKey,
     rows(p) {
-        /// Number of receptive fields M placed by k-means++ or arc length (1 to
-        /// [`LWR_MAX_FIELDS`]; with `odd`, the number of the positive half; ignored by
-        /// explicit centres).
+        /// Number of receptive fields M placed by k-means++ or arc length. With
+        /// `odd`, the number of the positive half; ignored by explicit centres.
         fields [key]: usize = 30 => FieldCount { explicit: matches!(p.centres, Centres::Explicit { .. }) };
-        /// Gaussian kernel width σ in z-units (> 0; the default 1.0 lets a receptive field
-        /// see about one standard deviation of every input around its centre).
+        /// Gaussian kernel width σ in z-units. The default 1.0 lets a receptive field
+        /// see about one standard deviation of every input around its centre.
         bandwidth [key]: f64 = 1.0 => Positive;
-        /// Relative ridge on the local slopes, `γ_m = ridge · tr(S̃ᵀW_mS̃)/p` (≥ 0; the
+        /// Relative ridge on the local slopes, `γ_m = ridge · tr(S̃ᵀW_mS̃)/p`. The
         /// default 1e-6 is scale-free, and small enough to leave well-determined directions
-        /// untouched).
+        /// untouched.
         ridge [key]: f64 = 1e-6 => NonNegative;
-        /// Centre placement (default k-means++ with seed 0; at most [`LWR_MAX_FIELDS`]
-        /// explicit rows).
+        /// Centre placement: k-means++ with seed 0 by default; at most
+        /// [`LWR_MAX_FIELDS`] explicit rows.
         centres: Centres as &Centres = Centres::default() => Placement;
         /// Constrain the model to be odd, `f(−x) = −f(x)` bit for bit.
         odd: bool = false => Free;

@@ -32,38 +32,35 @@ crate::params::learner_params! {
     /// A key of [`RfwrParams::set`], named as the parameter.
     keys: RfwrKey,
     rows(p) {
-        /// The distance metric of every receptive field, `D = init_d · I`, fixed (> 0; the
-        /// default is LWPR's initial metric).
+        /// The distance metric of every receptive field, `D = init_d · I`, fixed. The
+        /// default is LWPR's initial metric.
         init_d [key]: f64 = 25.0 => Positive;
-        /// A new receptive field is created at a sample that activates none above this
-        /// ((0, 1)).
+        /// A new receptive field is created at a sample that activates none above this.
         w_gen [key]: f64 = 0.1 => Unit(End::Open, End::Open);
         /// When two receptive fields are both activated above this, the second most
-        /// activated is removed (> `w_gen`; the default 1.0 never prunes because activations
-        /// are ≤ 1).
+        /// activated is removed. The default 1.0 never prunes: activations are ≤ 1.
         w_prune [key]: f64 = 1.0 => Above("w_gen", p.w_gen);
-        /// Initial inverse covariance of a new field's regression, `P = init_p · I` (> 0):
-        /// the prior ties the coefficients to their start (slopes 0, intercept the creating
+        /// Initial inverse covariance of a new field's regression, `P = init_p · I`. The prior ties the coefficients to their start (slopes 0, intercept the creating
         /// sample's target) with the weight of `1 / init_p` samples.
         init_p [key]: f64 = 1e4 => Positive;
-        /// Initial forgetting factor λ of a receptive field's statistics ((0, 1]).
+        /// Initial forgetting factor λ of a receptive field's statistics.
         init_lambda [key]: f64 = 0.999 => Unit(End::Open, End::Closed);
-        /// Final forgetting factor ((0, 1]).
+        /// Final forgetting factor.
         final_lambda [key]: f64 = 0.99999 => Unit(End::Open, End::Closed);
-        /// Annealing rate: `λ ← τ λ + (1 − τ) final_lambda` after each update ([0, 1)).
+        /// Annealing rate `τ`: `λ ← τ λ + (1 − τ) final_lambda` after each update.
         tau_lambda [key]: f64 = 0.9999 => Unit(End::Closed, End::Open);
-        /// Per-input divisors applied to every input (each finite and > 0). Empty (the
+        /// Per-input divisors applied to every input. Empty (the
         /// default) means all 1; a single value applies to every input; otherwise one per
         /// input.
         norm_in [key]: Vec<f64> as &[f64] = Vec::new() => EachPositive;
         /// A receptive field is active at `x` when it is trusted and its activation exceeds
-        /// this; a query with none active is not supported ([0, 1)).
+        /// this; a query with none active is not supported.
         cutoff [key]: f64 = 0.001 => Unit(End::Closed, End::Open);
-        /// The most receptive fields the model grows (1 to [`RFWR_MAX_FIELDS`], the default).
+        /// The most receptive fields the model grows.
         max_fields [key]: usize = RFWR_MAX_FIELDS => Count(1, RFWR_MAX_FIELDS, "");
-        /// Passes over the training rows of a fit (1 to [`RFWR_MAX_EPOCHS`]).
+        /// Passes over the training rows of a fit.
         epochs: usize = 10 => Count(1, RFWR_MAX_EPOCHS, "");
-        /// The order of the rows in each epoch (default shuffled with seed 0, stream 0).
+        /// The order of the rows in each epoch.
         order: FitOrder = FitOrder::Shuffled { seed: 0, stream: 0 } => Free;
     }
 }
