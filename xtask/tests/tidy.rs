@@ -424,7 +424,7 @@ const QUOTED_CONSTANTS: &[(&str, &str, &str, &str)] = &[
     (
         "docs/methods.md",
         "so models take at most {} inputs",
-        "crates/regress/src/lwr.rs",
+        "crates/regress/src/lwr/mod.rs",
         "LWR_MAX_INPUTS",
     ),
     (
