@@ -63,7 +63,7 @@ pub use methods::AxisModel;
 pub use model_file::{FORMAT_VERSION, MAGIC, MAX_POLICY_BYTES};
 pub use nearest::{AveragePath, Cursor, NearestMetric};
 pub use params::{
-    CheckedPolicyParams, LwprOptions, LwrOptions, MAX_EPOCHS, MAX_FIELDS, MethodParams,
+    CheckedPolicyParams, LwprOptions, LwrOptions, MAX_EPOCHS, MAX_FIELDS, MethodParams, OptionKey,
     PolicyParams, TrainingParams,
 };
 pub use policy::{AxisOutput, AxisPolicy, ForceProfile, Query, StepState, TaskPolicy};

@@ -96,12 +96,8 @@ impl Limits {
 
     /// Checks every limit's domain.
     pub fn check(&self) -> Result<()> {
-        let bad = |name: &str, value: f64, reason: &str| {
-            Err(Error::InvalidParameter {
-                name: name.into(),
-                value: value.to_string(),
-                reason: reason.into(),
-            })
+        let bad = |name: &'static str, value: f64, reason: &str| {
+            Err(Error::InvalidParameter { name, value: value.to_string(), reason: reason.into() })
         };
         match self.force {
             ForceLimit::Margin(m) if !(m.is_finite() && m >= 0.0) => {

@@ -55,7 +55,7 @@ impl AlignmentChoice {
             (false, band) => Ok(Self::dtw(reference, band)),
             (true, None) => Ok(Self::Given),
             (true, Some(w)) => Err(Error::InvalidParameter {
-                name: "band".into(),
+                name: "band",
                 value: w.to_string(),
                 reason: "the band sets the alignment; with aligned demonstrations nothing is \
                          aligned"

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use generalize::{Method, TuneGrid};
+use generalize::{Method, MethodParams, OptionKey, TuneGrid};
 use serde::{Deserialize, Serialize};
 
 use super::CmdResult;
@@ -19,9 +19,9 @@ use super::CmdResult;
 pub struct Args {
     #[command(flatten)]
     recipe: super::recipe_args::RecipeArgs,
-    /// A grid in place of the documented one, `key=v1,v2,…` (repeatable): fields,
-    /// bandwidth, ridge (lwr, dlwr); epochs, cutoff, init_d (lwpr).
-    #[arg(long = "grid", value_name = "key=v1,v2,…")]
+    /// A grid in place of the documented one, `key=v1,v2,…` (repeatable; `--help` lists
+    /// each method's keys).
+    #[arg(long = "grid", value_name = "key=v1,v2,…", long_help = grid_help())]
     grid: Vec<String>,
     /// Print the report as JSON instead of a table.
     #[arg(long)]
@@ -44,52 +44,34 @@ pub struct OptionsFile {
     pub set: Vec<(String, String)>,
 }
 
-/// The keys `--grid` takes for `method`.
-fn grid_keys(method: Method) -> &'static [&'static str] {
-    match method {
-        Method::Lwr | Method::Dlwr => &["fields", "bandwidth", "ridge"],
-        Method::Lwpr => &["epochs", "cutoff", "init_d"],
-        Method::Lr | Method::Gwdl => &[],
+/// The long help of `--grid`: each method's keys, as `tune` varies them.
+fn grid_help() -> String {
+    let mut out =
+        String::from("A grid in place of the documented one, `key=v1,v2,…` (repeatable):");
+    for m in Method::ALL {
+        let keys: Vec<&str> = MethodParams::defaults(m).keys().iter().map(|k| k.name()).collect();
+        if !keys.is_empty() {
+            out.push_str(&format!("\n  {m}: {}", keys.join(", ")));
+        }
     }
+    out
 }
 
 /// Reads one `--grid key=v1,v2,…` for `method` into `grid`; returns the key.
-fn parse_grid<'s>(grid: &mut TuneGrid, method: Method, spec: &'s str) -> Result<&'s str, String> {
+fn parse_grid(grid: &mut TuneGrid, method: Method, spec: &str) -> Result<OptionKey, String> {
     let (key, values) =
         spec.split_once('=').ok_or_else(|| format!("--grid {spec}: expected key=v1,v2,…"))?;
-    let keys = grid_keys(method);
-    if !keys.contains(&key.trim()) {
+    let keys = MethodParams::defaults(method).keys();
+    let Some(key) = OptionKey::parse(key.trim()).filter(|k| keys.contains(k)) else {
+        let names: Vec<&str> = keys.iter().map(|k| k.name()).collect();
         return Err(format!(
             "--grid {spec}: {method} does not tune `{}` (its keys: {})",
             key.trim(),
-            keys.join(", ")
+            names.join(", ")
         ));
-    }
-    let list = values.split(',').map(str::trim);
-    let bad = |v: &str| format!("--grid {spec}: `{v}` is not a number");
-    match key.trim() {
-        "fields" => {
-            grid.fields = list.map(|v| v.parse().map_err(|_| bad(v))).collect::<Result<_, _>>()?
-        }
-        "epochs" => {
-            grid.epochs = list.map(|v| v.parse().map_err(|_| bad(v))).collect::<Result<_, _>>()?
-        }
-        "bandwidth" => {
-            grid.bandwidth =
-                list.map(|v| v.parse().map_err(|_| bad(v))).collect::<Result<_, _>>()?
-        }
-        "ridge" => {
-            grid.ridge = list.map(|v| v.parse().map_err(|_| bad(v))).collect::<Result<_, _>>()?
-        }
-        "cutoff" => {
-            grid.cutoff = list.map(|v| v.parse().map_err(|_| bad(v))).collect::<Result<_, _>>()?
-        }
-        "init_d" => {
-            grid.init_d = list.map(|v| v.parse().map_err(|_| bad(v))).collect::<Result<_, _>>()?
-        }
-        other => return Err(format!("--grid {spec}: unknown key `{other}`")),
-    }
-    Ok(key.trim())
+    };
+    grid.set(key, values).map_err(|e| format!("--grid {spec}: {e}"))?;
+    Ok(key)
 }
 
 fn describe(m: &generalize::MethodParams) -> String {
@@ -119,8 +101,9 @@ pub fn run(args: Args) -> CmdResult {
     for g in &args.grid {
         gridded.push(parse_grid(&mut grid, args.recipe.method, g)?);
     }
-    for (key, given) in recipe.fixed_keys()? {
-        if gridded.contains(&key.as_str()) {
+    for (name, given) in recipe.fixed_keys()? {
+        let Some(key) = OptionKey::parse(&name) else { continue };
+        if gridded.contains(&key) {
             return Err(match given {
                 Some(kv) => {
                     format!("--set {kv} fixes `{key}`, which --grid also varies: give one of them")
@@ -131,7 +114,7 @@ pub fn run(args: Args) -> CmdResult {
             }
             .into());
         }
-        grid.fix(&key);
+        grid.fix(key);
     }
     let demos = recipe.read(&args.demos)?;
     let warnings = generalize::inspect(&demos, recipe.derivatives);

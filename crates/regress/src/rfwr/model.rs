@@ -5,7 +5,8 @@ use serde::de::{SeqAccess, Visitor};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 use super::field::{Field, Rule};
-use super::{FitOrder, RFWR_MAX_INPUTS, RfwrValidParams};
+use super::{RFWR_MAX_INPUTS, RfwrValidParams};
+use crate::FitOrder;
 use crate::activations::{ACT_LANES, Activations};
 use crate::checked::refuse;
 use crate::data::Dataset;
