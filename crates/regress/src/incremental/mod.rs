@@ -1,4 +1,4 @@
-//! The population of receptive fields that LWPR and RFWR share (docs/decisions/0080):
+//! The population of receptive fields that LWPR and RFWR share (decision 0080):
 //! normalization of the inputs by `norm_in`, the activation pass over every field with its
 //! grouped copy of centres and metric diagonals, the update of every field activated above
 //! [`W_UPDATE`], the creation of a field where none is activated above `w_gen`, the pruning
