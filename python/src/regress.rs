@@ -510,6 +510,9 @@ fn rfwr_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let p = RfwrParams::default().check().or_raise()?;
     let d = PyDict::new(py);
     d.set_item("init_d", p.init_d())?;
+    d.set_item("update_d", p.update_d())?;
+    d.set_item("init_alpha", p.init_alpha())?;
+    d.set_item("penalty", p.penalty())?;
     d.set_item("w_gen", p.w_gen())?;
     d.set_item("w_prune", p.w_prune())?;
     d.set_item("init_p", p.init_p())?;
@@ -538,6 +541,9 @@ fn rfwr_params(p: &Bound<'_, PyDict>) -> PyResult<RfwrParams> {
     const M: &str = "RFWR";
     Ok(RfwrParams::default()
         .init_d(param_item(p, M, "init_d")?)
+        .update_d(param_item(p, M, "update_d")?)
+        .init_alpha(param_item(p, M, "init_alpha")?)
+        .penalty(param_item(p, M, "penalty")?)
         .w_gen(param_item(p, M, "w_gen")?)
         .w_prune(param_item(p, M, "w_prune")?)
         .init_p(param_item(p, M, "init_p")?)

@@ -78,6 +78,9 @@ def test_one_dimensional_X_follows_scikit_learns_rule(est):
         (forcegen.RFWR(init_p=0.0), "init_p", "must be finite and > 0"),
         (forcegen.RFWR(w_prune=0.05), "w_prune", "must be finite and > w_gen = 0.1"),
         (forcegen.RFWR(norm_in=[1.0, -2.0]), "norm_in", "every entry must be finite and > 0"),
+        (forcegen.RFWR(init_alpha=0.0), "init_alpha", "must be finite and > 0"),
+        (forcegen.RFWR(penalty=-1.0), "penalty", "must be finite and ≥ 0"),
+        (forcegen.RFWR(update_d="no"), "update_d", "True or False"),
     ],
 )
 def test_invalid_parameters_raise_value_error_naming_them(est, name, words):

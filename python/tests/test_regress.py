@@ -66,6 +66,12 @@ def test_lwpr_equals_the_cli(tmp_path, cli):
     # Far from every receptive field: no support, 0 and an infinite bound.
     v, c = model.predict(np.array([[100.0, 100.0]]), return_confidence=True)
     assert v[0] == 0.0 and np.isinf(c[0])
+    # The metric-adaptation settings reach the library as the CLI's --set does.
+    fixed = forcegen.RFWR(init_d=5.0, update_d=False).fit(X, y)
+    want = cli_predict(cli, tmp_path, X, y, Q, "rfwr", "--epochs", "10", "--order", "shuffle",
+                       "--seed", "0", "--set", "init_d=5", "--set", "update_d=false")
+    np.testing.assert_allclose(fixed.predict(Q), want["y_pred"], rtol=0, atol=1e-12)
+    assert not np.array_equal(fixed.predict(Q), values)
 
 
 def test_lwpr_incremental_learning_is_the_batch_fit():

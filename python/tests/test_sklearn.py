@@ -34,7 +34,7 @@ _LWPR_SCORE = (
     "0.5 on 200 samples of 10 standardized features"
 )
 _RFWR_SCORE = (
-    "RFWR with its defaults (fixed metric init_d=25) makes one receptive field per sample "
+    "RFWR with its defaults (init_d=25) makes one receptive field per sample "
     "of the check's 200 in 10 standardized features; none sees the 2(n + 1) = 22 samples "
     "that make a field trusted, so no prediction is supported (0) and R^2 is 0, below 0.5"
 )

@@ -367,6 +367,9 @@ class LWPR(_Incremental):
 
 class RFWR(_Incremental):
     init_d: float
+    update_d: bool
+    init_alpha: float
+    penalty: float
     w_gen: float
     w_prune: float
     init_p: float
@@ -382,6 +385,9 @@ class RFWR(_Incremental):
     def __init__(
         self,
         init_d: float = ...,
+        update_d: bool = ...,
+        init_alpha: float = ...,
+        penalty: float = ...,
         w_gen: float = ...,
         w_prune: float = ...,
         init_p: float = ...,

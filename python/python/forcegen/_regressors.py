@@ -512,6 +512,13 @@ class RFWR(_Incremental):
     ----------
     init_d:
         The metric of a new receptive field (> 0).
+    update_d:
+        Adapt each field's metric by gradient descent on its penalized leave-one-out
+        cost; False keeps ``D = init_d * I``.
+    init_alpha:
+        The learning rate of that gradient descent, per entry of ``M`` (> 0).
+    penalty:
+        The weight γ of the cost's penalty ``(γ/n) Σ D_ij²`` on large metrics (≥ 0).
     w_gen:
         A sample activating no field above this creates one ((0, 1)).
     w_prune:
@@ -539,11 +546,14 @@ class RFWR(_Incremental):
 
     _native = _forcegen._RfwrModel
     _int_ranges = {"max_fields": (1, 10000), "epochs": (1, 100000), "seed": (0, _U64_MAX)}
-    _bools = ("shuffle",)
+    _bools = ("update_d", "shuffle")
 
     def __init__(
         self,
         init_d: float = 25.0,
+        update_d: bool = True,
+        init_alpha: float = 50.0,
+        penalty: float = 1e-6,
         w_gen: float = 0.1,
         w_prune: float = 1.0,
         init_p: float = 1e4,
@@ -558,6 +568,9 @@ class RFWR(_Incremental):
         seed: int = 0,
     ) -> None:
         self.init_d = init_d
+        self.update_d = update_d
+        self.init_alpha = init_alpha
+        self.penalty = penalty
         self.w_gen = w_gen
         self.w_prune = w_prune
         self.init_p = init_p
