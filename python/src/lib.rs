@@ -12,6 +12,7 @@ mod errors;
 mod pickles;
 mod plant;
 mod policy;
+mod reading;
 mod regress;
 mod sweeps;
 mod table1;
@@ -25,6 +26,7 @@ fn _forcegen(m: &Bound<'_, PyModule>) -> PyResult<()> {
     dtw::register(m)?;
     regress::register(m)?;
     policy::register(m)?;
+    reading::register(m)?;
     plant::register(m)?;
     table1::register(m)?;
     sweeps::register(m)?;
