@@ -82,7 +82,7 @@ fn help_lists_every_key_once_with_its_domain_and_default() {
 }
 
 /// The stored form is the fields in the table's order, as before the tables: a model file
-/// written before them loads, and one written now is the same bytes.
+/// of the current format written before them loads, and one written now is the same bytes.
 #[test]
 fn the_stored_layout_is_the_fields_in_order() {
     let lwpr: LwprValidParams = LwprParams::default().norm_in(vec![2.0]).check().unwrap();
@@ -96,9 +96,11 @@ fn the_stored_layout_is_the_fields_in_order() {
     assert_eq!(postcard::to_allocvec(&lwpr).unwrap(), want);
     assert_eq!(postcard::from_bytes::<LwprValidParams>(&want).unwrap(), lwpr);
 
+    // RFWR's format 2: the metric's `update_d`, `init_alpha` and `penalty` after `init_d`.
     let rfwr: RfwrValidParams = RfwrParams::default().check().unwrap();
     let want = postcard::to_allocvec(&(
-        (25.0f64, 0.1f64, 1.0f64, 1e4f64, 0.999f64, 0.99999f64, 0.9999f64),
+        (25.0f64, true, 50.0f64, 1e-6f64),
+        (0.1f64, 1.0f64, 1e4f64, 0.999f64, 0.99999f64, 0.9999f64),
         (Vec::<f64>::new(), 0.001f64, 10_000usize, 10usize, order),
     ))
     .unwrap();
