@@ -241,7 +241,7 @@ impl SetOutcome {
 ///
 /// Spelled through an alias on purpose: serde's derive borrows every field it sees written
 /// as `&str` from the input, which would tie a result to its bytes' lifetime; through the
-/// alias, [`known_name`] maps the name back to the suite's own `&'static str`.
+/// alias, `known_name` maps the name back to the suite's own `&'static str`.
 pub type SuiteName = &'static str;
 
 /// The `&'static str` of a name the suite defines (a case, a row, a claim, a quantity, a

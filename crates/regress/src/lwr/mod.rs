@@ -36,7 +36,8 @@ pub const LWR_MAX_FIELDS: usize = 10_000;
 
 /// A query where every receptive field's kernel weight is below this has no support: the
 /// normalized sum of Eq. 6 would divide rounding noise by rounding noise, so the local model
-/// of the nearest centre answers instead and [`Prediction::supported`] is false.
+/// of the nearest centre answers instead and [`Prediction::supported`](crate::Prediction::supported)
+/// is false.
 pub const LWR_MIN_WEIGHT: f64 = 1e-12;
 
 #[cfg(test)]

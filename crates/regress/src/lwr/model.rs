@@ -13,7 +13,7 @@ use crate::{Predict, Prediction};
 /// A fitted LWR model (Eq. 6): the standardizer, the used receptive fields' centres
 /// (z-units) and local models `b_mᵀ[z − c_m, 1]`, and the receptive fields that were left out.
 ///
-/// A loaded model is checked: its parameters pass [`LwrParams`]'s check, 1 to
+/// A loaded model is checked: its parameters pass [`LwrParams`](crate::LwrParams)'s check, 1 to
 /// [`LWR_MAX_INPUTS`] inputs, 1 to [`LWR_MAX_FIELDS`] receptive fields, centres and slopes of
 /// fields × inputs values, every value finite, the standardizer valid (zero means when odd).
 #[derive(Clone, Debug, PartialEq, Serialize)]

@@ -121,10 +121,10 @@ crate::params::learner_params! {
 /// scalar, which is weighted least squares only for one regressor): the (p + 1) × (p + 1)
 /// normal matrix is formed row by row and solved by Cholesky, with the relative ridge `γ_m`
 /// on the slopes only. Receptive fields with too few effective points are left out and
-/// reported ([`LwrModel::skipped_fields`]). Fields are solved in parallel; the result does
-/// not depend on the thread count. Inputs: at most [`LWR_MAX_INPUTS`]; no per-row weights.
+/// reported ([`LwrModel::skipped_fields`](crate::LwrModel::skipped_fields)). Fields are solved in parallel; the result does
+/// not depend on the thread count. Inputs: at most [`LWR_MAX_INPUTS`](crate::LWR_MAX_INPUTS); no per-row weights.
 ///
-/// With `odd = true` the standardizer is [`Standardizer::zero_mean`], every placed centre
+/// With `odd = true` the standardizer is [`Standardizer::zero_mean`](crate::Standardizer::zero_mean), every placed centre
 /// `c` gets a twin `−c` whose local model is the mirror of `c`'s (same slopes, negated
 /// intercept), and the model is odd bit for bit, so `f(0) = 0` exactly. On training data
 /// that are symmetric under negation (a set and its negative) this is, in exact arithmetic,
