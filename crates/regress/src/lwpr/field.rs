@@ -76,6 +76,43 @@ impl Workspace {
     }
 }
 
+/// The step on element `k` of `M` (inlined into each copy of the update): `[alpha, b, h, m]`
+/// are the field's learning rates, their logarithms, the meta-learning traces and `M`.
+#[inline(always)]
+fn metric_step(
+    params: &LwprValidParams,
+    k: usize,
+    tm: f64,
+    max_m: f64,
+    djdm: &[f64],
+    ddjdmdm: &[f64],
+    [alpha, b, h, m]: [&mut [f64]; 4],
+) {
+    let djdm = djdm[k];
+    if params.meta {
+        // Incremental delta-bar-delta (Sutton 1992) on log learning rates, clipped.
+        let aux = (params.meta_rate * tm * djdm * h[k]).clamp(-0.1, 0.1);
+        b[k] = (b[k] - aux).clamp(-10.0, 10.0);
+        let rate = b[k].exp();
+        alpha[k] = rate;
+        let decay = (1.0 - rate * ddjdmdm[k] * tm).max(0.0);
+        h[k] = h[k] * decay - rate * tm * djdm;
+    }
+    let delta = alpha[k] * tm * djdm;
+    if delta > 0.1 * max_m {
+        alpha[k] *= 0.5;
+    } else {
+        m[k] -= delta;
+    }
+}
+
+/// The input dimension: the constant `N` of a specialized copy, or `n` in the general one
+/// (`N = 0`).
+#[inline(always)]
+const fn dim<const N: usize>(n: usize) -> usize {
+    if N == 0 { n } else { N }
+}
+
 #[inline]
 pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(a, b)| a * b).sum()
@@ -145,7 +182,7 @@ impl Field {
             ssp: 0.0,
             slope: vec![0.0; n],
         };
-        field.refresh_slope(n);
+        field.refresh_slope::<0>(n);
         field
     }
 
@@ -182,7 +219,6 @@ impl Field {
 
     /// One sample with activation `w > 0.001`: means, PLS regression, distance metric,
     /// projection growth, then the data counts and forgetting factors (library order).
-    #[allow(clippy::needless_range_loop)]
     pub(super) fn update(
         &mut self,
         params: &LwprValidParams,
@@ -192,44 +228,90 @@ impl Field {
         y: f64,
         w: f64,
     ) {
+        // One copy of the update per small input dimension: with `n` a constant the loops
+        // over inputs and projections unroll and lose their bounds checks, which at n = 2 are
+        // most of an update's instructions. Every copy does the same operations in the same
+        // order, so the results are bit for bit those of the general one.
+        match n {
+            1 => self.update_n::<1>(params, n, ws, xn, y, w),
+            2 => self.update_n::<2>(params, n, ws, xn, y, w),
+            3 => self.update_n::<3>(params, n, ws, xn, y, w),
+            4 => self.update_n::<4>(params, n, ws, xn, y, w),
+            5 => self.update_n::<5>(params, n, ws, xn, y, w),
+            6 => self.update_n::<6>(params, n, ws, xn, y, w),
+            _ => self.update_n::<0>(params, n, ws, xn, y, w),
+        }
+    }
+
+    #[allow(clippy::needless_range_loop)]
+    fn update_n<const N: usize>(
+        &mut self,
+        params: &LwprValidParams,
+        n: usize,
+        ws: &mut Workspace,
+        xn: &[f64],
+        y: f64,
+        w: f64,
+    ) {
+        let n = dim::<N>(n);
         let swl = self.sum_w[0] * self.lambda[0];
         let inv = 1.0 / (swl + w);
+        let (xn, xmz) = (&xn[..n], &mut ws.xmz[..n]);
+        let (mean_x, var_x) = (&mut self.mean_x[..n], &mut self.var_x[..n]);
         for i in 0..n {
-            let mx = (swl * self.mean_x[i] + w * xn[i]) * inv;
-            self.mean_x[i] = mx;
+            let mx = (swl * mean_x[i] + w * xn[i]) * inv;
+            mean_x[i] = mx;
             let d = xn[i] - mx;
-            ws.xmz[i] = d;
-            self.var_x[i] = (swl * self.var_x[i] + w * d * d) * inv;
+            xmz[i] = d;
+            var_x[i] = (swl * var_x[i] + w * d * d) * inv;
         }
         self.beta0 = (swl * self.beta0 + w * y) * inv;
         let ymz = y - self.beta0;
 
-        let (e_cv, e) = self.update_regression(n, ws, ymz, w);
+        let (e_cv, e) = self.update_regression::<N>(n, ws, ymz, w);
         if params.update_d {
-            self.update_metric(params, n, ws, xn, w, e_cv, e);
+            self.update_metric::<N>(params, n, ws, xn, w, e_cv, e);
         }
-        self.check_add_projection(params, n);
-        for r in 0..self.n_reg {
-            self.n_data[r] = self.n_data[r] * self.lambda[r] + 1.0;
-            self.lambda[r] = params.tau_lambda * self.lambda[r]
-                + params.final_lambda * (1.0 - params.tau_lambda);
+        self.check_add_projection::<N>(params, n);
+        let (n_data, lambda) = (&mut self.n_data[..n], &mut self.lambda[..n]);
+        for r in 0..self.n_reg.min(n) {
+            n_data[r] = n_data[r] * lambda[r] + 1.0;
+            lambda[r] =
+                params.tau_lambda * lambda[r] + params.final_lambda * (1.0 - params.tau_lambda);
         }
-        self.refresh_slope(n);
+        self.refresh_slope::<N>(n);
     }
 
     /// Incremental PLS (2005 paper, Table 3): returns the leave-one-out error of the
     /// projections used for prediction and the error after the update.
-    fn update_regression(&mut self, n: usize, ws: &mut Workspace, y: f64, w: f64) -> (f64, f64) {
-        let r_all = self.n_reg;
+    fn update_regression<const N: usize>(
+        &mut self,
+        n: usize,
+        ws: &mut Workspace,
+        y: f64,
+        w: f64,
+    ) -> (f64, f64) {
+        let n = dim::<N>(n);
+        // `n_reg ≤ n` always; saying so lets the specialized copies drop bounds checks.
+        let r_all = self.n_reg.min(n);
+        // Exactly sized views: in a specialized copy every index below is provably in bounds.
+        let nn = n * n;
+        let (u, p) = (&mut self.u[..nn], &mut self.p[..nn]);
+        let (sxresyres, ssxres) = (&mut self.sxresyres[..nn], &mut self.ssxres[..nn]);
+        let (s, beta, sum_w, lambda) =
+            (&mut self.s[..n], &mut self.beta[..n], &mut self.sum_w[..n], &self.lambda[..n]);
+        let (ss2, ssyres) = (&mut self.ss2[..n], &mut self.ssyres[..n]);
+        let (xres, e_cv_all) = (&mut ws.xres[..nn], &mut ws.e_cv[..n]);
+        let (xmz, z_new) = (&ws.xmz[..n], &mut ws.z[..n]);
         // Residual inputs before each projection, with the current (old) directions.
-        ws.xres[..n].copy_from_slice(&ws.xmz[..n]);
+        xres[..n].copy_from_slice(xmz);
         for j in 0..r_all {
-            let (head, tail) = ws.xres.split_at_mut((j + 1) * n);
+            let (head, tail) = xres.split_at_mut((j + 1) * n);
             let z = &head[j * n..];
-            let sj = dot(&self.u[j * n..(j + 1) * n], z);
-            self.s[j] = sj;
+            let sj = dot(&u[j * n..(j + 1) * n], z);
+            s[j] = sj;
             if j + 1 < r_all {
-                let pj = &self.p[j * n..(j + 1) * n];
+                let pj = &p[j * n..(j + 1) * n];
                 for ((next, zi), pi) in tail[..n].iter_mut().zip(z).zip(pj) {
                     *next = zi - pi * sj;
                 }
@@ -237,65 +319,66 @@ impl Field {
         }
         let mut acc = 0.0;
         for j in 0..r_all {
-            acc += self.beta[j] * self.s[j];
-            self.sum_w[j] = self.sum_w[j] * self.lambda[j] + w;
-            ws.e_cv[j] = y - acc;
+            acc += beta[j] * s[j];
+            sum_w[j] = sum_w[j] * lambda[j] + w;
+            e_cv_all[j] = y - acc;
         }
         let mut ws2_ss2 = 0.0;
         for j in 0..r_all {
-            let ytarget = if j == 0 { y } else { ws.e_cv[j - 1] };
-            let lam = self.lambda[j];
+            let ytarget = if j == 0 { y } else { e_cv_all[j - 1] };
+            let lam = lambda[j];
             // The projection directions forget more slowly than the regressions on them.
             let lam_slow = 0.9 + 0.1 * lam;
             let wy = w * ytarget;
-            let z = &ws.xres[j * n..(j + 1) * n];
-            let sx = &mut self.sxresyres[j * n..(j + 1) * n];
+            let z = &xres[j * n..(j + 1) * n];
+            let sx = &mut sxresyres[j * n..(j + 1) * n];
             let mut norm2 = 0.0;
-            for (s, zi) in sx.iter_mut().zip(z) {
-                *s = *s * lam_slow + wy * zi;
-                norm2 += *s * *s;
+            for (sxi, zi) in sx.iter_mut().zip(z) {
+                *sxi = *sxi * lam_slow + wy * zi;
+                norm2 += *sxi * *sxi;
             }
             if norm2 > 1e-24 {
                 let inv = 1.0 / norm2.sqrt();
-                for (u, s) in self.u[j * n..(j + 1) * n].iter_mut().zip(sx.iter()) {
-                    *u = s * inv;
+                for (ui, sxi) in u[j * n..(j + 1) * n].iter_mut().zip(sx.iter()) {
+                    *ui = sxi * inv;
                 }
             }
-            let wsj = w * self.s[j];
-            self.ss2[j] = lam * self.ss2[j] + self.s[j] * wsj;
-            self.ssyres[j] = lam * self.ssyres[j] + ytarget * wsj;
-            let inv_ss2 = 1.0 / self.ss2[j];
-            self.beta[j] = self.ssyres[j] * inv_ss2;
-            let ssx = &mut self.ssxres[j * n..(j + 1) * n];
-            let pj = &mut self.p[j * n..(j + 1) * n];
+            let wsj = w * s[j];
+            ss2[j] = lam * ss2[j] + s[j] * wsj;
+            ssyres[j] = lam * ssyres[j] + ytarget * wsj;
+            let inv_ss2 = 1.0 / ss2[j];
+            beta[j] = ssyres[j] * inv_ss2;
+            let ssx = &mut ssxres[j * n..(j + 1) * n];
+            let pj = &mut p[j * n..(j + 1) * n];
             for ((q, pp), zi) in ssx.iter_mut().zip(pj.iter_mut()).zip(z) {
                 *q = lam * *q + wsj * zi;
                 *pp = *q * inv_ss2;
             }
             ws2_ss2 += wsj * wsj * inv_ss2;
         }
-        self.ssp = self.lambda[r_all - 1] * self.ssp + ws2_ss2;
+        self.ssp = lambda[r_all - 1] * self.ssp + ws2_ss2;
 
         // Projections with the updated directions.
-        ws.z.copy_from_slice(&ws.xmz);
+        z_new.copy_from_slice(xmz);
         for j in 0..r_all {
-            let sj = dot(&self.u[j * n..(j + 1) * n], &ws.z);
-            self.s[j] = sj;
+            let sj = dot(&u[j * n..(j + 1) * n], z_new);
+            s[j] = sj;
             if j + 1 < r_all {
-                for (zi, pi) in ws.z.iter_mut().zip(&self.p[j * n..(j + 1) * n]) {
+                for (zi, pi) in z_new.iter_mut().zip(&p[j * n..(j + 1) * n]) {
                     *zi -= pi * sj;
                 }
             }
         }
         let r_used = self.n_used(n);
-        let ypred: f64 = (0..r_used).map(|j| self.beta[j] * self.s[j]).sum();
-        let e_cv = if r_used == 0 { y } else { ws.e_cv[r_used - 1] };
+        let s = &self.s[..n];
+        let ypred: f64 = (0..r_used).map(|j| self.beta[j] * s[j]).sum();
+        let e_cv = if r_used == 0 { y } else { e_cv_all[r_used - 1] };
         let e = y - ypred;
-        if self.n_data[0] * (1.0 - self.lambda[0]) > 0.1 {
-            self.sum_e2 = self.sum_e2 * self.lambda[r_all - 1] + w * e * e;
+        if self.n_data[0] * (1.0 - lambda[0]) > 0.1 {
+            self.sum_e2 = self.sum_e2 * lambda[r_all - 1] + w * e * e;
+            let sum_e_cv2 = &mut self.sum_e_cv2[..n];
             for j in 0..r_all {
-                self.sum_e_cv2[j] =
-                    self.sum_e_cv2[j] * self.lambda[j] + w * ws.e_cv[j] * ws.e_cv[j];
+                sum_e_cv2[j] = sum_e_cv2[j] * lambda[j] + w * e_cv_all[j] * e_cv_all[j];
             }
         }
         if self.n_data[0] > 2.0 * n as f64 {
@@ -310,7 +393,7 @@ impl Field {
     /// estimated, and an element whose step would exceed a tenth of `max |M|` is not moved but
     /// has its learning rate halved.
     #[allow(clippy::too_many_arguments)]
-    fn update_metric(
+    fn update_metric<const N: usize>(
         &mut self,
         params: &LwprValidParams,
         n: usize,
@@ -320,12 +403,25 @@ impl Field {
         e_cv: f64,
         e: f64,
     ) {
-        let r_all = self.n_reg;
-        let lam0 = self.lambda[0];
+        let n = dim::<N>(n);
+        // `n_reg ≤ n` always; saying so lets the specialized copies drop bounds checks.
+        let r_all = self.n_reg.min(n);
+        // Exactly sized views: in a specialized copy every index below is provably in bounds.
+        let nn = n * n;
+        let (s, ss2, sum_w, sum_e_cv2) =
+            (&self.s[..n], &self.ss2[..n], &self.sum_w[..n], &self.sum_e_cv2[..n]);
+        let (n_data, lambda) = (&self.n_data[..n], &self.lambda[..n]);
+        let (trace_h, trace_r) = (&mut self.trace_h[..n], &mut self.trace_r[..n]);
+        let (m, d, c) = (&mut self.m[..nn], &mut self.d[..nn], &self.c[..n]);
+        let (alpha, b, hm) = (&mut self.alpha[..nn], &mut self.b[..nn], &mut self.h[..nn]);
+        let (ok, ps_all, pse_all) = (&mut ws.ok[..n], &mut ws.ps[..n], &mut ws.pse[..n]);
+        let (dx, djdm, ddjdmdm) = (&mut ws.dx[..n], &mut ws.djdm[..nn], &mut ws.ddjdmdm[..nn]);
+        let xn = &xn[..n];
+        let lam0 = lambda[0];
         for r in 0..r_all {
-            ws.ok[r] = self.n_data[r] * (1.0 - lam0) > 0.1;
+            ok[r] = n_data[r] * (1.0 - lam0) > 0.1;
         }
-        if !ws.ok[0] {
+        if !ok[0] {
             return;
         }
         let penalty = params.penalty / n as f64;
@@ -333,18 +429,18 @@ impl Field {
         let e_cv2 = e_cv * e_cv;
         let mut h = 0.0;
         for r in 0..r_all {
-            if ws.ok[r] {
-                h += self.s[r] * self.s[r] / self.ss2[r];
+            if ok[r] {
+                h += s[r] * s[r] / ss2[r];
             }
         }
         h *= w;
-        let big_w = self.sum_w[0];
+        let big_w = sum_w[0];
         let big_e = if r_all == 1 {
-            self.sum_e_cv2[0]
-        } else if self.n_data[r_all - 1] > 2.0 * n as f64 {
-            self.sum_e_cv2[r_all - 1]
+            sum_e_cv2[0]
+        } else if n_data[r_all - 1] > 2.0 * n as f64 {
+            sum_e_cv2[r_all - 1]
         } else {
-            self.sum_e_cv2[r_all - 2]
+            sum_e_cv2[r_all - 2]
         };
         let mut tm = self.sum_e2 / (big_e + 1e-10);
         tm *= tm;
@@ -353,23 +449,23 @@ impl Field {
 
         let mut dj1dw = -big_e / big_w + e_cv2;
         for r in 0..r_all {
-            if ws.ok[r] {
-                let ps = self.s[r] / self.ss2[r];
+            if ok[r] {
+                let ps = s[r] / ss2[r];
                 let pse = e * ps;
-                ws.ps[r] = ps;
-                ws.pse[r] = pse;
-                dj1dw -= 2.0 * pse * self.trace_h[r] + 2.0 * ps * ps * self.trace_r[r];
+                ps_all[r] = ps;
+                pse_all[r] = pse;
+                dj1dw -= 2.0 * pse * trace_h[r] + 2.0 * ps * ps * trace_r[r];
             } else {
-                ws.ps[r] = 0.0;
-                ws.pse[r] = 0.0;
+                ps_all[r] = 0.0;
+                pse_all[r] = 0.0;
             }
         }
         dj1dw /= big_w;
         let ddj1dwdw = if params.meta {
-            let spse: f64 = (0..r_all).map(|r| self.s[r] * ws.pse[r]).sum();
+            let spse: f64 = (0..r_all).map(|r| s[r] * pse_all[r]).sum();
             let mut v = 2.0 * (e2 * h / w - e_cv2 / big_w) + big_e / (big_w * big_w);
             for r in 0..r_all {
-                v += 4.0 * (ws.pse[r] / big_w + ws.ps[r] * spse) * self.trace_h[r];
+                v += 4.0 * (pse_all[r] / big_w + ps_all[r] * spse) * trace_h[r];
             }
             v / big_w
         } else {
@@ -379,8 +475,8 @@ impl Field {
         let dwdq = -0.5 * w;
         let ddwdqdq = 0.25 * w;
         let pen2 = 2.0 * penalty;
-        for ((d, x), c) in ws.dx.iter_mut().zip(xn).zip(&self.c) {
-            *d = x - c;
+        for ((dxi, x), ci) in dx.iter_mut().zip(xn).zip(c) {
+            *dxi = x - ci;
         }
 
         // dJ/dM (and the curvature for meta-learning) on the free elements of M.
@@ -388,15 +484,15 @@ impl Field {
         if params.diag_only {
             for j in 0..n {
                 let k = j * n + j;
-                max_m = max_m.max(self.m[k].abs());
-                let aux = 2.0 * self.m[k];
-                let dqdm = ws.dx[j] * ws.dx[j] * aux;
+                max_m = max_m.max(m[k].abs());
+                let aux = 2.0 * m[k];
+                let dqdm = dx[j] * dx[j] * aux;
                 let dwdm = dqdm * dwdq;
-                ws.djdm[k] = ww * pen2 * self.d[k] * aux + dwdm * dj1dw;
+                djdm[k] = ww * pen2 * d[k] * aux + dwdm * dj1dw;
                 if params.meta {
-                    let ddwdmdm = ddwdqdq * dqdm * dqdm + 2.0 * dwdq * ws.dx[j] * ws.dx[j];
-                    let ddj2 = pen2 * (2.0 * self.d[k] + aux * aux);
-                    ws.ddjdmdm[k] = ww * ddj2 + ddwdmdm * dj1dw + dwdm * dwdm * ddj1dwdw;
+                    let ddwdmdm = ddwdqdq * dqdm * dqdm + 2.0 * dwdq * dx[j] * dx[j];
+                    let ddj2 = pen2 * (2.0 * d[k] + aux * aux);
+                    ddjdmdm[k] = ww * ddj2 + ddwdmdm * dj1dw + dwdm * dwdm * ddj1dwdw;
                 }
             }
         } else {
@@ -406,77 +502,59 @@ impl Field {
                     let mut sum_aux = 0.0;
                     let mut sum_aux1 = 0.0;
                     for i in a..n {
-                        let m_ai = self.m[a * n + i];
-                        dq += ws.dx[i] * m_ai;
-                        sum_aux += self.d[i * n + mm] * m_ai;
+                        let m_ai = m[a * n + i];
+                        dq += dx[i] * m_ai;
+                        sum_aux += d[i * n + mm] * m_ai;
                         sum_aux1 += if i == mm { 2.0 * m_ai * m_ai } else { m_ai * m_ai };
                     }
                     let k = a * n + mm;
-                    max_m = max_m.max(self.m[k].abs());
-                    let dqdm = 2.0 * ws.dx[mm] * dq;
+                    max_m = max_m.max(m[k].abs());
+                    let dqdm = 2.0 * dx[mm] * dq;
                     let dwdm = dqdm * dwdq;
-                    ws.djdm[k] = ww * 2.0 * pen2 * sum_aux + dwdm * dj1dw;
+                    djdm[k] = ww * 2.0 * pen2 * sum_aux + dwdm * dj1dw;
                     if params.meta {
-                        let ddwdmdm = ddwdqdq * dqdm * dqdm + 2.0 * dwdq * ws.dx[mm] * ws.dx[mm];
-                        let ddj2 = 2.0 * pen2 * (self.d[mm * n + mm] + sum_aux1);
-                        ws.ddjdmdm[k] = ww * ddj2 + ddwdmdm * dj1dw + dwdm * dwdm * ddj1dwdw;
+                        let ddwdmdm = ddwdqdq * dqdm * dqdm + 2.0 * dwdq * dx[mm] * dx[mm];
+                        let ddj2 = 2.0 * pen2 * (d[mm * n + mm] + sum_aux1);
+                        ddjdmdm[k] = ww * ddj2 + ddwdmdm * dj1dw + dwdm * dwdm * ddj1dwdw;
                     }
                 }
             }
         }
 
-        let step = |k: usize, field: &mut Field, ws: &Workspace| {
-            let djdm = ws.djdm[k];
-            if params.meta {
-                // Incremental delta-bar-delta (Sutton 1992) on log learning rates, clipped.
-                let aux = (params.meta_rate * tm * djdm * field.h[k]).clamp(-0.1, 0.1);
-                field.b[k] = (field.b[k] - aux).clamp(-10.0, 10.0);
-                let alpha = field.b[k].exp();
-                field.alpha[k] = alpha;
-                let decay = (1.0 - alpha * ws.ddjdmdm[k] * tm).max(0.0);
-                field.h[k] = field.h[k] * decay - alpha * tm * djdm;
-            }
-            let delta = field.alpha[k] * tm * djdm;
-            if delta > 0.1 * max_m {
-                field.alpha[k] *= 0.5;
-            } else {
-                field.m[k] -= delta;
-            }
-        };
         if params.diag_only {
             for j in 0..n {
-                step(j * n + j, self, ws);
-                self.d[j * n + j] = self.m[j * n + j] * self.m[j * n + j];
+                metric_step(params, j * n + j, tm, max_m, djdm, ddjdmdm, [alpha, b, hm, m]);
+                d[j * n + j] = m[j * n + j] * m[j * n + j];
             }
         } else {
             for a in 0..n {
                 for mm in a..n {
-                    step(a * n + mm, self, ws);
+                    metric_step(params, a * n + mm, tm, max_m, djdm, ddjdmdm, [alpha, b, hm, m]);
                 }
             }
             for i in 0..n {
                 for j in i..n {
-                    let v: f64 = (0..=i).map(|k| self.m[k * n + i] * self.m[k * n + j]).sum();
-                    self.d[i * n + j] = v;
-                    self.d[j * n + i] = v;
+                    let v: f64 = (0..=i).map(|k| m[k * n + i] * m[k * n + j]).sum();
+                    d[i * n + j] = v;
+                    d[j * n + i] = v;
                 }
             }
         }
 
         // Memory traces of the leave-one-out cost, after the step, from trusted projections.
         for r in 0..r_all {
-            if ws.ok[r] {
-                let lam = self.lambda[r];
-                self.trace_h[r] = lam * self.trace_h[r] + (w / (1.0 - h)) * self.s[r] * e_cv * tm;
-                self.trace_r[r] = lam * self.trace_r[r]
-                    + (w * w * e_cv2 / (1.0 - h)) * self.s[r] * self.s[r] * tm;
+            if ok[r] {
+                let lam = lambda[r];
+                trace_h[r] = lam * trace_h[r] + (w / (1.0 - h)) * s[r] * e_cv * tm;
+                trace_r[r] = lam * trace_r[r] + (w * w * e_cv2 / (1.0 - h)) * s[r] * s[r] * tm;
             }
         }
     }
 
     /// Adds a projection when the newest one reduced the leave-one-out error below
     /// `add_threshold` times that of the one before, with enough data behind both.
-    fn check_add_projection(&mut self, params: &LwprValidParams, n: usize) {
+    fn check_add_projection<const N: usize>(&mut self, params: &LwprValidParams, n: usize) {
+        let n = dim::<N>(n);
         let r = self.n_reg;
         if r >= n {
             return;
@@ -511,14 +589,17 @@ impl Field {
     /// Collapses the used projections into one slope: with `z₁ = x − mean_x`,
     /// `s_r = u_rᵀ z_r`, `z_{r+1} = z_r − p_r s_r`, the local prediction `Σ β_r s_r` is linear
     /// in `z₁` with gradient `v₁`, `v_r = v_{r+1} + u_r (β_r − p_rᵀ v_{r+1})`.
-    fn refresh_slope(&mut self, n: usize) {
-        let r_used = self.n_used(n);
-        self.slope.fill(0.0);
+    fn refresh_slope<const N: usize>(&mut self, n: usize) {
+        let n = dim::<N>(n);
+        let r_used = self.n_used(n).min(n);
+        let (u, p, beta) = (&self.u[..n * n], &self.p[..n * n], &self.beta[..n]);
+        let slope = &mut self.slope[..n];
+        slope.fill(0.0);
         for r in (0..r_used).rev() {
-            let u = &self.u[r * n..(r + 1) * n];
-            let pv = dot(&self.p[r * n..(r + 1) * n], &self.slope);
-            let coef = self.beta[r] - pv;
-            for (v, ui) in self.slope.iter_mut().zip(u) {
+            let ur = &u[r * n..(r + 1) * n];
+            let pv = dot(&p[r * n..(r + 1) * n], slope);
+            let coef = beta[r] - pv;
+            for (v, ui) in slope.iter_mut().zip(ur) {
                 *v += ui * coef;
             }
         }
