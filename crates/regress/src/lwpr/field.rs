@@ -392,7 +392,7 @@ impl Field {
     /// data contribute, a transient multiplier damps steps while the cost is still being
     /// estimated, and an element whose step would exceed a tenth of `max |M|` is not moved but
     /// has its learning rate halved.
-    #[allow(clippy::too_many_arguments)]
+    #[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
     fn update_metric<const N: usize>(
         &mut self,
         params: &LwprValidParams,

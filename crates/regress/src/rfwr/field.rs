@@ -115,15 +115,43 @@ impl Field {
         xt: &mut [f64],
         px: &mut [f64],
     ) -> bool {
-        let n = self.c.len();
+        // One copy per small input dimension, as LWPR's field: with n a constant the loops
+        // unroll and lose their bounds checks; each copy does the same operations in the
+        // same order, so the results are bit for bit those of the general one.
+        match self.c.len() {
+            1 => self.update_n::<1>(xn, y, w, rule, xt, px),
+            2 => self.update_n::<2>(xn, y, w, rule, xt, px),
+            3 => self.update_n::<3>(xn, y, w, rule, xt, px),
+            4 => self.update_n::<4>(xn, y, w, rule, xt, px),
+            5 => self.update_n::<5>(xn, y, w, rule, xt, px),
+            6 => self.update_n::<6>(xn, y, w, rule, xt, px),
+            _ => self.update_n::<0>(xn, y, w, rule, xt, px),
+        }
+    }
+
+    fn update_n<const N: usize>(
+        &mut self,
+        xn: &[f64],
+        y: f64,
+        w: f64,
+        rule: &Rule,
+        xt: &mut [f64],
+        px: &mut [f64],
+    ) -> bool {
+        let n = if N == 0 { self.c.len() } else { N };
         let q = n + 1;
+        // Exactly sized views: in a specialized copy every index below is provably in bounds.
+        let (xn, c) = (&xn[..n], &self.c[..n]);
+        let (xt, px) = (&mut xt[..q], &mut px[..q]);
         for j in 0..n {
-            xt[j] = xn[j] - self.c[j];
+            xt[j] = xn[j] - c[j];
         }
         xt[n] = 1.0;
-        let e = y - dot(&self.beta, xt);
+        let beta = &mut self.beta[..q];
+        let e = y - dot(beta, xt);
         let lam = self.lambda;
-        for (v, row) in px.iter_mut().zip(self.p.chunks_exact(q)) {
+        let p = &mut self.p[..q * q];
+        for (v, row) in px.iter_mut().zip(p.chunks_exact(q)) {
             *v = dot(row, xt);
         }
         let xpx = dot(xt, px);
@@ -131,15 +159,15 @@ impl Field {
         let inv_lam = 1.0 / lam;
         for i in 0..q {
             for j in i..q {
-                let v = (self.p[i * q + j] - px[i] * px[j] / denom) * inv_lam;
+                let v = (p[i * q + j] - px[i] * px[j] / denom) * inv_lam;
                 // Written to both halves, so P stays exactly symmetric.
-                self.p[i * q + j] = v;
-                self.p[j * q + i] = v;
+                p[i * q + j] = v;
+                p[j * q + i] = v;
             }
         }
         // P_new x̃ = P_old x̃ / (w (λ/w + x̃ᵀ P_old x̃)), so w P_new x̃ = P_old x̃ / denom.
         let gain = 1.0 / denom;
-        for (b, p) in self.beta.iter_mut().zip(px.iter()) {
+        for (b, p) in beta.iter_mut().zip(px.iter()) {
             *b += gain * p * e;
         }
         self.sum_w = lam * self.sum_w + w;
@@ -152,7 +180,7 @@ impl Field {
                 *v *= gain / w;
             }
             let h = xpx * gain;
-            self.adapt_metric(xn, w, e, e * (1.0 - h), h, rule.penalty, xt, px);
+            self.adapt_metric::<N>(xn, w, e, e * (1.0 - h), h, rule.penalty, xt, px);
             true
         } else {
             false
@@ -168,6 +196,7 @@ impl Field {
     /// current sample's activation, in the paper's incremental approximation with the
     /// memory traces: `−E/W² + (e_cv² − 2 e (P x̃)ᵀH − 2 (P x̃)ᵀ R (P x̃)) / W`, where `e` is
     /// the a-posteriori residual and `px` = `P x̃` with the updated P.
+    #[inline(always)]
     pub(super) fn dj1_dw(&self, e_cv: f64, e: f64, px: &[f64]) -> f64 {
         let q = px.len();
         let (big_w, big_e) = (self.sum_w, self.sum_e_cv2);
@@ -181,6 +210,7 @@ impl Field {
     /// `∂J₁/∂w · ∂w/∂m_j + (w/W) ∂J₂/∂m_j`, where `∂w/∂m_j = −w m_j (x_j − c_j)²` (from
     /// `w = exp(−½ Σ m_j² (x_j − c_j)²)`) and the penalty `J₂ = (γ/n) Σ D_ij²` =
     /// `(γ/n) Σ m_j⁴` gives `∂J₂/∂m_j = 4 (γ/n) m_j³`.
+    #[inline(always)]
     pub(super) fn dj_dm(&self, j: usize, xn: &[f64], w: f64, dj1dw: f64, penalty: f64) -> f64 {
         let n = self.c.len();
         let dx = xn[j] - self.c[j];
@@ -196,7 +226,7 @@ impl Field {
     /// positive definite. Then the memory traces take the sample:
     /// `H ← λH + w e_cv x̃ / (1 − h)`, `R ← λR + w² e_cv² x̃x̃ᵀ / (1 − h)`.
     #[allow(clippy::too_many_arguments)]
-    fn adapt_metric(
+    fn adapt_metric<const N: usize>(
         &mut self,
         xn: &[f64],
         w: f64,
@@ -207,8 +237,9 @@ impl Field {
         xt: &[f64],
         px: &[f64],
     ) {
-        let n = self.c.len();
+        let n = if N == 0 { self.c.len() } else { N };
         let q = n + 1;
+        let (xn, xt, px) = (&xn[..n], &xt[..q], &px[..q]);
         let dj1dw = self.dj1_dw(e_cv, e, px);
         for j in 0..n {
             let delta = self.alpha[j] * self.dj_dm(j, xn, w, dj1dw, penalty);
@@ -221,15 +252,16 @@ impl Field {
         }
         let lam = self.lambda;
         let a = w * e_cv / (1.0 - h);
-        for (t, x) in self.trace_h.iter_mut().zip(xt) {
+        let (trace_h, trace_r) = (&mut self.trace_h[..q], &mut self.trace_r[..q * q]);
+        for (t, x) in trace_h.iter_mut().zip(xt) {
             *t = lam * *t + a * x;
         }
         let b = a * w * e_cv;
         for i in 0..q {
             for k in i..q {
-                let v = lam * self.trace_r[i * q + k] + b * xt[i] * xt[k];
-                self.trace_r[i * q + k] = v;
-                self.trace_r[k * q + i] = v;
+                let v = lam * trace_r[i * q + k] + b * xt[i] * xt[k];
+                trace_r[i * q + k] = v;
+                trace_r[k * q + i] = v;
             }
         }
     }
