@@ -8,6 +8,10 @@
 //!   order (20 shuffled epochs) are written to text files; `--lwpr-peer PROGRAM` runs
 //!   `PROGRAM FILE DIM 1` each round, which must train a fresh model on the file's rows and
 //!   print a line containing `median <seconds> s`. Without it only our side is timed.
+//! - Policy step: `TaskPolicy::step` of GWDL, DLWR and LR fitted on the three fixtures
+//!   (aligned onto the third) along the criterion bench's trajectory (`step/fixtures` in
+//!   `crates/generalize/benches/generalize.rs`: the third demonstration's normal motion
+//!   scaled by 0.8), against the 1 ms budget of a 1 kHz loop; there is no peer library.
 
 use std::fs;
 use std::hint::black_box;
@@ -40,8 +44,8 @@ pub struct Args {
     /// Program that trains the reference LWPR library on a data file (see the module doc).
     #[arg(long)]
     pub lwpr_peer: Option<PathBuf>,
-    /// Only DTW, or only LWPR.
-    #[arg(long, value_parser = ["dtw", "lwpr"])]
+    /// Only DTW, only LWPR, or only the policy step.
+    #[arg(long, value_parser = ["dtw", "lwpr", "step"])]
     pub only: Option<String>,
 }
 
@@ -274,6 +278,55 @@ fn bench_lwpr(args: &Args) -> crate::TaskResult {
     Ok(())
 }
 
+fn bench_step(args: &Args) -> crate::TaskResult {
+    let files: Vec<_> =
+        (1..=3).map(|k| crate::root().join(format!("fixtures/demo{k}.csv"))).collect();
+    let raw = files
+        .iter()
+        .map(|f| motion::read_demonstration(f, &Default::default()))
+        .collect::<Result<Vec<_>, _>>()?;
+    let demos = align::align_demonstrations(&raw, align::Reference::Index(2), &Default::default())?
+        .demonstrations;
+    let set = generalize::TrainingSet::new(&demos, &Default::default())?;
+    let (axes, t, mut x, _, _) = demos[2].trajectory().clone().into_parts();
+    x[0].iter_mut().for_each(|v| *v *= 0.8);
+    let d = motion::Trajectory::from_positions(axes, t, x, &Default::default())?;
+    println!(
+        "Policy step on the fixtures, {} steps per round, medians of {} rounds:",
+        d.len(),
+        args.rounds
+    );
+    println!("| method | µs per step (all axes) | µs per axis |");
+    println!("|---|---|---|");
+    for method in [generalize::Method::Gwdl, generalize::Method::Dlwr, generalize::Method::Lr] {
+        let policy = generalize::PolicyParams::new(method).check()?.fit_set(&set)?;
+        let na = policy.axes().len();
+        let at = |k: usize| -> [Vec<f64>; 3] {
+            [
+                (0..na).map(|i| d.position(i)[k]).collect(),
+                (0..na).map(|i| d.velocity(i)[k]).collect(),
+                (0..na).map(|i| d.acceleration(i)[k]).collect(),
+            ]
+        };
+        let states: Vec<_> = (0..d.len()).map(at).collect();
+        let mut times = Vec::new();
+        // One untimed round first, to warm the caches.
+        for round in 0..=args.rounds {
+            let mut state = policy.step_state();
+            let t = Instant::now();
+            for [x, v, a] in &states {
+                black_box(policy.step(black_box(x), v, a, &mut state)?);
+            }
+            if round > 0 {
+                times.push(t.elapsed().as_secs_f64() / d.len() as f64 * 1e6);
+            }
+        }
+        let m = median(&mut times);
+        println!("| {method} | {m:.3} | {:.3} |", m / na as f64);
+    }
+    Ok(())
+}
+
 /// Runs the side-by-side measurements.
 pub fn run(args: Args) -> crate::TaskResult {
     let root = crate::root();
@@ -284,11 +337,15 @@ pub fn run(args: Args) -> crate::TaskResult {
         ..args
     };
     fs::create_dir_all(&args.data)?;
-    if args.only.as_deref() != Some("lwpr") {
+    let only = |what: &str| args.only.as_deref().is_none_or(|o| o == what);
+    if only("dtw") {
         bench_dtw(&args)?;
     }
-    if args.only.as_deref() != Some("dtw") {
+    if only("lwpr") {
         bench_lwpr(&args)?;
+    }
+    if only("step") {
+        bench_step(&args)?;
     }
     Ok(())
 }

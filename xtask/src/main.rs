@@ -42,7 +42,8 @@ enum Command {
     Conditioning,
     /// Plot the three fixture demonstrations to docs/figures/demonstrations.svg.
     PlotDemos,
-    /// Time our DTW and LWPR beside dtaidistance and the reference LWPR library, side by side.
+    /// Time our DTW and LWPR beside dtaidistance and the reference LWPR library, side by side,
+    /// and the policy step on the fixtures.
     BenchPeers(bench_peers::Args),
     /// Build libforcegen (the C ABI) and write its pkg-config file, or install it under --prefix.
     Capi(capi::Args),
