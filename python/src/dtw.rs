@@ -1,7 +1,7 @@
 //! `forcegen.dtw`: the DTW distance (and optionally the warping path) of two series, as
 //! `forcegen dtw` computes it.
 
-use forcegen::align::{self, DtwOptions, Limits, Normalization};
+use forcegen::align::{self, DtwOptions, Normalization, ResourceLimits};
 use numpy::IntoPyArray;
 use numpy::ndarray::Array2;
 use pyo3::prelude::*;
@@ -60,13 +60,13 @@ fn dtw<'py>(
         None => None,
     };
     let normalization: Normalization = normalize.parse().map_err(invalid)?;
-    let defaults = Limits::default();
+    let defaults = ResourceLimits::default();
     let opts = DtwOptions {
         band: band_of(band)?,
         normalization,
         weights,
         upper_bound: None,
-        limits: Limits {
+        limits: ResourceLimits {
             max_cells: max_cells.unwrap_or(defaults.max_cells),
             max_path_bytes: max_path_bytes.unwrap_or(defaults.max_path_bytes),
         },

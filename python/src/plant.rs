@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use forcegen::motion::Trajectory;
 use forcegen::plant::{
-    AXIS_N, AXIS_P, DemonstratorParams, ExecOptions, ForceProfile, Medium, Plant, PlantParams,
+    AXIS_N, AXIS_P, ActuatorForces, DemonstratorParams, ExecOptions, Medium, Plant, PlantParams,
     Recording, demo_seed, standard_demonstrations,
 };
 use numpy::PyArray2;
@@ -150,7 +150,7 @@ fn plant_execute(
         data.iter().skip(1).step_by(2).copied().collect(),
     ];
     let plant = plant()?;
-    let profile = ForceProfile::new(plant.params().device.dt, f).or_raise()?;
+    let profile = ActuatorForces::new(plant.params().device.dt, f).or_raise()?;
     let opts = ExecOptions { seed, ideal_sensors, substeps };
     let rec = py.detach(|| plant.execute(&profile, &opts)).or_raise()?;
     Ok(PyRecording { rec })

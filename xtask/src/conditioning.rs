@@ -6,7 +6,7 @@
 //! depth and stroke errors in mm as a Markdown table.
 
 use motion::{SavitzkyGolay, Trajectory};
-use plant::{AXIS_N, AXIS_P, ExecOptions, ForceProfile, Plant, PlantParams};
+use plant::{AXIS_N, AXIS_P, ActuatorForces, ExecOptions, Plant, PlantParams};
 
 use crate::{TaskResult, root};
 
@@ -31,7 +31,7 @@ pub fn run() -> TaskResult {
     let oracle = plant.oracle_discrete(&desired)?;
     let opts = ExecOptions { ideal_sensors: true, ..Default::default() };
     let last = desired.len() - 1;
-    let final_errors = |profile: &ForceProfile| -> Result<[f64; 2], Box<dyn std::error::Error>> {
+    let final_errors = |profile: &ActuatorForces| -> Result<[f64; 2], Box<dyn std::error::Error>> {
         let run = plant.execute(profile, &opts)?;
         Ok([AXIS_N, AXIS_P].map(|i| 1e3 * (run.measured.x[i][last] - desired.position(i)[last])))
     };
@@ -50,7 +50,7 @@ pub fn run() -> TaskResult {
     for (name, axis, perturb) in cases {
         let mut f = oracle.f.clone();
         f[axis].iter_mut().for_each(|v| *v = perturb(*v));
-        let e = final_errors(&ForceProfile::new(oracle.dt, f)?)?;
+        let e = final_errors(&ActuatorForces::new(oracle.dt, f)?)?;
         // Rounded before printing so that −0.001 shows as +0.00, not −0.00.
         let r = |v: f64| (v * 100.0).round() / 100.0 + 0.0;
         println!("| {name} | {:+.2} | {:+.2} |", r(e[0]), r(e[1]));

@@ -100,7 +100,7 @@ impl AlignChannels {
 /// How far an alignment has got, as reported to the callback of
 /// [`align_demonstrations_with_progress`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Progress {
+pub struct AlignmentProgress {
     /// DTW cells computed so far.
     pub cells_done: u64,
     /// The estimate of all the cells ([`Cost::cells`]): an upper bound, since the medoid
@@ -160,7 +160,7 @@ pub fn estimate_alignment(lengths: &[usize], reference: &Reference, band: Option
 #[derive(Clone, Debug, PartialEq)]
 pub struct AlignOptions {
     /// The DTW of each demonstration against the reference; `upper_bound` is not used.
-    /// Default: z-scored per series, no band, weights 1, the default [`crate::Limits`]
+    /// Default: z-scored per series, no band, weights 1, the default [`crate::ResourceLimits`]
     /// (checked against [`estimate_alignment`] before any work).
     pub dtw: DtwOptions,
     /// The channels of the cost (default: x, v, f of every axis).
@@ -349,7 +349,7 @@ pub fn align_demonstrations_with_progress(
     demos: &[Demonstration],
     reference: Reference,
     opts: &AlignOptions,
-    progress: &(dyn Fn(Progress) + Sync),
+    progress: &(dyn Fn(AlignmentProgress) + Sync),
 ) -> Result<Aligned> {
     let first = demos.first().ok_or(Error::NoDemonstrations)?;
     let axes = first.axes();
@@ -376,7 +376,10 @@ pub fn align_demonstrations_with_progress(
     let done = AtomicU64::new(0);
     let tick = |cells: u64| {
         let cells_done = done.fetch_add(cells, Ordering::Relaxed) + cells;
-        progress(Progress { cells_done: cells_done.min(cost.cells), cells_total: cost.cells });
+        progress(AlignmentProgress {
+            cells_done: cells_done.min(cost.cells),
+            cells_total: cost.cells,
+        });
     };
     let a = axes.len();
     let c = kinds.len() * a;
@@ -503,7 +506,7 @@ pub fn align_demonstrations_with_progress(
             })
             .collect::<Vec<Result<_>>>(),
     )?;
-    progress(Progress { cells_done: cost.cells, cells_total: cost.cells });
+    progress(AlignmentProgress { cells_done: cost.cells, cells_total: cost.cells });
     let mut aligned = Aligned {
         demonstrations: Vec::with_capacity(demos.len()),
         paths: Vec::with_capacity(demos.len()),

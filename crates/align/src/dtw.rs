@@ -6,18 +6,18 @@ use crate::kernel::{Band, INF, rows_dispatch};
 use crate::pipeline::{CHUNK, rows_threads};
 use crate::series::{Normalization, check_series, prepare, weight_scales};
 
-/// Default of [`Limits::max_cells`]: 2·10¹⁰ DTW cells, about a minute of one core's
+/// Default of [`ResourceLimits::max_cells`]: 2·10¹⁰ DTW cells, about a minute of one core's
 /// work (see `docs/methods.md`, "Alignment resources").
 pub const DEFAULT_MAX_CELLS: u64 = 20_000_000_000;
 
-/// Default of [`Limits::max_path_bytes`]: 2 GiB of warping-path memory.
+/// Default of [`ResourceLimits::max_path_bytes`]: 2 GiB of warping-path memory.
 pub const DEFAULT_MAX_PATH_BYTES: u64 = 2 << 30;
 
 /// What a DTW computation or an alignment may use before it starts. The work is
 /// estimated first ([`Cost`]); above a limit the call returns [`Error::TooLarge`] without
 /// doing any of it. Raise a limit (or narrow the band) to go further.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Limits {
+pub struct ResourceLimits {
     /// DTW cells (band cells of every pair the call computes), the measure of time.
     pub max_cells: u64,
     /// Bytes of warping-path memory (one byte per band cell of every path computed; for an
@@ -25,15 +25,16 @@ pub struct Limits {
     pub max_path_bytes: u64,
 }
 
-impl Default for Limits {
+impl Default for ResourceLimits {
     fn default() -> Self {
         Self { max_cells: DEFAULT_MAX_CELLS, max_path_bytes: DEFAULT_MAX_PATH_BYTES }
     }
 }
 
-impl Limits {
+impl ResourceLimits {
     /// No limit at all.
-    pub const UNLIMITED: Limits = Limits { max_cells: u64::MAX, max_path_bytes: u64::MAX };
+    pub const UNLIMITED: ResourceLimits =
+        ResourceLimits { max_cells: u64::MAX, max_path_bytes: u64::MAX };
 
     /// Checks an estimate against the limits.
     pub fn check(&self, cost: &Cost) -> Result<()> {
@@ -95,8 +96,8 @@ pub struct DtwOptions {
     /// certain to exceed this bound (on the reported distance, not the cost). Ignored by
     /// [`dtw`], which always completes.
     pub upper_bound: Option<f64>,
-    /// What the computation may use; checked before it starts (default [`Limits`]).
-    pub limits: Limits,
+    /// What the computation may use; checked before it starts (default [`ResourceLimits`]).
+    pub limits: ResourceLimits,
 }
 
 /// The result of [`dtw`].

@@ -96,7 +96,7 @@ pub enum Error {
         /// Length of `b`.
         m: usize,
     },
-    /// The estimated work is above a limit of [`crate::Limits`]; nothing was computed.
+    /// The estimated work is above a limit of [`crate::ResourceLimits`]; nothing was computed.
     #[error(
         "this needs {needed} {what}, above the limit of {limit} (`limits.{limit_name}`): \
          narrow the Sakoe-Chiba band, shorten or downsample the series, or raise the limit"
@@ -108,7 +108,7 @@ pub enum Error {
         needed: u64,
         /// The limit.
         limit: u64,
-        /// The field of [`crate::Limits`] that holds it.
+        /// The field of [`crate::ResourceLimits`] that holds it.
         limit_name: &'static str,
     },
     /// A reference that is neither a position in the list of demonstrations nor a

@@ -44,12 +44,12 @@ mod pipeline;
 mod series;
 
 pub use demos::{
-    AlignChannels, AlignOptions, Aligned, Progress, Reference, align_demonstrations,
+    AlignChannels, AlignOptions, Aligned, AlignmentProgress, Reference, align_demonstrations,
     align_demonstrations_with_progress, estimate_alignment, warp_to_reference,
 };
 pub use dtw::{
-    Alignment, Cost, DEFAULT_MAX_CELLS, DEFAULT_MAX_PATH_BYTES, DtwOptions, Limits, band_cells,
-    dtw, dtw_distance, dtw_distance_parallel, dtw_parallel,
+    Alignment, Cost, DEFAULT_MAX_CELLS, DEFAULT_MAX_PATH_BYTES, DtwOptions, ResourceLimits,
+    band_cells, dtw, dtw_distance, dtw_distance_parallel, dtw_parallel,
 };
 pub use error::{Error, Result};
 pub use lb::lb_keogh;

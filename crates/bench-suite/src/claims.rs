@@ -27,7 +27,7 @@ pub const SIMILAR: f64 = 2.0;
 
 /// What a claim reads from a table cell.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-pub enum Quantity {
+pub enum ClaimQuantity {
     /// Eq. 16 on axis n (m²).
     En,
     /// Eq. 16 on axis p (m²).
@@ -40,18 +40,22 @@ pub enum Quantity {
     DesiredToDemo3,
 }
 
-impl Quantity {
+impl ClaimQuantity {
     /// Every quantity.
-    pub const ALL: [Quantity; 4] =
-        [Quantity::En, Quantity::Ep, Quantity::EnToDemo3, Quantity::DesiredToDemo3];
+    pub const ALL: [ClaimQuantity; 4] = [
+        ClaimQuantity::En,
+        ClaimQuantity::Ep,
+        ClaimQuantity::EnToDemo3,
+        ClaimQuantity::DesiredToDemo3,
+    ];
 
     /// Its name in the evidence of a verdict.
     pub fn name(self) -> &'static str {
         match self {
-            Quantity::En => "E_n",
-            Quantity::Ep => "E_p",
-            Quantity::EnToDemo3 => "E_n to x_n^(3)",
-            Quantity::DesiredToDemo3 => "E of x_n desired to x_n^(3)",
+            ClaimQuantity::En => "E_n",
+            ClaimQuantity::Ep => "E_p",
+            ClaimQuantity::EnToDemo3 => "E_n to x_n^(3)",
+            ClaimQuantity::DesiredToDemo3 => "E of x_n desired to x_n^(3)",
         }
     }
 }
@@ -59,19 +63,19 @@ impl Quantity {
 /// A table the claims can be judged on.
 pub trait ClaimTable {
     /// The value of `quantity` for `method` in `case`, if the table has it.
-    fn value(&self, case: &str, method: &str, quantity: Quantity) -> Option<f64>;
+    fn value(&self, case: &str, method: &str, quantity: ClaimQuantity) -> Option<f64>;
 }
 
 /// A table given as `lookup(case, method) -> (E_n, E_p)`, without trajectories.
 pub struct ErrorTable<F: Fn(&str, &str) -> Option<(f64, f64)>>(pub F);
 
 impl<F: Fn(&str, &str) -> Option<(f64, f64)>> ClaimTable for ErrorTable<F> {
-    fn value(&self, case: &str, method: &str, quantity: Quantity) -> Option<f64> {
+    fn value(&self, case: &str, method: &str, quantity: ClaimQuantity) -> Option<f64> {
         let (e_n, e_p) = (self.0)(case, method)?;
         match quantity {
-            Quantity::En => Some(e_n),
-            Quantity::Ep => Some(e_p),
-            Quantity::EnToDemo3 | Quantity::DesiredToDemo3 => None,
+            ClaimQuantity::En => Some(e_n),
+            ClaimQuantity::Ep => Some(e_p),
+            ClaimQuantity::EnToDemo3 | ClaimQuantity::DesiredToDemo3 => None,
         }
     }
 }
@@ -244,7 +248,7 @@ struct Reader<'a, T: ClaimTable + ?Sized> {
 }
 
 impl<T: ClaimTable + ?Sized> Reader<'_, T> {
-    fn get(&mut self, case: &str, method: &str, q: Quantity) -> f64 {
+    fn get(&mut self, case: &str, method: &str, q: ClaimQuantity) -> f64 {
         match self.table.value(case, method, q) {
             Some(value) => {
                 self.evidence.push(Evidence {
@@ -263,12 +267,15 @@ impl<T: ClaimTable + ?Sized> Reader<'_, T> {
     }
 
     /// Every method's value, read in the paper's column order.
-    fn all(&mut self, case: &str, q: Quantity) -> Vec<(&'static str, f64)> {
+    fn all(&mut self, case: &str, q: ClaimQuantity) -> Vec<(&'static str, f64)> {
         PAPER_METHODS.iter().map(|m| (*m, self.get(case, m, q))).collect()
     }
 
     fn overall(&mut self, case: &str, method: &str) -> f64 {
-        overall(self.get(case, method, Quantity::En), self.get(case, method, Quantity::Ep))
+        overall(
+            self.get(case, method, ClaimQuantity::En),
+            self.get(case, method, ClaimQuantity::Ep),
+        )
     }
 }
 
@@ -289,7 +296,7 @@ fn highest(values: &[(&str, f64)], who: &str) -> bool {
 }
 
 fn verdict<T: ClaimTable + ?Sized>(id: &str, r: &mut Reader<'_, T>) -> bool {
-    use Quantity::{DesiredToDemo3, En, EnToDemo3, Ep};
+    use ClaimQuantity::{DesiredToDemo3, En, EnToDemo3, Ep};
     let each = |r: &mut Reader<'_, T>, f: &dyn Fn(&mut Reader<'_, T>, &str) -> bool| {
         // Every method is read before the verdict, so the evidence is complete.
         let v: Vec<bool> = PAPER_METHODS.iter().map(|m| f(r, m)).collect();

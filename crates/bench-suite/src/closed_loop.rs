@@ -4,7 +4,7 @@
 //! and row: Eq. 16, the RMS and peak feedback force per axis and the feedforward's share
 //! of the total force, with ideal sensors and with the noisy runs of Table 1's seeds.
 
-use plant::{ExecOptions, FeedbackReference, ForceProfile, PdGains, Plant};
+use plant::{ActuatorForces, ExecOptions, FeedbackReference, PdGains, Plant};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -170,18 +170,20 @@ pub fn closed_loop_table(
         .collect();
     let references: Vec<FeedbackReference> =
         set.desired.iter().map(|d| plant.feedback_reference(d)).collect::<Result<_, _>>()?;
-    let feedforward = |c: usize, row: ClosedLoopRow| -> Result<(ForceProfile, Option<[f64; 2]>)> {
+    let feedforward = |c: usize,
+                       row: ClosedLoopRow|
+     -> Result<(ActuatorForces, Option<[f64; 2]>)> {
         let len = set.desired[c].len();
         match row {
             ClosedLoopRow::PdOnly => {
-                Ok((ForceProfile::new(dt, [vec![0.0; len], vec![0.0; len]])?, None))
+                Ok((ActuatorForces::new(dt, [vec![0.0; len], vec![0.0; len]])?, None))
             }
             ClosedLoopRow::WithPd(r) => {
                 let cell = set.cells[c].iter().find(|cell| cell.row == r).ok_or_else(|| {
                     Error::Setup(format!("row {} is missing from the open-loop table", r.name()))
                 })?;
                 Ok((
-                    ForceProfile::new(dt, cell.profile.force.clone())?,
+                    ActuatorForces::new(dt, cell.profile.force.clone())?,
                     Some([cell.ideal.e_n, cell.ideal.e_p]),
                 ))
             }

@@ -39,7 +39,7 @@ use plant::PlantConfig;
 use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::cases::CASES;
-use crate::claims::{CLAIMS, Quantity};
+use crate::claims::{CLAIMS, ClaimQuantity};
 use crate::error::{Error, Result};
 use crate::map::{
     ClaimsMap, MapConfig, NearestCell, PaperNearest, SearchConfig, SearchPoint, SetOutcome,
@@ -255,7 +255,7 @@ pub(crate) fn known_name<'de, D: Deserializer<'de>>(
         .map(|c| c.name)
         .chain(ROWS.iter().map(|r| r.name()))
         .chain(CLAIMS.iter().map(|c| c.id))
-        .chain(Quantity::ALL.iter().map(|q| q.name()))
+        .chain(ClaimQuantity::ALL.iter().map(|q| q.name()))
         .find(|n| *n == s)
         .ok_or_else(|| serde::de::Error::custom(format!("unknown name `{s}`")))
 }

@@ -7,7 +7,7 @@ use serde::Serialize;
 
 use crate::cases::CASES;
 use crate::claims::{
-    CLAIMS, ClaimResult, ClaimTable, ErrorTable, Evidence, Quantity, evaluate_claims,
+    CLAIMS, ClaimQuantity, ClaimResult, ClaimTable, ErrorTable, Evidence, evaluate_claims,
 };
 use crate::diagnostics::Diagnostics;
 use crate::paper::{PAPER_TABLE1, PaperEntry, paper_value};
@@ -338,7 +338,7 @@ impl<'a> SetTable<'a> {
 }
 
 impl ClaimTable for SetTable<'_> {
-    fn value(&self, case: &str, method: &str, quantity: Quantity) -> Option<f64> {
+    fn value(&self, case: &str, method: &str, quantity: ClaimQuantity) -> Option<f64> {
         let mut row = *ROWS.iter().find(|r| r.is_paper_method() && r.name() == method)?;
         if let Some(s) = self.substitute.filter(|s| s.sensitivity_of() == Some(row)) {
             row = s;
@@ -346,13 +346,13 @@ impl ClaimTable for SetTable<'_> {
         let c = self.case_index(case)?;
         let cell = self.set.cells[c].iter().find(|cell| cell.row == row)?;
         match quantity {
-            Quantity::En => Some(cell.ideal.e_n),
-            Quantity::Ep => Some(cell.ideal.e_p),
-            Quantity::EnToDemo3 => {
+            ClaimQuantity::En => Some(cell.ideal.e_n),
+            ClaimQuantity::Ep => Some(cell.ideal.e_p),
+            ClaimQuantity::EnToDemo3 => {
                 let tc0 = self.case_index("TC0")?;
                 tracking_error(self.set.desired[tc0].position(0), &cell.ideal_positions[0]).ok()
             }
-            Quantity::DesiredToDemo3 => {
+            ClaimQuantity::DesiredToDemo3 => {
                 let tc0 = self.case_index("TC0")?;
                 tracking_error(self.set.desired[tc0].position(0), self.set.desired[c].position(0))
                     .ok()

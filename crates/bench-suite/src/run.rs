@@ -537,9 +537,9 @@ pub(crate) fn run_prepared(
         .collect();
     let dt = plant.params().device.dt;
     // One plant-side profile per job, shared by its ideal and noisy runs.
-    let applied: Vec<plant::ForceProfile> = profiles
+    let applied: Vec<plant::ActuatorForces> = profiles
         .iter()
-        .map(|pr| plant::ForceProfile::new(dt, pr.force.clone()))
+        .map(|pr| plant::ActuatorForces::new(dt, pr.force.clone()))
         .collect::<std::result::Result<_, _>>()?;
     let exec_jobs: Vec<(usize, Exec)> =
         (0..jobs.len()).flat_map(|j| runs.iter().map(move |r| (j, *r))).collect();
@@ -567,7 +567,7 @@ pub(crate) fn run_prepared(
                         let own = &profiles[j].force[axis];
                         oracle[axis][..until].iter().chain(&own[until..]).copied().collect()
                     });
-                    let p = plant::ForceProfile::new(dt, spliced.clone())?;
+                    let p = plant::ActuatorForces::new(dt, spliced.clone())?;
                     (plant.execute(&p, &ideal)?, Some(spliced))
                 }
             };

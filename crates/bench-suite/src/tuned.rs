@@ -8,7 +8,7 @@
 
 use generalize::{Eq12Weights, MethodParams, TuneGrid, TuneReport};
 use motion::{Demonstration, Trajectory};
-use plant::{ExecOptions, ForceProfile, Plant};
+use plant::{ActuatorForces, ExecOptions, Plant};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -149,7 +149,7 @@ pub(crate) fn tune_and_execute(
     let runs: Vec<Option<u32>> = std::iter::once(None).chain((0..noisy_runs).map(Some)).collect();
     let jobs: Vec<(usize, usize)> =
         (0..desired.len()).flat_map(|c| (0..rows.len()).map(move |r| (c, r))).collect();
-    let profiles: Vec<ForceProfile> = jobs
+    let profiles: Vec<ActuatorForces> = jobs
         .par_iter()
         .map(|&(c, r)| {
             let weights =
@@ -157,7 +157,7 @@ pub(crate) fn tune_and_execute(
             let fp = generalize::force_profile_eq12(&rows[r].1, &desired[c], weights)?;
             let mut f = fp.force.into_iter();
             let f = [f.next().unwrap_or_default(), f.next().unwrap_or_default()];
-            Ok(ForceProfile::new(dt, f)?)
+            Ok(ActuatorForces::new(dt, f)?)
         })
         .collect::<Result<_>>()?;
     let exec: Vec<(usize, Option<u32>)> =

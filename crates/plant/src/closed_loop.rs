@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::device::DeviceParams;
 use crate::error::{Error, Result, invalid, positive};
-use crate::plant::{ExecOptions, ForceProfile, Measured, Plant, Recording};
+use crate::plant::{ActuatorForces, ExecOptions, Measured, Plant, Recording};
 use crate::{AXIS_N, AXIS_P};
 
 /// Closed-loop bandwidth of the standard gains (Hz): a tenth of the encoder velocity
@@ -186,12 +186,12 @@ impl Plant {
     /// bit.
     pub fn execute_closed_loop(
         &self,
-        feedforward: &ForceProfile,
+        feedforward: &ActuatorForces,
         reference: &FeedbackReference,
         gains: &PdGains,
         opts: &ExecOptions,
     ) -> Result<ClosedLoopRecording> {
-        let profile = ForceProfile::new(feedforward.dt, feedforward.f.clone())?;
+        let profile = ActuatorForces::new(feedforward.dt, feedforward.f.clone())?;
         self.check_exec(&profile, opts)?;
         gains.check()?;
         let reference = FeedbackReference::new(reference.x.clone(), reference.v.clone())?;

@@ -64,7 +64,7 @@ pub struct LoopPoint {
 
 /// What the plant found about its sampled loop at construction.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Diagnostics {
+pub struct LoopDiagnostics {
     /// Per axis (`[n, p]`), the loop at depths 0, 0.5 mm, …, 25 mm.
     pub points: [Vec<LoopPoint>; 2],
     /// Human-readable notes, e.g. where λ > 1.
@@ -120,7 +120,7 @@ pub(crate) fn check_stability(
     medium: &Plasticine,
     sensors: &SensorParams,
     substeps: u32,
-) -> Result<Diagnostics> {
+) -> Result<LoopDiagnostics> {
     let h = dev.dt / f64::from(substeps.max(1));
     let alpha = lowpass_gain(sensors.force_cutoff, h);
     let mut points: [Vec<LoopPoint>; 2] = [Vec::new(), Vec::new()];
@@ -168,7 +168,7 @@ pub(crate) fn check_stability(
             ));
         }
     }
-    Ok(Diagnostics { points, notes })
+    Ok(LoopDiagnostics { points, notes })
 }
 
 #[cfg(test)]

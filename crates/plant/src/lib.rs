@@ -48,7 +48,9 @@ pub use closed_loop::{
 };
 pub use config::{PRESETS, PlantConfig};
 pub use demonstrator::{DemoSpec, DemonstratorParams, demo_seed, standard_demonstrations};
-pub use device::{DeviceParams, Diagnostics, LoopPoint, STABILITY_DEPTH_STEP, STABILITY_MAX_DEPTH};
+pub use device::{
+    DeviceParams, LoopDiagnostics, LoopPoint, STABILITY_DEPTH_STEP, STABILITY_MAX_DEPTH,
+};
 pub use error::{Error, Result};
 pub use fixtures::fixture_files;
 pub use medium::{
@@ -56,7 +58,7 @@ pub use medium::{
     RATE_EXPONENT_MAX, RATE_EXPONENT_MIN, RateLaw,
 };
 pub use plant::{
-    Channels, ExecOptions, ForceProfile, Plant, PlantParams, Recording, TruthChannels,
+    ActuatorForces, Channels, ExecOptions, Plant, PlantParams, Recording, TruthChannels,
 };
 pub use sensors::SensorParams;
 pub use streams::{

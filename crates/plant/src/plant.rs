@@ -8,7 +8,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::demonstrator::{DemoSpec, Demonstrator, DemonstratorParams};
-use crate::device::{DeviceParams, Diagnostics, check_stability};
+use crate::device::{DeviceParams, LoopDiagnostics, check_stability};
 use crate::error::{Error, Result};
 use crate::medium::{Medium, Plasticine, PlasticineParams};
 use crate::sensors::{Encoder, Jr3Axis, SensorParams};
@@ -30,14 +30,14 @@ pub struct PlantParams {
 
 /// An actor force profile sampled at `dt`: `f[axis][k]` (N), applied with a zero-order hold.
 #[derive(Clone, Debug, PartialEq)]
-pub struct ForceProfile {
+pub struct ActuatorForces {
     /// Sample time (s).
     pub dt: f64,
     /// Forces per axis ([`AXIS_N`], [`AXIS_P`]), equal lengths.
     pub f: [Vec<f64>; 2],
 }
 
-impl ForceProfile {
+impl ActuatorForces {
     /// A checked profile: `dt > 0`, both axes the same non-zero length, finite values.
     pub fn new(dt: f64, f: [Vec<f64>; 2]) -> Result<Self> {
         crate::error::positive("dt", dt)?;
@@ -181,7 +181,7 @@ impl Recording {
 pub struct Plant {
     params: PlantParams,
     medium: Plasticine,
-    diagnostics: Diagnostics,
+    diagnostics: LoopDiagnostics,
 }
 
 /// What the encoders read at one step: x̃ and ṽ per axis (the true state with ideal
@@ -234,7 +234,7 @@ impl Plant {
     }
 
     /// What the stability check found (spectral radius and λ per depth).
-    pub fn diagnostics(&self) -> &Diagnostics {
+    pub fn diagnostics(&self) -> &LoopDiagnostics {
         &self.diagnostics
     }
 
@@ -360,8 +360,8 @@ impl Plant {
 
     /// Applies `forces` open loop from rest at the surface (x = 0, v = 0), one row per
     /// force sample (docs/plant.md#the-model, Device).
-    pub fn execute(&self, forces: &ForceProfile, opts: &ExecOptions) -> Result<Recording> {
-        let profile = ForceProfile::new(forces.dt, forces.f.clone())?;
+    pub fn execute(&self, forces: &ActuatorForces, opts: &ExecOptions) -> Result<Recording> {
+        let profile = ActuatorForces::new(forces.dt, forces.f.clone())?;
         self.check_exec(&profile, opts)?;
         let f = &profile.f;
         Ok(self.run(
@@ -375,7 +375,7 @@ impl Plant {
 
     /// Checks the options shared by open- and closed-loop execution: the profile's step,
     /// at least one substep, and the loop's stability at that substep.
-    pub(crate) fn check_exec(&self, profile: &ForceProfile, opts: &ExecOptions) -> Result<()> {
+    pub(crate) fn check_exec(&self, profile: &ActuatorForces, opts: &ExecOptions) -> Result<()> {
         self.check_dt(profile.dt, "force profile")?;
         if opts.substeps == 0 {
             return Err(Error::InvalidParameter {
@@ -428,7 +428,7 @@ impl Plant {
     /// `x_d[0] ≠ 0` (a desired trajectory made from measured positions starts a micrometre
     /// or so off zero; the specification's formula taken literally would carry that offset to the
     /// end). When `x_d[0] = 0` this is the specification's formula exactly.
-    pub fn oracle_discrete(&self, desired: &motion::Trajectory) -> Result<ForceProfile> {
+    pub fn oracle_discrete(&self, desired: &motion::Trajectory) -> Result<ActuatorForces> {
         let ax = self.desired_axes(desired)?;
         let dev = &self.params.device;
         let dt = dev.dt;
@@ -450,12 +450,12 @@ impl Plant {
                 f[i].push(dev.mass * acc + dev.damping * v[i] + dev.stiffness * x[i] + fe[i]);
             }
         }
-        ForceProfile::new(dt, f)
+        ActuatorForces::new(dt, f)
     }
 
     /// The continuous inverse dynamics `f* = M·a_d + D·v_d + K·x_d + f_env(x_d, v_d)` along
     /// `desired` (its positions, velocities and accelerations): the reference of force RMSE.
-    pub fn oracle_continuous(&self, desired: &motion::Trajectory) -> Result<ForceProfile> {
+    pub fn oracle_continuous(&self, desired: &motion::Trajectory) -> Result<ActuatorForces> {
         let ax = self.desired_axes(desired)?;
         let dev = &self.params.device;
         let mut f = [Vec::with_capacity(desired.len()), Vec::with_capacity(desired.len())];
@@ -468,6 +468,6 @@ impl Plant {
                 f[i].push(dev.mass * a[i] + dev.damping * v[i] + dev.stiffness * x[i] + fe[i]);
             }
         }
-        ForceProfile::new(dev.dt, f)
+        ActuatorForces::new(dev.dt, f)
     }
 }

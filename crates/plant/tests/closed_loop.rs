@@ -2,7 +2,7 @@
 //! (docs/plant.md#closed-loop-execution).
 
 use forcegen_plant::{
-    AXIS_N, AXIS_P, ExecOptions, FeedbackReference, ForceProfile, PdGains, Plant, PlantParams,
+    AXIS_N, AXIS_P, ActuatorForces, ExecOptions, FeedbackReference, PdGains, Plant, PlantParams,
     Recording,
 };
 use motion::{SavitzkyGolay, Trajectory};
@@ -54,7 +54,7 @@ fn zero_gains_are_open_loop_bit_for_bit() {
     let oracle = p.oracle_discrete(&desired).unwrap();
     // A profile that does not track, so that a non-zero gain would act.
     let ff =
-        ForceProfile::new(1e-3, oracle.f.clone().map(|f| f.iter().map(|v| 1.03 * v).collect()))
+        ActuatorForces::new(1e-3, oracle.f.clone().map(|f| f.iter().map(|v| 1.03 * v).collect()))
             .unwrap();
     let reference = p.feedback_reference(&desired).unwrap();
     for opts in [ideal(), ExecOptions::default(), ExecOptions { seed: 30003, ..Default::default() }]
@@ -93,7 +93,7 @@ fn pd_alone_tracks_worse_than_oracle_with_pd() {
     let desired = test_case_1();
     let oracle = p.oracle_discrete(&desired).unwrap();
     let zero =
-        ForceProfile::new(1e-3, [vec![0.0; desired.len()], vec![0.0; desired.len()]]).unwrap();
+        ActuatorForces::new(1e-3, [vec![0.0; desired.len()], vec![0.0; desired.len()]]).unwrap();
     let reference = p.feedback_reference(&desired).unwrap();
     let g = standard(&p);
     for opts in [ideal(), ExecOptions::default()] {
@@ -130,7 +130,7 @@ fn the_total_force_saturates_as_the_plant_does() {
     let p = plant();
     let desired = test_case_1();
     let zero =
-        ForceProfile::new(1e-3, [vec![0.0; desired.len()], vec![0.0; desired.len()]]).unwrap();
+        ActuatorForces::new(1e-3, [vec![0.0; desired.len()], vec![0.0; desired.len()]]).unwrap();
     // A reference 50 mm away from the start: K_p · 0.05 m is far above the limit.
     let n = desired.len();
     let reference =
@@ -149,10 +149,11 @@ fn mismatched_or_bad_inputs_are_errors() {
     let p = plant();
     let desired = test_case_1();
     let reference = p.feedback_reference(&desired).unwrap();
-    let short = ForceProfile::new(1e-3, [vec![0.0; 10], vec![0.0; 10]]).unwrap();
+    let short = ActuatorForces::new(1e-3, [vec![0.0; 10], vec![0.0; 10]]).unwrap();
     let e = p.execute_closed_loop(&short, &reference, &standard(&p), &ideal()).unwrap_err();
     assert!(e.to_string().contains("feedback reference"), "{e}");
-    let ff = ForceProfile::new(1e-3, [vec![0.0; desired.len()], vec![0.0; desired.len()]]).unwrap();
+    let ff =
+        ActuatorForces::new(1e-3, [vec![0.0; desired.len()], vec![0.0; desired.len()]]).unwrap();
     let bad = PdGains { kp: [f64::INFINITY, 0.0], kd: [0.0; 2] };
     let e = p.execute_closed_loop(&ff, &reference, &bad, &ideal()).unwrap_err();
     assert!(e.to_string().contains("kp_n"), "{e}");

@@ -1,7 +1,7 @@
 //! Integration tests of the plant against its specification, docs/plant.md.
 
 use forcegen_plant::{
-    AXIS_N, AXIS_P, DeviceParams, Error, ExecOptions, ForceProfile, Medium, Plant, PlantParams,
+    AXIS_N, AXIS_P, ActuatorForces, DeviceParams, Error, ExecOptions, Medium, Plant, PlantParams,
     Recording, acceptance, demo_seed, standard_demonstrations,
 };
 use motion::{SavitzkyGolay, Trajectory};
@@ -96,7 +96,7 @@ fn continuous_oracle_is_close_to_the_discrete_one_on_a_smooth_plan() {
 }
 
 /// The continuous plant, integrated by RK4 with `n` substeps per sample, force held.
-fn rk4(p: &Plant, f: &ForceProfile, n: usize) -> [Vec<f64>; 2] {
+fn rk4(p: &Plant, f: &ActuatorForces, n: usize) -> [Vec<f64>; 2] {
     let dev = &p.params().device;
     let h = dev.dt / n as f64;
     let m = p.medium();
@@ -224,14 +224,14 @@ fn unstable_parameters_are_an_error_naming_them() {
 fn bad_inputs_are_typed_errors() {
     let p = plant();
     assert!(matches!(
-        ForceProfile::new(1e-3, [vec![0.0, 1.0], vec![0.0]]),
+        ActuatorForces::new(1e-3, [vec![0.0, 1.0], vec![0.0]]),
         Err(Error::LengthMismatch { .. })
     ));
-    let e = ForceProfile::new(1e-3, [vec![0.0, f64::NAN], vec![0.0; 2]]).unwrap_err();
+    let e = ActuatorForces::new(1e-3, [vec![0.0, f64::NAN], vec![0.0; 2]]).unwrap_err();
     assert!(e.to_string().contains("f_n") && e.to_string().contains("sample 1"), "{e}");
-    let f = ForceProfile::new(2e-3, [vec![0.0; 10], vec![0.0; 10]]).unwrap();
+    let f = ActuatorForces::new(2e-3, [vec![0.0; 10], vec![0.0; 10]]).unwrap();
     assert!(p.execute(&f, &ExecOptions::default()).unwrap_err().to_string().contains("resample"));
-    let f = ForceProfile::new(1e-3, [vec![0.0; 10], vec![0.0; 10]]).unwrap();
+    let f = ActuatorForces::new(1e-3, [vec![0.0; 10], vec![0.0; 10]]).unwrap();
     let opts = ExecOptions { substeps: 0, ..Default::default() };
     assert!(p.execute(&f, &opts).unwrap_err().to_string().contains("substeps"));
 }

@@ -83,7 +83,7 @@ pub fn run(args: Args) -> CmdResult {
     opts.dtw.normalization = args.normalize;
     opts.dtw.limits = args.limits.limits();
     let bar = super::progress_bar("aligning");
-    let report_progress = |p: align::Progress| {
+    let report_progress = |p: align::AlignmentProgress| {
         if let Some(bar) = &bar {
             bar.set_length(p.cells_total);
             bar.set_position(p.cells_done);

@@ -261,8 +261,8 @@ pub struct LimitArgs {
 
 impl LimitArgs {
     /// The library's limits.
-    pub fn limits(&self) -> ::align::Limits {
-        ::align::Limits {
+    pub fn limits(&self) -> ::align::ResourceLimits {
+        ::align::ResourceLimits {
             max_cells: self.max_cells,
             max_path_bytes: self.max_path_mib.saturating_mul(1 << 20),
         }

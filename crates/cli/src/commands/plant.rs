@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use clap::{Subcommand, ValueEnum};
-use plant::{AXIS_N, AXIS_P, ExecOptions, ForceProfile, Medium, PdGains, Plant, PlantParams};
+use plant::{AXIS_N, AXIS_P, ActuatorForces, ExecOptions, Medium, PdGains, Plant, PlantParams};
 
 use super::{CmdResult, emit_table, refuse_overwriting_inputs};
 
@@ -223,7 +223,7 @@ fn gains(
 fn read_forces(
     path: &Path,
     dt: f64,
-) -> Result<ForceProfile, Box<dyn std::error::Error + Send + Sync>> {
+) -> Result<ActuatorForces, Box<dyn std::error::Error + Send + Sync>> {
     let table = motion::Table::read(path, true)?;
     let t = table.column("t")?;
     if t.len() >= 2 {
@@ -238,5 +238,5 @@ fn read_forces(
         }
     }
     let f = [table.column("f_n")?.to_vec(), table.column("f_p")?.to_vec()];
-    Ok(ForceProfile::new(dt, f).map_err(|e| format!("{}: {e}", path.display()))?)
+    Ok(ActuatorForces::new(dt, f).map_err(|e| format!("{}: {e}", path.display()))?)
 }
