@@ -156,6 +156,37 @@ pub fn estimate_alignment(lengths: &[usize], reference: &Reference, band: Option
     }
 }
 
+/// What an alignment's common timeline is: one of the demonstrations, or the DBA
+/// average of them ([`Aligned::reference`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AlignedReference {
+    /// Demonstration `k` (0-based) of the list, unchanged by the alignment
+    /// ([`Reference::Index`] or the medoid).
+    Demonstration(usize),
+    /// The DBA average ([`Reference::Dba`]), kept in [`Aligned::average`].
+    DbaAverage,
+}
+
+impl AlignedReference {
+    /// The demonstration's 0-based index, or `None` for the DBA average.
+    pub fn index(self) -> Option<usize> {
+        match self {
+            Self::Demonstration(k) => Some(k),
+            Self::DbaAverage => None,
+        }
+    }
+}
+
+impl std::fmt::Display for AlignedReference {
+    /// `demonstration k` (0-based) or `the DBA average`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Demonstration(k) => write!(f, "demonstration {k} (0-based)"),
+            Self::DbaAverage => f.write_str("the DBA average"),
+        }
+    }
+}
+
 /// Options of [`align_demonstrations`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct AlignOptions {
@@ -185,8 +216,8 @@ pub struct Aligned {
     pub paths: Vec<Vec<(usize, usize)>>,
     /// Per demonstration, its DTW distance to the reference (0 for the reference).
     pub distances: Vec<f64>,
-    /// The reference's 0-based index, or `usize::MAX` for a DBA average.
-    pub reference: usize,
+    /// What the demonstrations were aligned onto: one of them, or the DBA average.
+    pub reference: AlignedReference,
     /// The common time stamps (s), N of them.
     pub reference_timeline: Vec<f64>,
     /// The DBA average itself (every channel), for [`Reference::Dba`]; `None` otherwise.
@@ -404,7 +435,7 @@ pub fn align_demonstrations_with_progress(
     let width = 4 * a;
 
     let medoid = || medoid_of(&feats, c, band, &tick);
-    let (ref_index, ref_full, ref_t) = match reference {
+    let (onto, ref_full, ref_t) = match reference {
         Reference::Index(k) => {
             if k >= demos.len() {
                 return Err(Error::InvalidParameter {
@@ -416,11 +447,11 @@ pub fn align_demonstrations_with_progress(
                     ),
                 });
             }
-            (k, full[k].clone(), demos[k].t().to_vec())
+            (AlignedReference::Demonstration(k), full[k].clone(), demos[k].t().to_vec())
         }
         Reference::Medoid => {
             let k = medoid()?;
-            (k, full[k].clone(), demos[k].t().to_vec())
+            (AlignedReference::Demonstration(k), full[k].clone(), demos[k].t().to_vec())
         }
         Reference::Dba { iterations } => {
             let k = medoid()?;
@@ -460,17 +491,16 @@ pub fn align_demonstrations_with_progress(
                 }
                 avg = sum;
             }
-            (usize::MAX, avg, demos[k].t().to_vec())
+            (AlignedReference::DbaAverage, avg, demos[k].t().to_vec())
         }
     };
     let n = ref_t.len();
-    let ref_feat = if ref_index == usize::MAX {
-        prep.apply(features(&ref_full, a, &kinds))
-    } else {
-        feats[ref_index].clone()
+    let ref_feat = match onto {
+        AlignedReference::DbaAverage => prep.apply(features(&ref_full, a, &kinds)),
+        AlignedReference::Demonstration(k) => feats[k].clone(),
     };
 
-    let average = if ref_index == usize::MAX {
+    let average = if onto == AlignedReference::DbaAverage {
         let col =
             |j: usize| -> Vec<f64> { ref_full.iter().skip(j).step_by(width).copied().collect() };
         let kind = |kd: usize| -> Vec<Vec<f64>> { (0..a).map(|i| col(kd * a + i)).collect() };
@@ -484,17 +514,15 @@ pub fn align_demonstrations_with_progress(
             .zip(&feats)
             .enumerate()
             .map(|(k, (fk, feat))| {
-                let (path, distance) = if k == ref_index {
+                let is_reference = onto == AlignedReference::Demonstration(k);
+                let (path, distance) = if is_reference {
                     ((0..n).map(|i| (i, i)).collect(), 0.0)
                 } else {
                     let al = dtw_prepared(&ref_feat, feat, c, band, &tick)?;
                     (al.path, al.distance)
                 };
-                let warped = if k == ref_index {
-                    fk.clone()
-                } else {
-                    warp_to_reference(fk, width, n, &path)?
-                };
+                let warped =
+                    if is_reference { fk.clone() } else { warp_to_reference(fk, width, n, &path)? };
                 let col = |j: usize| -> Vec<f64> {
                     warped.iter().skip(j).step_by(width).copied().collect()
                 };
@@ -511,7 +539,7 @@ pub fn align_demonstrations_with_progress(
         demonstrations: Vec::with_capacity(demos.len()),
         paths: Vec::with_capacity(demos.len()),
         distances: Vec::with_capacity(demos.len()),
-        reference: ref_index,
+        reference: onto,
         reference_timeline: ref_t,
         average,
     };

@@ -44,8 +44,9 @@ mod pipeline;
 mod series;
 
 pub use demos::{
-    AlignChannels, AlignOptions, Aligned, AlignmentProgress, Reference, align_demonstrations,
-    align_demonstrations_with_progress, estimate_alignment, warp_to_reference,
+    AlignChannels, AlignOptions, Aligned, AlignedReference, AlignmentProgress, Reference,
+    align_demonstrations, align_demonstrations_with_progress, estimate_alignment,
+    warp_to_reference,
 };
 pub use dtw::{
     Alignment, Cost, DEFAULT_MAX_CELLS, DEFAULT_MAX_PATH_BYTES, DtwOptions, ResourceLimits,

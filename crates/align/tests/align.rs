@@ -1,6 +1,8 @@
 //! Aligning demonstrations: shifted copies line up, the reference is kept, errors.
 
-use forcegen_align::{AlignOptions, Normalization, Reference, align_demonstrations};
+use forcegen_align::{
+    AlignOptions, AlignedReference, Normalization, Reference, align_demonstrations,
+};
 use motion::{Demonstration, SavitzkyGolay, Trajectory};
 
 const DT: f64 = 1e-3;
@@ -38,7 +40,7 @@ fn shifted_copies_deviation(reference: Reference, opts: &AlignOptions) -> f64 {
     let mut worst = 0.0f64;
     {
         let al = align_demonstrations(&demos, reference.clone(), opts).unwrap();
-        let r = al.reference;
+        let r = al.reference.index().expect("aligned onto a demonstration");
         assert!(r < 3);
         assert_eq!(al.demonstrations[r], demos[r], "the aligned reference is the reference");
         let n = demos[r].len();
@@ -101,9 +103,10 @@ fn the_medoid_is_the_middle_demonstration_and_dba_averages() {
     let mut opts = AlignOptions::default();
     opts.dtw.normalization = forcegen_align::Normalization::None;
     let al = align_demonstrations(&demos, Reference::Medoid, &opts).unwrap();
-    assert_eq!(al.reference, 2);
+    assert_eq!(al.reference, AlignedReference::Demonstration(2));
     let dba = align_demonstrations(&demos, Reference::Dba { iterations: 3 }, &opts).unwrap();
-    assert_eq!(dba.reference, usize::MAX);
+    assert_eq!(dba.reference, AlignedReference::DbaAverage);
+    assert_eq!(dba.reference.index(), None);
     assert_eq!(dba.reference_timeline, demos[2].t());
     // Same timing everywhere, so the barycenter is the pointwise mean: amplitude 2.
     // z-scored, the three are one series; timing is the same, so the barycenter is
@@ -163,7 +166,11 @@ fn pruned_medoid_equals_the_exhaustive_one() {
                 .collect();
             let want = (0..totals.len())
                 .fold(0, |best, i| if totals[i] < totals[best] { i } else { best });
-            assert_eq!(medoid, want, "set {s}, band {band:?}: totals {totals:?}");
+            assert_eq!(
+                medoid,
+                AlignedReference::Demonstration(want),
+                "set {s}, band {band:?}: totals {totals:?}"
+            );
         }
     }
 }
@@ -200,7 +207,7 @@ fn limits_refuse_large_alignments_and_progress_is_reported() {
         },
     )
     .unwrap();
-    assert_eq!(al.reference, 2);
+    assert_eq!(al.reference, AlignedReference::Demonstration(2));
     let p = last.lock().unwrap().unwrap();
     assert_eq!((p.cells_done, p.cells_total), (cost.cells, cost.cells));
     // A band shrinks the estimate to the band cells.

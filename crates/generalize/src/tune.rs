@@ -321,7 +321,9 @@ impl LeaveOneOut {
                         prepared.len()
                     )));
                 }
-                if full.reference != *r || full.demonstrations.get(*r) != prepared.get(*r) {
+                if full.reference != align::AlignedReference::Demonstration(*r)
+                    || full.demonstrations.get(*r) != prepared.get(*r)
+                {
                     return Err(wrong(format!(
                         "its reference is not demonstration {r} as these parameters \
                          prepare it"

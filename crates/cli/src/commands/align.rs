@@ -101,8 +101,8 @@ pub fn run(args: Args) -> CmdResult {
         .map_err(|e| format!("{}: {e}", args.out_dir.display()))?;
     let mut report = String::new();
     let reference_name = match aligned.reference {
-        usize::MAX => "DBA average".to_string(),
-        k => args.demos[k].display().to_string(),
+        align::AlignedReference::DbaAverage => "DBA average".to_string(),
+        align::AlignedReference::Demonstration(k) => args.demos[k].display().to_string(),
     };
     report.push_str(&format!(
         "reference: {reference_name} ({} samples)\n",
