@@ -5,10 +5,10 @@ use faer::linalg::solvers::SolveLstsq;
 use faer::{Col, Mat};
 use serde::{Deserialize, Serialize};
 
-use crate::Predict;
 use crate::data::Dataset;
 use crate::error::{Error, Result, bad_model, invalid};
 use crate::params::{Fit, param_guard};
+use crate::predict::Predict;
 use crate::standardize::Standardizer;
 
 /// A fitted affine model `f(x) = slopesᵀ x + intercept`, in the raw units of the training data.

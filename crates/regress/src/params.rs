@@ -1,9 +1,9 @@
 //! The shape every method shares: unchecked parameters → [`ParamGuard::check`] → checked
 //! parameters → [`Fit::fit`] on a [`Dataset`] → a model that implements [`Predict`].
 
-use crate::Predict;
 use crate::data::Dataset;
 use crate::error::Result;
+use crate::predict::Predict;
 
 /// Parameters that are checked before use. The unchecked type (`*Params`) has `Default` and
 /// builder setters; its checked counterpart (`*ValidParams`) has private fields and getters,

@@ -11,10 +11,11 @@ use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 
+use crate::FitOrder;
 use crate::activations::{ACT_LANES, Activations};
 use crate::data::{Dataset, check_query};
 use crate::error::{Error, Result, bad_model, invalid};
-use crate::{FitOrder, Prediction};
+use crate::predict::Prediction;
 
 /// A receptive field is updated by a sample only when its activation exceeds this (the LWPR
 /// library's constant, RFWR's too).

@@ -10,7 +10,7 @@ use crate::data::Dataset;
 use crate::error::{Error, Result, bad_model};
 use crate::incremental::{LocalModel, Population, Rules};
 use crate::params::Fit;
-use crate::{Predict, Prediction};
+use crate::predict::{Predict, Prediction};
 
 impl Fit for LwprValidParams {
     type Model = LwprModel;

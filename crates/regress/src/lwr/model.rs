@@ -7,8 +7,8 @@ use super::params::LwrValidParams;
 use super::{LWR_MAX_FIELDS, LWR_MAX_INPUTS, LWR_MIN_WEIGHT};
 use crate::data::check_vector;
 use crate::error::{Error, Result, bad_model};
+use crate::predict::{Predict, Prediction};
 use crate::standardize::Standardizer;
-use crate::{Predict, Prediction};
 
 /// A fitted LWR model (Eq. 6): the standardizer, the used receptive fields' centres
 /// (z-units) and local models `b_mᵀ[z − c_m, 1]`, and the receptive fields that were left out.

@@ -13,7 +13,7 @@ use crate::data::Dataset;
 use crate::error::{Error, Result, bad_model};
 use crate::incremental::{self, LocalModel, Population, Rules, W_UPDATE};
 use crate::params::Fit;
-use crate::{Predict, Prediction};
+use crate::predict::{Predict, Prediction};
 
 /// The first bytes of a stored RFWR model, before its format version.
 const FORMAT_TAG: [u8; 4] = *b"RFWR";
