@@ -428,7 +428,95 @@ impl<F: LocalModel> Population<F> {
             .map(|rf| rf.centre().iter().zip(&self.inv_norm).map(|(c, s)| c / s).collect())
             .collect()
     }
+
+    /// Diagonals of the fields' distance metrics in input units: `D_jj · s_j²` for the
+    /// reciprocal `s_j` of input j's `norm_in`.
+    pub(crate) fn metric_diagonals(&self) -> Vec<Vec<f64>> {
+        self.rfs
+            .iter()
+            .map(|rf| rf.metric_diagonal().zip(&self.inv_norm).map(|(d, s)| d * (s * s)).collect())
+            .collect()
+    }
 }
+
+/// What an incremental model (a struct with `params`, the checked parameters with
+/// `cutoff`, `epochs` and `order`; `dist_bound`; and `pop`, its [`Population`]) answers the
+/// same way whatever its fields learn, written once: its [`Fit`](crate::Fit) (an empty
+/// model trained for `epochs` in `order`), its [`Predict`](crate::Predict) (the
+/// population's activation-weighted mean, with the model's own documentation of
+/// `evaluate`), `params` and the population's counters, centres and metric diagonals.
+macro_rules! population_model {
+    ($model:ident, $params:ident, $method:literal, $(#[$evaluate:meta])* evaluate) => {
+        impl $crate::params::Fit for $params {
+            type Model = $model;
+
+            /// Trains an empty model for `epochs` passes over the rows in `order` (no
+            /// per-row weights).
+            fn fit(&self, data: &$crate::data::Dataset<'_>) -> $crate::error::Result<$model> {
+                if data.weights().is_some() {
+                    return Err($crate::error::Error::UnusedWeights { method: $method });
+                }
+                let mut model = $model::new(self, data.n_inputs())?;
+                model.train(data, self.epochs, self.order)?;
+                Ok(model)
+            }
+        }
+
+        impl $crate::predict::Predict for $model {
+            fn n_inputs(&self) -> usize {
+                self.pop.n_in
+            }
+
+            /// [`Predict::evaluate`](crate::Predict::evaluate)'s value. Unchecked: a
+            /// wrong length panics, a NaN gives NaN.
+            fn predict(&self, x: &[f64]) -> f64 {
+                $crate::predict::Predict::evaluate(self, x).value
+            }
+
+            $(#[$evaluate])*
+            fn evaluate(&self, x: &[f64]) -> $crate::predict::Prediction {
+                self.pop.evaluate(x, self.params.cutoff, self.dist_bound)
+            }
+        }
+
+        impl $model {
+            /// The parameters the model was built with.
+            pub fn params(&self) -> &$params {
+                &self.params
+            }
+
+            /// Number of receptive fields.
+            pub fn n_receptive_fields(&self) -> usize {
+                self.pop.rfs.len()
+            }
+
+            /// Number of samples the model has been updated with.
+            pub fn n_updates(&self) -> u64 {
+                self.pop.n_updates
+            }
+
+            /// Number of receptive fields removed by pruning.
+            pub fn n_pruned(&self) -> u64 {
+                self.pop.n_pruned
+            }
+
+            /// Centres of the receptive fields in input units (one vector of n_inputs per
+            /// receptive field).
+            pub fn centres(&self) -> Vec<Vec<f64>> {
+                self.pop.centres()
+            }
+
+            /// Diagonals of the receptive fields' distance metrics `D_k` in input units
+            /// (one vector of n_inputs per receptive field, each in 1 / input unit²):
+            /// `1/√D_jj` is receptive field k's width along input j, so a small entry
+            /// marks an input it has learned to ignore.
+            pub fn metric_diagonals(&self) -> Vec<Vec<f64>> {
+                self.pop.metric_diagonals()
+            }
+        }
+    };
+}
+pub(crate) use population_model;
 
 /// The squared distance at and beyond which the activation `exp(−q/2)` is at or below
 /// `cutoff` (with a relative margin, so that rounding cannot drop a field the cutoff keeps);

@@ -9,23 +9,19 @@ use crate::activations::{ACT_LANES, Activations};
 use crate::data::Dataset;
 use crate::error::{Error, Result, bad_model};
 use crate::incremental::{LocalModel, Population, Rules};
-use crate::params::Fit;
-use crate::predict::{Predict, Prediction};
 
-impl Fit for LwprValidParams {
-    type Model = LwprModel;
-
-    /// Trains an empty model for `epochs` passes over the rows in `order` (no per-row
-    /// weights).
-    fn fit(&self, data: &Dataset<'_>) -> Result<LwprModel> {
-        if data.weights().is_some() {
-            return Err(Error::UnusedWeights { method: "LWPR" });
-        }
-        let mut model = LwprModel::new(self, data.n_inputs())?;
-        model.train(data, self.epochs, self.order)?;
-        Ok(model)
-    }
-}
+crate::incremental::population_model!(
+    LwprModel,
+    LwprValidParams,
+    "LWPR",
+    /// The activation-weighted mean of the active receptive fields' local models (2005
+    /// paper, Eq. 2.1). A receptive field is active at `x` when it is trusted (it has seen
+    /// more than 2n samples for n inputs) and its activation exceeds
+    /// [`LwprParams::cutoff`](crate::LwprParams::cutoff) (default 0.001). With none active
+    /// the query is not supported and the value is 0. Unchecked like
+    /// [`Predict::predict`](crate::Predict::predict); never allocates.
+    evaluate
+);
 
 /// A trained (or training) LWPR model with one output; the algorithm, its defaults and a
 /// tuning recipe are in `docs/methods.md` (LWPR).
@@ -124,7 +120,7 @@ impl LwprModel {
     /// `σ²_k = (Σ w e²_cv / (Σ w − Σ w² sᵀPs))_k (1 + w_k s_kᵀ P_k s_k)` for each active
     /// receptive field (see [`LwprParams::cutoff`](crate::LwprParams::cutoff)),
     /// `conf = √|Σ w_k σ²_k + Σ w_k y_k² − (Σ w_k) ŷ²| / Σ w_k`. None active: `(0, ∞)`.
-    /// Unchecked like [`Predict::predict`]; does not allocate.
+    /// Unchecked like [`Predict::predict`](crate::Predict::predict); does not allocate.
     pub fn predict_with_confidence(&self, x: &[f64]) -> (f64, f64) {
         let n = self.pop.n_in;
         let mut buf = [0.0; LWPR_MAX_INPUTS];
@@ -148,11 +144,6 @@ impl LwprModel {
         })
     }
 
-    /// The parameters the model was built with.
-    pub fn params(&self) -> &LwprValidParams {
-        &self.params
-    }
-
     /// Replaces the prediction cutoff ([`LwprParams::cutoff`](crate::LwprParams::cutoff), in [0, 1)). The cutoff acts
     /// on predictions only (updates use their own fixed activation threshold), so a
     /// trained model read with another cutoff is the model that training with that cutoff
@@ -166,61 +157,9 @@ impl LwprModel {
         Ok(())
     }
 
-    /// Number of receptive fields.
-    pub fn n_receptive_fields(&self) -> usize {
-        self.pop.rfs.len()
-    }
-
     /// Number of PLS projections of every receptive field, in order.
     pub fn n_projections(&self) -> Vec<usize> {
         self.pop.rfs.iter().map(|rf| rf.n_reg).collect()
-    }
-
-    /// Number of samples the model has been updated with.
-    pub fn n_updates(&self) -> u64 {
-        self.pop.n_updates
-    }
-
-    /// Number of receptive fields removed by pruning.
-    pub fn n_pruned(&self) -> u64 {
-        self.pop.n_pruned
-    }
-
-    /// Diagonals of the receptive fields' distance metrics `D_k` in input units (one vector
-    /// of n_inputs per receptive field, each in 1 / input unit²): `1/√D_jj` is receptive
-    /// field k's width along input j, so a small entry marks an input it has learned to ignore.
-    pub fn metric_diagonals(&self) -> Vec<Vec<f64>> {
-        let n = self.pop.n_in;
-        self.pop
-            .rfs
-            .iter()
-            .map(|rf| (0..n).map(|j| rf.d[j * n + j] * self.pop.inv_norm[j].powi(2)).collect())
-            .collect()
-    }
-
-    /// Centres of the receptive fields in input units (one vector of n_inputs per receptive field).
-    pub fn centres(&self) -> Vec<Vec<f64>> {
-        self.pop.centres()
-    }
-}
-
-impl Predict for LwprModel {
-    fn n_inputs(&self) -> usize {
-        self.pop.n_in
-    }
-
-    /// [`Predict::evaluate`]'s value. Unchecked: a wrong length panics, a NaN gives NaN.
-    fn predict(&self, x: &[f64]) -> f64 {
-        self.evaluate(x).value
-    }
-
-    /// The activation-weighted mean of the active receptive fields' local models (2005
-    /// paper, Eq. 2.1). A receptive field is active at `x` when it is trusted (it has seen
-    /// more than 2n samples for n inputs) and its activation exceeds [`LwprParams::cutoff`](crate::LwprParams::cutoff)
-    /// (default 0.001). With none active the query is not supported and the value is 0.
-    /// Unchecked like [`Predict::predict`]; never allocates.
-    fn evaluate(&self, x: &[f64]) -> Prediction {
-        self.pop.evaluate(x, self.params.cutoff, self.dist_bound)
     }
 }
 
@@ -278,6 +217,7 @@ impl LocalModel for Field {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Predict;
     use crate::LwprParams;
     use crate::ParamGuard;
 

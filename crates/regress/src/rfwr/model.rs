@@ -12,8 +12,6 @@ use crate::checked::refuse;
 use crate::data::Dataset;
 use crate::error::{Error, Result, bad_model};
 use crate::incremental::{self, LocalModel, Population, Rules, W_UPDATE};
-use crate::params::Fit;
-use crate::predict::{Predict, Prediction};
 
 /// The first bytes of a stored RFWR model, before its format version.
 const FORMAT_TAG: [u8; 4] = *b"RFWR";
@@ -23,20 +21,18 @@ const FORMAT_TAG: [u8; 4] = *b"RFWR";
 /// and `penalty` to the parameters. Version 1 (fixed metric) had no tag and no version.
 pub const RFWR_FORMAT_VERSION: u16 = 2;
 
-impl Fit for RfwrValidParams {
-    type Model = RfwrModel;
-
-    /// Trains an empty model for `epochs` passes over the rows in `order` (no per-row
-    /// weights).
-    fn fit(&self, data: &Dataset<'_>) -> Result<RfwrModel> {
-        if data.weights().is_some() {
-            return Err(Error::UnusedWeights { method: "RFWR" });
-        }
-        let mut model = RfwrModel::new(self, data.n_inputs())?;
-        model.train(data, self.epochs, self.order)?;
-        Ok(model)
-    }
-}
+crate::incremental::population_model!(
+    RfwrModel,
+    RfwrValidParams,
+    "RFWR",
+    /// The activation-weighted mean of the active receptive fields' local models. A field
+    /// is active at `x` when it is trusted (it has seen more than 2(n + 1) samples for n
+    /// inputs: its regression has n + 1 unknowns) and its activation exceeds
+    /// [`RfwrParams::cutoff`](crate::RfwrParams::cutoff). With none active the query is not
+    /// supported and the value is 0. Unchecked like
+    /// [`Predict::predict`](crate::Predict::predict); never allocates.
+    evaluate
+);
 
 /// Scratch of one field update: `x̃` and `P x̃` (q each), and the update's rule.
 #[derive(Clone, Debug)]
@@ -190,7 +186,7 @@ impl RfwrModel {
     /// The prediction and a confidence bound in the form of LWPR's (2005 paper, Section
     /// 3.4) with RFWR's statistics: `σ²_k = (Σ w e_cv² / Σ w)_k (1 + w_k x̃ᵀ P_k x̃)` for each
     /// active receptive field, `conf = √|Σ w_k σ²_k + Σ w_k y_k² − (Σ w_k) ŷ²| / Σ w_k`.
-    /// None active: `(0, ∞)`. Unchecked like [`Predict::predict`]; does not allocate.
+    /// None active: `(0, ∞)`. Unchecked like [`Predict::predict`](crate::Predict::predict); does not allocate.
     pub fn predict_with_confidence(&self, x: &[f64]) -> (f64, f64) {
         let n = self.pop.n_in;
         let mut tbuf = [0.0; RFWR_MAX_INPUTS + 1];
@@ -198,61 +194,6 @@ impl RfwrModel {
             let yk = rf.local_prediction(xn);
             (yk, rf.sum_e_cv2 / rf.sum_w * (1.0 + w * rf.leverage(xn, &mut tbuf[..n + 1])))
         })
-    }
-
-    /// The parameters the model was built with.
-    pub fn params(&self) -> &RfwrValidParams {
-        &self.params
-    }
-
-    /// Number of receptive fields.
-    pub fn n_receptive_fields(&self) -> usize {
-        self.pop.rfs.len()
-    }
-
-    /// Number of samples the model has been updated with.
-    pub fn n_updates(&self) -> u64 {
-        self.pop.n_updates
-    }
-
-    /// Number of receptive fields removed by pruning.
-    pub fn n_pruned(&self) -> u64 {
-        self.pop.n_pruned
-    }
-
-    /// Centres of the receptive fields in input units.
-    pub fn centres(&self) -> Vec<Vec<f64>> {
-        self.pop.centres()
-    }
-
-    /// Diagonals of the receptive fields' distance metrics `D_k` in input units (one vector
-    /// of n_inputs per receptive field, each in 1 / input unit²).
-    pub fn metric_diagonals(&self) -> Vec<Vec<f64>> {
-        self.pop
-            .rfs
-            .iter()
-            .map(|rf| rf.d.iter().zip(&self.pop.inv_norm).map(|(d, s)| d * s * s).collect())
-            .collect()
-    }
-}
-
-impl Predict for RfwrModel {
-    fn n_inputs(&self) -> usize {
-        self.pop.n_in
-    }
-
-    /// [`Predict::evaluate`]'s value. Unchecked: a wrong length panics, a NaN gives NaN.
-    fn predict(&self, x: &[f64]) -> f64 {
-        self.evaluate(x).value
-    }
-
-    /// The activation-weighted mean of the active receptive fields' local models. A field
-    /// is active at `x` when it is trusted (it has seen more than 2(n + 1) samples for n
-    /// inputs: its regression has n + 1 unknowns) and its activation exceeds
-    /// [`RfwrParams::cutoff`](crate::RfwrParams::cutoff). With none active the query is not supported and the value is
-    /// 0. Unchecked like [`Predict::predict`]; never allocates.
-    fn evaluate(&self, x: &[f64]) -> Prediction {
-        self.pop.evaluate(x, self.params.cutoff, self.dist_bound)
     }
 }
 
@@ -299,6 +240,7 @@ impl LocalModel for Field {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Predict;
     use crate::ParamGuard;
     use crate::RfwrParams;
 
