@@ -35,12 +35,12 @@ impl Reference {
     /// line, 0 in Python). Anything else is [`Error::InvalidReference`].
     ///
     /// ```
-    /// use forcegen_align::Reference;
+    /// use forcegen::align::Reference;
     /// assert_eq!(Reference::parse("3", 3, 1, None)?, Reference::Index(2));
     /// assert_eq!(Reference::parse("medoid", 3, 1, None)?, Reference::Medoid);
     /// assert!(Reference::parse("4", 3, 1, None).is_err());
     /// assert!(Reference::parse("dba", 3, 1, None).is_err());
-    /// # Ok::<(), forcegen_align::Error>(())
+    /// # Ok::<(), forcegen::align::Error>(())
     /// ```
     pub fn parse(
         spec: &str,
@@ -294,9 +294,9 @@ impl Prep {
 ///
 /// ```
 /// let path = [(0, 0), (0, 1), (1, 2)];
-/// let out = forcegen_align::warp_to_reference(&[1.0, 3.0, 7.0], 1, 2, &path)?;
+/// let out = forcegen::align::warp_to_reference(&[1.0, 3.0, 7.0], 1, 2, &path)?;
 /// assert_eq!(out, [2.0, 7.0]);
-/// # Ok::<(), forcegen_align::Error>(())
+/// # Ok::<(), forcegen::align::Error>(())
 /// ```
 pub fn warp_to_reference(
     values: &[f64],
@@ -352,7 +352,7 @@ pub fn warp_to_reference(
 /// base first. The aligned reference equals the reference. Parallel over demonstrations.
 ///
 /// ```
-/// use motion::{Demonstration, Trajectory};
+/// use forcegen::motion::{Demonstration, Trajectory};
 /// let demo = |shift: usize| {
 ///     let t: Vec<f64> = (0..40).map(|k| k as f64 * 0.01).collect();
 ///     let x: Vec<f64> = (0..40).map(|k| ((k.max(shift) - shift) as f64 * 0.2).sin()).collect();
@@ -360,7 +360,7 @@ pub fn warp_to_reference(
 ///     Demonstration::new(tr, vec![x])
 /// };
 /// let demos = vec![demo(0)?, demo(3)?];
-/// let al = forcegen_align::align_demonstrations(&demos, forcegen_align::Reference::Index(0), &Default::default())?;
+/// let al = forcegen::align::align_demonstrations(&demos, forcegen::align::Reference::Index(0), &Default::default())?;
 /// assert_eq!(al.demonstrations[0], demos[0]);
 /// assert_eq!(al.demonstrations[1].len(), 40);
 /// # Ok::<(), Box<dyn std::error::Error>>(())

@@ -137,10 +137,10 @@ fn check_pair(a: &[f64], b: &[f64], channels: usize, opts: &DtwOptions) -> Resul
 /// ```
 /// let a = [0.0, 1.0, 2.0, 3.0];
 /// let b = [0.0, 1.0, 1.0, 2.0, 3.0];
-/// let al = forcegen_align::dtw(&a, &b, 1, &Default::default())?;
+/// let al = forcegen::align::dtw(&a, &b, 1, &Default::default())?;
 /// assert_eq!(al.distance, 0.0);
 /// assert_eq!(al.path, [(0, 0), (1, 1), (1, 2), (2, 3), (3, 4)]);
-/// # Ok::<(), forcegen_align::Error>(())
+/// # Ok::<(), forcegen::align::Error>(())
 /// ```
 pub fn dtw(a: &[f64], b: &[f64], channels: usize, opts: &DtwOptions) -> Result<Alignment> {
     let [pa, pb] = checked_for_path(a, b, channels, opts)?;
@@ -155,9 +155,9 @@ pub fn dtw(a: &[f64], b: &[f64], channels: usize, opts: &DtwOptions) -> Result<A
 /// ```
 /// let a = [0.0, 0.0, 1.0, 3.0];
 /// let b = [0.0, 1.0, 1.0];
-/// let d = forcegen_align::dtw_distance(&a, &b, 1, &Default::default())?;
+/// let d = forcegen::align::dtw_distance(&a, &b, 1, &Default::default())?;
 /// assert_eq!(d, Some(2.0));
-/// # Ok::<(), forcegen_align::Error>(())
+/// # Ok::<(), forcegen::align::Error>(())
 /// ```
 pub fn dtw_distance(
     a: &[f64],
@@ -178,10 +178,10 @@ pub fn dtw_distance(
 /// ```
 /// let a: Vec<f64> = (0..400).map(|i| (i as f64 * 0.05).sin()).collect();
 /// let b: Vec<f64> = (0..300).map(|i| (i as f64 * 0.07).sin()).collect();
-/// let one = forcegen_align::dtw(&a, &b, 1, &Default::default())?;
-/// let two = forcegen_align::dtw_parallel(&a, &b, 1, &Default::default(), 2)?;
+/// let one = forcegen::align::dtw(&a, &b, 1, &Default::default())?;
+/// let two = forcegen::align::dtw_parallel(&a, &b, 1, &Default::default(), 2)?;
 /// assert_eq!(one, two);
-/// # Ok::<(), forcegen_align::Error>(())
+/// # Ok::<(), forcegen::align::Error>(())
 /// ```
 pub fn dtw_parallel(
     a: &[f64],
@@ -206,10 +206,10 @@ pub fn dtw_parallel(
 /// ```
 /// let a: Vec<f64> = (0..400).map(|i| (i as f64 * 0.05).sin()).collect();
 /// let b: Vec<f64> = (0..300).map(|i| (i as f64 * 0.07).sin()).collect();
-/// let one = forcegen_align::dtw_distance(&a, &b, 1, &Default::default())?;
-/// let two = forcegen_align::dtw_distance_parallel(&a, &b, 1, &Default::default(), 2)?;
+/// let one = forcegen::align::dtw_distance(&a, &b, 1, &Default::default())?;
+/// let two = forcegen::align::dtw_distance_parallel(&a, &b, 1, &Default::default(), 2)?;
 /// assert_eq!(one, two);
-/// # Ok::<(), forcegen_align::Error>(())
+/// # Ok::<(), forcegen::align::Error>(())
 /// ```
 pub fn dtw_distance_parallel(
     a: &[f64],

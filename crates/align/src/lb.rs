@@ -22,11 +22,11 @@ use crate::series::{check_series, prepare, weight_scales};
 /// ```
 /// let a = [0.0, 0.0, 5.0, 0.0];
 /// let b = [0.0, 1.0, 0.0, 0.0];
-/// let lb = forcegen_align::lb_keogh(&a, &b, 1, 1, &Default::default())?;
+/// let lb = forcegen::align::lb_keogh(&a, &b, 1, 1, &Default::default())?;
 /// assert_eq!(lb, 4.0);
-/// let d = forcegen_align::dtw_distance(&a, &b, 1, &forcegen_align::DtwOptions { band: Some(1), ..Default::default() })?;
+/// let d = forcegen::align::dtw_distance(&a, &b, 1, &forcegen::align::DtwOptions { band: Some(1), ..Default::default() })?;
 /// assert!(lb <= d.unwrap());
-/// # Ok::<(), forcegen_align::Error>(())
+/// # Ok::<(), forcegen::align::Error>(())
 /// ```
 pub fn lb_keogh(a: &[f64], b: &[f64], channels: usize, r: usize, opts: &DtwOptions) -> Result<f64> {
     let n = check_series("a", a, channels)?;

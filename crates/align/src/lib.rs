@@ -23,16 +23,16 @@
 //! (i−1, j), then (i, j−1).
 //!
 //! ```
-//! use forcegen_align::{DtwOptions, Normalization};
+//! use forcegen::align::{DtwOptions, Normalization};
 //! // Two channels; b is a with its second sample repeated.
 //! let a = [0.0, 10.0, 1.0, 20.0, 2.0, 30.0];
 //! let b = [0.0, 10.0, 1.0, 20.0, 1.0, 20.0, 2.0, 30.0];
-//! let al = forcegen_align::dtw(&a, &b, 2, &DtwOptions::default())?;
+//! let al = forcegen::align::dtw(&a, &b, 2, &DtwOptions::default())?;
 //! assert_eq!(al.distance, 0.0);
 //! assert_eq!(al.path, [(0, 0), (1, 1), (1, 2), (2, 3)]);
 //! let opts = DtwOptions { band: Some(0), normalization: Normalization::PerSeries, ..Default::default() };
-//! assert!(forcegen_align::dtw_distance(&a, &b, 2, &opts)?.is_some());
-//! # Ok::<(), forcegen_align::Error>(())
+//! assert!(forcegen::align::dtw_distance(&a, &b, 2, &opts)?.is_some());
+//! # Ok::<(), forcegen::align::Error>(())
 //! ```
 
 mod demos;

@@ -13,7 +13,7 @@
 //! ```
 //! use forcegen_bench_suite::map::{MapConfig, MapPlan, SetOutcome};
 //! use forcegen_bench_suite::SuiteConfig;
-//! use plant::PlantConfig;
+//! use forcegen::plant::PlantConfig;
 //!
 //! let map = MapConfig {
 //!     configurations: vec![PlantConfig::preset("near-newtonian")?],

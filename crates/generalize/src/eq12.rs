@@ -110,8 +110,8 @@ pub fn force_profile_eq12(
 /// for with both readings. Requests run in parallel.
 ///
 /// ```no_run
-/// use forcegen_generalize::{Eq12Weights, Method, PolicyParams, force_profiles_eq12};
-/// use motion::{ReadOptions, read_demonstration};
+/// use forcegen::generalize::{Eq12Weights, Method, PolicyParams, force_profiles_eq12};
+/// use forcegen::motion::{ReadOptions, read_demonstration};
 /// let demos = ["demo1.csv", "demo2.csv", "demo3.csv"]
 ///     .map(|p| read_demonstration(p.as_ref(), &ReadOptions::default()))
 ///     .into_iter()

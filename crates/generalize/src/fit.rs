@@ -31,8 +31,8 @@ impl CheckedPolicyParams {
     /// options; given aligned, as they are. Then [`Self::fit_aligned`].
     ///
     /// ```no_run
-    /// use forcegen_generalize::{Method, PolicyParams};
-    /// use motion::{ReadOptions, read_demonstration};
+    /// use forcegen::generalize::{Method, PolicyParams};
+    /// use forcegen::motion::{ReadOptions, read_demonstration};
     /// let demos = ["demo1.csv", "demo2.csv", "demo3.csv"]
     ///     .map(|p| read_demonstration(p.as_ref(), &ReadOptions::default()))
     ///     .into_iter()
@@ -74,10 +74,10 @@ impl CheckedPolicyParams {
     /// parameters, bit for bit, and fails exactly where that would.
     ///
     /// ```no_run
-    /// use forcegen_generalize::{
+    /// use forcegen::generalize::{
     ///     CheckedPolicyParams, Coupling, LwrOptions, MethodParams, PolicyParams, TrainingSet,
     /// };
-    /// use motion::{ReadOptions, read_demonstration};
+    /// use forcegen::motion::{ReadOptions, read_demonstration};
     /// // Demonstrations already on one timeline, as `forcegen align` writes them.
     /// let aligned = ["aligned1.csv", "aligned2.csv", "aligned3.csv"]
     ///     .map(|p| read_demonstration(p.as_ref(), &ReadOptions::default()))

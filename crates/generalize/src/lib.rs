@@ -5,8 +5,8 @@
 //! files.
 //!
 //! ```
-//! use forcegen_generalize::{Method, PolicyParams, TaskPolicy};
-//! use motion::{Demonstration, Trajectory};
+//! use forcegen::generalize::{Method, PolicyParams, TaskPolicy};
+//! use forcegen::motion::{Demonstration, Trajectory};
 //! // Three demonstrations on one timeline whose force is a linear function of the state.
 //! let demo = |scale: f64| -> Demonstration {
 //!     let n = 200;
@@ -28,7 +28,7 @@
 //! assert!((q.force - want).abs() < 1e-8);
 //! let back = TaskPolicy::from_bytes(&policy.to_bytes())?;
 //! assert_eq!(back.axis(0)?.predict(&s)?, q);
-//! # Ok::<(), forcegen_generalize::Error>(())
+//! # Ok::<(), forcegen::generalize::Error>(())
 //! ```
 
 mod calibrate;

@@ -282,12 +282,12 @@ pub struct TrainingParams {
 /// fit.
 ///
 /// ```
-/// use forcegen_generalize::{LwrOptions, MethodParams, PolicyParams};
+/// use forcegen::generalize::{LwrOptions, MethodParams, PolicyParams};
 /// let params = PolicyParams::new(MethodParams::Dlwr(LwrOptions::default().fields(40))).band(Some(500));
 /// let checked = params.check()?;
 /// assert_eq!(checked.training().method, MethodParams::Dlwr(LwrOptions { fields: 40, ..Default::default() }));
 /// assert!(PolicyParams::new(MethodParams::Dlwr(LwrOptions::default().fields(1))).check().is_err());
-/// # Ok::<(), forcegen_generalize::Error>(())
+/// # Ok::<(), forcegen::generalize::Error>(())
 /// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct PolicyParams(CheckedPolicyParams);

@@ -20,7 +20,7 @@ use crate::savgol::{SavitzkyGolay, WindowWeights};
 /// with backward differences and says it is not ready.
 ///
 /// ```
-/// use forcegen_motion::{CausalDerivatives, SavitzkyGolay};
+/// use forcegen::motion::{CausalDerivatives, SavitzkyGolay};
 /// let dt = 1e-3;
 /// let sg = SavitzkyGolay { window: 0.021, order: 2 };
 /// let mut est = CausalDerivatives::new(1, dt, &sg)?;
@@ -32,7 +32,7 @@ use crate::savgol::{SavitzkyGolay, WindowWeights};
 /// }
 /// assert!(ready);
 /// assert!((v[0] - 0.099).abs() < 1e-9 && (a[0] - 1.0).abs() < 1e-6);
-/// # Ok::<(), forcegen_motion::Error>(())
+/// # Ok::<(), forcegen::motion::Error>(())
 /// ```
 #[derive(Clone, Debug)]
 pub struct CausalDerivatives {

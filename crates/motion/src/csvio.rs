@@ -264,9 +264,9 @@ pub fn demonstration_from_table_with_report(
 /// Reads a demonstration CSV file.
 ///
 /// ```no_run
-/// let demo = forcegen_motion::read_demonstration("fixtures/demo1.csv".as_ref(), &Default::default())?;
+/// let demo = forcegen::motion::read_demonstration("fixtures/demo1.csv".as_ref(), &Default::default())?;
 /// assert_eq!(demo.axes(), ["n", "p"]);
-/// # Ok::<(), forcegen_motion::Error>(())
+/// # Ok::<(), forcegen::motion::Error>(())
 /// ```
 pub fn read_demonstration(path: &Path, opts: &ReadOptions) -> Result<Demonstration> {
     demonstration_from_table(&Table::read(path, true)?, opts)

@@ -85,7 +85,7 @@ impl DataWarning {
     /// message. [`Display`](std::fmt::Display) calls them "demonstration 1", "demonstration 2", ….
     ///
     /// ```
-    /// use forcegen_motion::DataWarning;
+    /// use forcegen::motion::DataWarning;
     /// let w = DataWarning::Motionless { demonstration: 1 };
     /// let files = ["a.csv", "b.csv"];
     /// assert!(w.describe(|k| files[k].to_string()).starts_with("b.csv: the robot does not move"));
@@ -167,7 +167,7 @@ fn range(x: &[f64]) -> f64 {
 /// stop) lie within a few spans of its bulk. `None` for no values or a non-finite one.
 ///
 /// ```
-/// use forcegen_motion::outlier_fence;
+/// use forcegen::motion::outlier_fence;
 /// let mut f: Vec<f64> = (0..5000).map(|k| (k as f64 * 1e-3).sin()).collect();
 /// f[1234] = 1e99;
 /// let (lo, hi) = outlier_fence(&f).unwrap();

@@ -3,12 +3,12 @@
 //! irregular data; [`SavitzkyGolay`] smoothing and derivatives; CSV input and output.
 //!
 //! ```
-//! use forcegen_motion::{SavitzkyGolay, Trajectory};
+//! use forcegen::motion::{SavitzkyGolay, Trajectory};
 //! let t: Vec<f64> = (0..100).map(|k| k as f64 * 1e-3).collect();
 //! let x = vec![t.iter().map(|t| 0.5 * t * t).collect()];
 //! let traj = Trajectory::from_positions(vec!["n".into()], t, x, &SavitzkyGolay::default())?;
 //! assert!((traj.acceleration(0)[50] - 1.0).abs() < 1e-6);
-//! # Ok::<(), forcegen_motion::Error>(())
+//! # Ok::<(), forcegen::motion::Error>(())
 //! ```
 
 #[cfg(feature = "mcap")]

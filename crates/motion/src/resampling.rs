@@ -123,13 +123,13 @@ fn check(opts: &Resampling) -> Result<()> {
 /// limit or the grid would exceed [`MAX_RESAMPLED_SAMPLES`].
 ///
 /// ```
-/// use forcegen_motion::{Resampling, resample_uniform};
+/// use forcegen::motion::{Resampling, resample_uniform};
 /// let t = [0.0, 0.0021, 0.0039, 0.0061];
 /// let (grid, c, report) = resample_uniform(&t, &[vec![0.0, 2.1, 3.9, 6.1]], &Resampling::new(500.0))?;
 /// assert_eq!(grid.len(), 4);
 /// assert!((c[0][2] - 4.0).abs() < 1e-12);
 /// assert!(!report.gap_is_suspicious());
-/// # Ok::<(), forcegen_motion::Error>(())
+/// # Ok::<(), forcegen::motion::Error>(())
 /// ```
 pub fn resample_uniform(
     t: &[f64],

@@ -18,7 +18,7 @@ pub const MAX_FILTER_WORK: f64 = 1e10;
 /// Savitzky–Golay filter parameters.
 ///
 /// ```
-/// use forcegen_motion::SavitzkyGolay;
+/// use forcegen::motion::SavitzkyGolay;
 /// let sg = SavitzkyGolay::default(); // 0.051 s, order 3: 51 samples at 1 kHz
 /// let dt = 1e-3;
 /// let x: Vec<f64> = (0..200).map(|k| (k as f64 * dt).powi(3)).collect();

@@ -279,7 +279,7 @@ impl Demonstration {
 /// onto the uniform grid `t[0] + k·dt`, k = 0 … `⌊(t_last − t[0])/dt⌋`.
 ///
 /// ```
-/// let (t, c) = forcegen_motion::resample(&[0.0, 0.1, 0.3], &[vec![0.0, 1.0, 3.0]], 0.1).unwrap();
+/// let (t, c) = forcegen::motion::resample(&[0.0, 0.1, 0.3], &[vec![0.0, 1.0, 3.0]], 0.1).unwrap();
 /// assert_eq!(t.len(), 4);
 /// assert!((c[0][2] - 2.0).abs() < 1e-12);
 /// ```

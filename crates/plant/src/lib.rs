@@ -8,7 +8,7 @@
 //! groove. Units are SI throughout.
 //!
 //! ```
-//! use forcegen_plant::{ExecOptions, Medium, Plant, PlantParams, standard_demonstrations, demo_seed};
+//! use forcegen::plant::{ExecOptions, Medium, Plant, PlantParams, standard_demonstrations, demo_seed};
 //! let plant = Plant::new(PlantParams::default())?;
 //! // The medium at 10 mm depth, plunging at 10 mm/s.
 //! let f = plant.medium().force([10e-3, 0.0], [10e-3, 0.0]);
@@ -22,7 +22,7 @@
 //! let run = plant.execute(&forces, &opts)?;
 //! let last = run.len() - 1;
 //! assert!((run.measured.x[1][last] - desired.position(1)[last]).abs() < 1e-6);
-//! # Ok::<(), forcegen_plant::Error>(())
+//! # Ok::<(), forcegen::plant::Error>(())
 //! ```
 
 mod acceptance;

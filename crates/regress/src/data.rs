@@ -11,14 +11,14 @@ use crate::error::{Error, Result};
 /// that every value is finite, so every fit can rely on it without checking again.
 ///
 /// ```
-/// use forcegen_regress::Dataset;
-/// use forcegen_regress::faer::Mat;
+/// use forcegen::regress::Dataset;
+/// use forcegen::regress::faer::Mat;
 ///
 /// let x = Mat::from_fn(3, 1, |i, _| i as f64);
 /// let data = Dataset::new(x.as_ref(), &[1.0, 2.0, 3.0])?.with_weights(&[1.0, 0.5, 0.0])?;
 /// assert_eq!((data.n_samples(), data.n_inputs()), (3, 1));
 /// assert!(Dataset::new(x.as_ref(), &[1.0, f64::NAN, 3.0]).is_err());
-/// # Ok::<(), forcegen_regress::Error>(())
+/// # Ok::<(), forcegen::regress::Error>(())
 /// ```
 #[derive(Clone, Copy, Debug)]
 pub struct Dataset<'a> {

@@ -11,8 +11,8 @@
 //! [`Predict`] and serde, and checks its payload when it is loaded.
 //!
 //! ```
-//! use forcegen_regress::faer::Mat;
-//! use forcegen_regress::{Dataset, Fit, LrParams, LwrParams, ParamGuard, Predict};
+//! use forcegen::regress::faer::Mat;
+//! use forcegen::regress::{Dataset, Fit, LrParams, LwrParams, ParamGuard, Predict};
 //!
 //! // 200 samples of f(a, b) = sin(a) + 0.5 b on a 20 × 10 grid.
 //! let x = Mat::from_fn(200, 2, |i, j| if j == 0 { (i % 20) as f64 * 0.3 } else { (i / 20) as f64 });
@@ -26,7 +26,7 @@
 //! assert!((lwr.predict(&q) - truth).abs() < (lr.predict(&q) - truth).abs());
 //! // Far from every receptive field the LWR model says it has no support.
 //! assert!(lwr.evaluate(&q).supported && !lwr.evaluate(&[100.0, 100.0]).supported);
-//! # Ok::<(), forcegen_regress::Error>(())
+//! # Ok::<(), forcegen::regress::Error>(())
 //! ```
 
 mod activations;

@@ -28,13 +28,13 @@
 //! computed), since standardizing it would divide by zero.
 //!
 //! ```
-//! use forcegen_regress::MiParams;
+//! use forcegen::regress::MiParams;
 //!
 //! let x: Vec<f64> = (0..500).map(|i| (i as f64 * 0.37).sin()).collect();
 //! let y: Vec<f64> = x.iter().map(|v| v * v).collect(); // Pearson ≈ 0, yet y is a function of x
 //! let mi = MiParams::default().k(3).estimate(&x, &y)?;
 //! assert!(mi > 1.0);
-//! # Ok::<(), forcegen_regress::Error>(())
+//! # Ok::<(), forcegen::regress::Error>(())
 //! ```
 
 use rand::{Rng, SeedableRng};

@@ -22,8 +22,8 @@ use crate::error::{Error, Result, bad_model};
 /// reports which columns were constant, for solvers that must refuse them.
 ///
 /// ```
-/// use forcegen_regress::Standardizer;
-/// use forcegen_regress::faer::Mat;
+/// use forcegen::regress::Standardizer;
+/// use forcegen::regress::faer::Mat;
 ///
 /// let x = Mat::from_fn(4, 2, |i, j| if j == 0 { 3.0 } else { i as f64 });
 /// let s = Standardizer::fit(x.as_ref())?;
@@ -32,7 +32,7 @@ use crate::error::{Error, Result, bad_model};
 /// let mut z = [0.0; 2];
 /// s.transform_into(&[3.0, 1.5], &mut z);
 /// assert_eq!(z, [0.0, 0.0]);
-/// # Ok::<(), forcegen_regress::Error>(())
+/// # Ok::<(), forcegen::regress::Error>(())
 /// ```
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(into = "StandardizerRepr")]

@@ -12,19 +12,19 @@
 //! receptive-field math is in `field.rs`.
 //!
 //! ```
-//! use forcegen_regress::{Dataset, Fit, FitOrder, LwprParams, Predict};
+//! use forcegen::regress::{Dataset, Fit, FitOrder, LwprParams, Predict};
 //!
 //! // y = sin(2x) on [-2, 2], 200 samples, 10 shuffled epochs.
 //! let xs: Vec<f64> = (0..200).map(|i| -2.0 + 4.0 * i as f64 / 199.0).collect();
 //! let ys: Vec<f64> = xs.iter().map(|x| (2.0 * x).sin()).collect();
-//! let x = forcegen_regress::faer::Mat::from_fn(xs.len(), 1, |i, _| xs[i]);
+//! let x = forcegen::regress::faer::Mat::from_fn(xs.len(), 1, |i, _| xs[i]);
 //! let params = LwprParams::default().epochs(10).order(FitOrder::Shuffled { seed: 0, stream: 0 });
 //! let model = params.fit(&Dataset::new(x.as_ref(), &ys)?)?;
 //! assert!((model.predict(&[0.5]) - 1.0f64.sin()).abs() < 0.05);
 //! let (_, confidence) = model.predict_with_confidence(&[0.5]);
 //! assert!(confidence > 0.0 && confidence < 0.5);
 //! assert!(!model.evaluate(&[100.0]).supported); // no receptive field out there
-//! # Ok::<(), forcegen_regress::Error>(())
+//! # Ok::<(), forcegen::regress::Error>(())
 //! ```
 
 mod field;

@@ -131,8 +131,8 @@ crate::params::learner_params! {
 /// the unconstrained fit with the same centres.
 ///
 /// ```
-/// use forcegen_regress::{Dataset, Fit, LwrParams, ParamGuard, Predict};
-/// use forcegen_regress::faer::Mat;
+/// use forcegen::regress::{Dataset, Fit, LwrParams, ParamGuard, Predict};
+/// use forcegen::regress::faer::Mat;
 ///
 /// let x = Mat::from_fn(50, 1, |i, _| i as f64 * 0.1);
 /// let y: Vec<f64> = (0..50).map(|i| (i as f64 * 0.1).sin()).collect();
@@ -140,7 +140,7 @@ crate::params::learner_params! {
 /// let model = params.fit(&Dataset::new(x.as_ref(), &y)?)?;
 /// assert!((model.predict(&[2.0]) - 2f64.sin()).abs() < 0.05);
 /// assert!(!model.evaluate(&[1e3]).supported);
-/// # Ok::<(), forcegen_regress::Error>(())
+/// # Ok::<(), forcegen::regress::Error>(())
 /// ```
     unchecked: LwrParams,
     /// Checked parameters of LWR, built by [`LwrParams::check`](crate::ParamGuard::check);
