@@ -420,7 +420,7 @@ const QUOTED_CONSTANTS: &[(&str, &str, &str, &str)] = &[
     (
         "docs/methods.md",
         "runs in parallel above {} rows",
-        "crates/regress/src/lib.rs",
+        "crates/regress/src/predict.rs",
         "PARALLEL_BATCH_THRESHOLD",
     ),
     (
