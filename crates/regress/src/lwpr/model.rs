@@ -217,9 +217,9 @@ impl LocalModel for Field {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::Predict;
     use crate::LwprParams;
     use crate::ParamGuard;
+    use crate::Predict;
 
     #[test]
     fn slope_matches_pls_pass() {

@@ -240,8 +240,8 @@ impl LocalModel for Field {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::Predict;
     use crate::ParamGuard;
+    use crate::Predict;
     use crate::RfwrParams;
 
     #[test]
