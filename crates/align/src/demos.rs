@@ -35,12 +35,12 @@ impl Reference {
     /// line, 0 in Python). Anything else is [`Error::InvalidReference`].
     ///
     /// ```
-    /// use forcegen_align::Reference;
+    /// use forcegen::align::Reference;
     /// assert_eq!(Reference::parse("3", 3, 1, None)?, Reference::Index(2));
     /// assert_eq!(Reference::parse("medoid", 3, 1, None)?, Reference::Medoid);
     /// assert!(Reference::parse("4", 3, 1, None).is_err());
     /// assert!(Reference::parse("dba", 3, 1, None).is_err());
-    /// # Ok::<(), forcegen_align::Error>(())
+    /// # Ok::<(), forcegen::align::Error>(())
     /// ```
     pub fn parse(
         spec: &str,
@@ -100,7 +100,7 @@ impl AlignChannels {
 /// How far an alignment has got, as reported to the callback of
 /// [`align_demonstrations_with_progress`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Progress {
+pub struct AlignmentProgress {
     /// DTW cells computed so far.
     pub cells_done: u64,
     /// The estimate of all the cells ([`Cost::cells`]): an upper bound, since the medoid
@@ -156,11 +156,42 @@ pub fn estimate_alignment(lengths: &[usize], reference: &Reference, band: Option
     }
 }
 
+/// What an alignment's common timeline is: one of the demonstrations, or the DBA
+/// average of them ([`Aligned::reference`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AlignedReference {
+    /// Demonstration `k` (0-based) of the list, unchanged by the alignment
+    /// ([`Reference::Index`] or the medoid).
+    Demonstration(usize),
+    /// The DBA average ([`Reference::Dba`]), kept in [`Aligned::average`].
+    DbaAverage,
+}
+
+impl AlignedReference {
+    /// The demonstration's 0-based index, or `None` for the DBA average.
+    pub fn index(self) -> Option<usize> {
+        match self {
+            Self::Demonstration(k) => Some(k),
+            Self::DbaAverage => None,
+        }
+    }
+}
+
+impl std::fmt::Display for AlignedReference {
+    /// `demonstration k` (0-based) or `the DBA average`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Demonstration(k) => write!(f, "demonstration {k} (0-based)"),
+            Self::DbaAverage => f.write_str("the DBA average"),
+        }
+    }
+}
+
 /// Options of [`align_demonstrations`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct AlignOptions {
     /// The DTW of each demonstration against the reference; `upper_bound` is not used.
-    /// Default: z-scored per series, no band, weights 1, the default [`crate::Limits`]
+    /// Default: z-scored per series, no band, weights 1, the default [`crate::ResourceLimits`]
     /// (checked against [`estimate_alignment`] before any work).
     pub dtw: DtwOptions,
     /// The channels of the cost (default: x, v, f of every axis).
@@ -185,8 +216,8 @@ pub struct Aligned {
     pub paths: Vec<Vec<(usize, usize)>>,
     /// Per demonstration, its DTW distance to the reference (0 for the reference).
     pub distances: Vec<f64>,
-    /// The reference's 0-based index, or `usize::MAX` for a DBA average.
-    pub reference: usize,
+    /// What the demonstrations were aligned onto: one of them, or the DBA average.
+    pub reference: AlignedReference,
     /// The common time stamps (s), N of them.
     pub reference_timeline: Vec<f64>,
     /// The DBA average itself (every channel), for [`Reference::Dba`]; `None` otherwise.
@@ -263,9 +294,9 @@ impl Prep {
 ///
 /// ```
 /// let path = [(0, 0), (0, 1), (1, 2)];
-/// let out = forcegen_align::warp_to_reference(&[1.0, 3.0, 7.0], 1, 2, &path)?;
+/// let out = forcegen::align::warp_to_reference(&[1.0, 3.0, 7.0], 1, 2, &path)?;
 /// assert_eq!(out, [2.0, 7.0]);
-/// # Ok::<(), forcegen_align::Error>(())
+/// # Ok::<(), forcegen::align::Error>(())
 /// ```
 pub fn warp_to_reference(
     values: &[f64],
@@ -321,7 +352,7 @@ pub fn warp_to_reference(
 /// base first. The aligned reference equals the reference. Parallel over demonstrations.
 ///
 /// ```
-/// use motion::{Demonstration, Trajectory};
+/// use forcegen::motion::{Demonstration, Trajectory};
 /// let demo = |shift: usize| {
 ///     let t: Vec<f64> = (0..40).map(|k| k as f64 * 0.01).collect();
 ///     let x: Vec<f64> = (0..40).map(|k| ((k.max(shift) - shift) as f64 * 0.2).sin()).collect();
@@ -329,7 +360,7 @@ pub fn warp_to_reference(
 ///     Demonstration::new(tr, vec![x])
 /// };
 /// let demos = vec![demo(0)?, demo(3)?];
-/// let al = forcegen_align::align_demonstrations(&demos, forcegen_align::Reference::Index(0), &Default::default())?;
+/// let al = forcegen::align::align_demonstrations(&demos, forcegen::align::Reference::Index(0), &Default::default())?;
 /// assert_eq!(al.demonstrations[0], demos[0]);
 /// assert_eq!(al.demonstrations[1].len(), 40);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
@@ -349,7 +380,7 @@ pub fn align_demonstrations_with_progress(
     demos: &[Demonstration],
     reference: Reference,
     opts: &AlignOptions,
-    progress: &(dyn Fn(Progress) + Sync),
+    progress: &(dyn Fn(AlignmentProgress) + Sync),
 ) -> Result<Aligned> {
     let first = demos.first().ok_or(Error::NoDemonstrations)?;
     let axes = first.axes();
@@ -376,7 +407,10 @@ pub fn align_demonstrations_with_progress(
     let done = AtomicU64::new(0);
     let tick = |cells: u64| {
         let cells_done = done.fetch_add(cells, Ordering::Relaxed) + cells;
-        progress(Progress { cells_done: cells_done.min(cost.cells), cells_total: cost.cells });
+        progress(AlignmentProgress {
+            cells_done: cells_done.min(cost.cells),
+            cells_total: cost.cells,
+        });
     };
     let a = axes.len();
     let c = kinds.len() * a;
@@ -401,7 +435,7 @@ pub fn align_demonstrations_with_progress(
     let width = 4 * a;
 
     let medoid = || medoid_of(&feats, c, band, &tick);
-    let (ref_index, ref_full, ref_t) = match reference {
+    let (onto, ref_full, ref_t) = match reference {
         Reference::Index(k) => {
             if k >= demos.len() {
                 return Err(Error::InvalidParameter {
@@ -413,11 +447,11 @@ pub fn align_demonstrations_with_progress(
                     ),
                 });
             }
-            (k, full[k].clone(), demos[k].t().to_vec())
+            (AlignedReference::Demonstration(k), full[k].clone(), demos[k].t().to_vec())
         }
         Reference::Medoid => {
             let k = medoid()?;
-            (k, full[k].clone(), demos[k].t().to_vec())
+            (AlignedReference::Demonstration(k), full[k].clone(), demos[k].t().to_vec())
         }
         Reference::Dba { iterations } => {
             let k = medoid()?;
@@ -457,17 +491,16 @@ pub fn align_demonstrations_with_progress(
                 }
                 avg = sum;
             }
-            (usize::MAX, avg, demos[k].t().to_vec())
+            (AlignedReference::DbaAverage, avg, demos[k].t().to_vec())
         }
     };
     let n = ref_t.len();
-    let ref_feat = if ref_index == usize::MAX {
-        prep.apply(features(&ref_full, a, &kinds))
-    } else {
-        feats[ref_index].clone()
+    let ref_feat = match onto {
+        AlignedReference::DbaAverage => prep.apply(features(&ref_full, a, &kinds)),
+        AlignedReference::Demonstration(k) => feats[k].clone(),
     };
 
-    let average = if ref_index == usize::MAX {
+    let average = if onto == AlignedReference::DbaAverage {
         let col =
             |j: usize| -> Vec<f64> { ref_full.iter().skip(j).step_by(width).copied().collect() };
         let kind = |kd: usize| -> Vec<Vec<f64>> { (0..a).map(|i| col(kd * a + i)).collect() };
@@ -481,17 +514,15 @@ pub fn align_demonstrations_with_progress(
             .zip(&feats)
             .enumerate()
             .map(|(k, (fk, feat))| {
-                let (path, distance) = if k == ref_index {
+                let is_reference = onto == AlignedReference::Demonstration(k);
+                let (path, distance) = if is_reference {
                     ((0..n).map(|i| (i, i)).collect(), 0.0)
                 } else {
                     let al = dtw_prepared(&ref_feat, feat, c, band, &tick)?;
                     (al.path, al.distance)
                 };
-                let warped = if k == ref_index {
-                    fk.clone()
-                } else {
-                    warp_to_reference(fk, width, n, &path)?
-                };
+                let warped =
+                    if is_reference { fk.clone() } else { warp_to_reference(fk, width, n, &path)? };
                 let col = |j: usize| -> Vec<f64> {
                     warped.iter().skip(j).step_by(width).copied().collect()
                 };
@@ -503,12 +534,12 @@ pub fn align_demonstrations_with_progress(
             })
             .collect::<Vec<Result<_>>>(),
     )?;
-    progress(Progress { cells_done: cost.cells, cells_total: cost.cells });
+    progress(AlignmentProgress { cells_done: cost.cells, cells_total: cost.cells });
     let mut aligned = Aligned {
         demonstrations: Vec::with_capacity(demos.len()),
         paths: Vec::with_capacity(demos.len()),
         distances: Vec::with_capacity(demos.len()),
-        reference: ref_index,
+        reference: onto,
         reference_timeline: ref_t,
         average,
     };

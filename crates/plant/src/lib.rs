@@ -8,7 +8,7 @@
 //! groove. Units are SI throughout.
 //!
 //! ```
-//! use forcegen_plant::{ExecOptions, Medium, Plant, PlantParams, standard_demonstrations, demo_seed};
+//! use forcegen::plant::{ExecOptions, Medium, Plant, PlantParams, standard_demonstrations, demo_seed};
 //! let plant = Plant::new(PlantParams::default())?;
 //! // The medium at 10 mm depth, plunging at 10 mm/s.
 //! let f = plant.medium().force([10e-3, 0.0], [10e-3, 0.0]);
@@ -22,7 +22,7 @@
 //! let run = plant.execute(&forces, &opts)?;
 //! let last = run.len() - 1;
 //! assert!((run.measured.x[1][last] - desired.position(1)[last]).abs() < 1e-6);
-//! # Ok::<(), forcegen_plant::Error>(())
+//! # Ok::<(), forcegen::plant::Error>(())
 //! ```
 
 mod acceptance;
@@ -48,7 +48,9 @@ pub use closed_loop::{
 };
 pub use config::{PRESETS, PlantConfig};
 pub use demonstrator::{DemoSpec, DemonstratorParams, demo_seed, standard_demonstrations};
-pub use device::{DeviceParams, Diagnostics, LoopPoint, STABILITY_DEPTH_STEP, STABILITY_MAX_DEPTH};
+pub use device::{
+    DeviceParams, LoopDiagnostics, LoopPoint, STABILITY_DEPTH_STEP, STABILITY_MAX_DEPTH,
+};
 pub use error::{Error, Result};
 pub use fixtures::fixture_files;
 pub use medium::{
@@ -56,7 +58,7 @@ pub use medium::{
     RATE_EXPONENT_MAX, RATE_EXPONENT_MIN, RateLaw,
 };
 pub use plant::{
-    Channels, ExecOptions, ForceProfile, Plant, PlantParams, Recording, TruthChannels,
+    ActuatorForces, Channels, ExecOptions, Plant, PlantParams, Recording, TruthChannels,
 };
 pub use sensors::SensorParams;
 pub use streams::{

@@ -83,7 +83,7 @@ pub fn run(args: Args) -> CmdResult {
     opts.dtw.normalization = args.normalize;
     opts.dtw.limits = args.limits.limits();
     let bar = super::progress_bar("aligning");
-    let report_progress = |p: align::Progress| {
+    let report_progress = |p: align::AlignmentProgress| {
         if let Some(bar) = &bar {
             bar.set_length(p.cells_total);
             bar.set_position(p.cells_done);
@@ -101,8 +101,8 @@ pub fn run(args: Args) -> CmdResult {
         .map_err(|e| format!("{}: {e}", args.out_dir.display()))?;
     let mut report = String::new();
     let reference_name = match aligned.reference {
-        usize::MAX => "DBA average".to_string(),
-        k => args.demos[k].display().to_string(),
+        align::AlignedReference::DbaAverage => "DBA average".to_string(),
+        align::AlignedReference::Demonstration(k) => args.demos[k].display().to_string(),
     };
     report.push_str(&format!(
         "reference: {reference_name} ({} samples)\n",
