@@ -92,10 +92,7 @@ pub fn desired_trajectory(
     sg: &SavitzkyGolay,
 ) -> Result<Trajectory> {
     if reference_x.len() != 2 || axes.len() != 2 {
-        return Err(Error::Setup(format!(
-            "the test cases need exactly two axes (n, p); the reference has {}",
-            reference_x.len()
-        )));
+        return Err(Error::AxisCount { found: reference_x.len() });
     }
     let dt = motion::check_uniform_time(reference_t)?;
     let scales = [case.scale_n, case.scale_p];

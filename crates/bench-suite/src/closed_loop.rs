@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::cases::TestCase;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::report::Summary;
 use crate::rows::Row;
 use crate::run::SetResult;
@@ -177,9 +177,7 @@ pub fn closed_loop_table(
                 Ok((ForceProfile::new(dt, [vec![0.0; len], vec![0.0; len]])?, None))
             }
             ClosedLoopRow::WithPd(r) => {
-                let cell = set.cells[c].iter().find(|cell| cell.row == r).ok_or_else(|| {
-                    Error::Setup(format!("row {} is missing from the open-loop table", r.name()))
-                })?;
+                let cell = set.cell(c, r)?;
                 Ok((
                     ForceProfile::new(dt, cell.profile.force.clone())?,
                     Some([cell.ideal.e_n, cell.ideal.e_p]),
@@ -187,42 +185,48 @@ pub fn closed_loop_table(
             }
         }
     };
-    let runs: Vec<Option<u32>> = std::iter::once(None).chain((0..noisy_runs).map(Some)).collect();
-    let mut jobs: Vec<(usize, ClosedLoopRow, Option<u32>)> = Vec::new();
-    for c in 0..set.desired.len() {
-        for &r in &rows {
-            for &run in &runs {
-                jobs.push((c, r, run));
-            }
-        }
-    }
-    type Done = (ClosedLoopScores, Option<([Vec<f64>; 2], [Vec<f64>; 2])>);
-    let done: Vec<Done> = jobs
+    // One execution of (case, row): its scores, and the measured positions and feedback.
+    let execute = |c: usize, ff: &ForceProfile, run: Option<u32>| -> Result<Kept> {
+        let opts = match run {
+            None => ExecOptions { ideal_sensors: true, ..Default::default() },
+            Some(r) => ExecOptions {
+                seed: plant::EXECUTION_SEED_BASE + u64::from(r),
+                ..Default::default()
+            },
+        };
+        let out = plant.execute_closed_loop(ff, &references[c], &gains, &opts)?;
+        let d = &set.desired[c];
+        let x = out.recording.measured.x;
+        let fb = out.feedback;
+        let scores = ClosedLoopScores {
+            e_n: tracking_error(d.position(0), &x[0])?,
+            e_p: tracking_error(d.position(1), &x[1])?,
+            feedback_rms: [rms(&fb[0]), rms(&fb[1])],
+            feedback_peak: std::array::from_fn(|a| {
+                fb[a].iter().fold(0.0f64, |m, v| m.max(v.abs()))
+            }),
+            feedforward_share: std::array::from_fn(|a| share(&ff.f[a], &fb[a])),
+        };
+        Ok((scores, x, fb))
+    };
+    type Kept = (ClosedLoopScores, [Vec<f64>; 2], [Vec<f64>; 2]);
+    let jobs: Vec<(usize, ClosedLoopRow)> =
+        (0..set.desired.len()).flat_map(|c| rows.iter().map(move |r| (c, *r))).collect();
+    // Per job: the ideal execution (kept for the figures) and the noisy runs' scores.
+    let done: Vec<(Kept, Vec<ClosedLoopScores>)> = jobs
         .par_iter()
-        .map(|&(c, row, run)| -> Result<Done> {
+        .map(|&(c, row)| {
             let (ff, _) = feedforward(c, row)?;
-            let opts = match run {
-                None => ExecOptions { ideal_sensors: true, ..Default::default() },
-                Some(r) => ExecOptions {
-                    seed: plant::EXECUTION_SEED_BASE + u64::from(r),
-                    ..Default::default()
+            let (ideal, noisy) = rayon::join(
+                || execute(c, &ff, None),
+                || {
+                    (0..noisy_runs)
+                        .into_par_iter()
+                        .map(|r| execute(c, &ff, Some(r)).map(|(s, _, _)| s))
+                        .collect::<Result<Vec<_>>>()
                 },
-            };
-            let out = plant.execute_closed_loop(&ff, &references[c], &gains, &opts)?;
-            let d = &set.desired[c];
-            let x = &out.recording.measured.x;
-            let fb = &out.feedback;
-            let scores = ClosedLoopScores {
-                e_n: tracking_error(d.position(0), &x[0])?,
-                e_p: tracking_error(d.position(1), &x[1])?,
-                feedback_rms: [rms(&fb[0]), rms(&fb[1])],
-                feedback_peak: std::array::from_fn(|a| {
-                    fb[a].iter().fold(0.0f64, |m, v| m.max(v.abs()))
-                }),
-                feedforward_share: std::array::from_fn(|a| share(&ff.f[a], &fb[a])),
-            };
-            let keep = run.is_none().then(|| (x.clone(), out.feedback));
-            Ok((scores, keep))
+            );
+            Ok((ideal?, noisy?))
         })
         .collect::<Result<_>>()?;
 
@@ -237,16 +241,8 @@ pub fn closed_loop_table(
             desired: [d.position(0).to_vec(), d.position(1).to_vec()],
             rows: Vec::with_capacity(rows.len()),
         };
-        for &row in &rows {
-            let mut results: Vec<Done> = done.by_ref().take(runs.len()).collect();
-            if results.len() != runs.len() {
-                return Err(Error::Setup("missing closed-loop runs".into()));
-            }
-            let (ideal, kept) = results.remove(0);
-            let (x, fb) = kept
-                .ok_or_else(|| Error::Setup("the first closed-loop run is the ideal one".into()))?;
+        for (&row, ((ideal, x, fb), noisy)) in rows.iter().zip(done.by_ref()) {
             trace.rows.push((row, x, fb));
-            let noisy: Vec<ClosedLoopScores> = results.into_iter().map(|(s, _)| s).collect();
             records.push(ClosedLoopRecord {
                 case: case.name,
                 row: row.name(),

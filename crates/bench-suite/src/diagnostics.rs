@@ -35,18 +35,12 @@ impl Phases {
     pub fn detect(x_n: &[f64], x_p: &[f64]) -> Result<Self> {
         let len = x_n.len();
         if len < 2 || x_p.len() != len {
-            return Err(Error::Setup(format!(
-                "phases need two position series of equal length ≥ 2 (got {} and {})",
-                len,
-                x_p.len()
-            )));
+            return Err(Error::PhaseSeries { n: len, p: x_p.len() });
         }
         let range = |x: &[f64]| x.iter().map(|v| (v - x[0]).abs()).fold(0.0, f64::max);
         let (rn, rp) = (range(x_n), range(x_p));
         if !(rn > 0.0 && rp > 0.0 && rn.is_finite() && rp.is_finite()) {
-            return Err(Error::Setup(
-                "phases need a desired motion on both axes (plunge and stroke)".into(),
-            ));
+            return Err(Error::NoMotion);
         }
         let (en, ep) = (PHASE_FRACTION * rn, PHASE_FRACTION * rp);
         let leaves = |x: &[f64], e: f64| x.iter().position(|v| (v - x[0]).abs() > e);
@@ -80,12 +74,11 @@ impl Phases {
 /// Eq. 16 of one axis split by phase: the parts sum to the total.
 pub fn phase_errors(desired: &[f64], measured: &[f64], phases: &Phases) -> Result<[f64; 5]> {
     if desired.len() != phases.len || measured.len() != phases.len {
-        return Err(Error::Setup(format!(
-            "phase errors: {} desired and {} measured samples for phases of {}",
-            desired.len(),
-            measured.len(),
-            phases.len
-        )));
+        return Err(Error::PhaseLengths {
+            desired: desired.len(),
+            measured: measured.len(),
+            phases: phases.len,
+        });
     }
     Ok(std::array::from_fn(|k| {
         phases.range(k).map(|i| (desired[i] - measured[i]) * (desired[i] - measured[i])).sum()

@@ -29,7 +29,7 @@ fn colour(row: Row) -> RGBColor {
 }
 
 fn plot_err<E: std::fmt::Debug>(path: &str) -> impl Fn(E) -> Error + '_ {
-    move |e| Error::Output { path: path.to_string(), message: format!("drawing failed: {e:?}") }
+    move |e| Error::Drawing { figure: path.to_string(), message: format!("{e:?}") }
 }
 
 fn range(series: &[&[f64]]) -> (f64, f64) {
@@ -178,11 +178,8 @@ pub fn movements_figure(set: &SetResult) -> Result<String> {
             .map_err(&err)?;
         let panels = root.split_evenly((2, 2));
         for (panel, case_name) in panels.iter().zip(movements) {
-            let c = CASES
-                .iter()
-                .position(|c| c.name == case_name)
-                .ok_or_else(|| Error::Setup(format!("case {case_name} is missing from CASES")))?;
-            let case = &CASES[c];
+            let c = set.case_index(case_name)?;
+            let case = &set.cases[c];
             let label =
                 if case_name == "TC1" { "M1 (= TC1)".to_string() } else { case_name.to_string() };
             let d = &set.desired[c];
@@ -280,11 +277,7 @@ pub fn phases_figure(set: &SetResult) -> Result<String> {
         for (k, panel) in panels.iter().enumerate() {
             let case_name = ["TC1", "TC2", "TC3"][k / 2];
             let axis = k % 2;
-            let c = set
-                .cases
-                .iter()
-                .position(|c| c.name == case_name)
-                .ok_or_else(|| Error::Setup(format!("case {case_name} was not run")))?;
+            let c = set.case_index(case_name)?;
             let width = (rows.len() * 6) as f64;
             let mut chart = ChartBuilder::on(panel)
                 .margin(8)
@@ -538,7 +531,7 @@ impl crate::closed_loop::ClosedLoopTable {
         let tr = self
             .traces
             .get(case_index)
-            .ok_or_else(|| Error::Setup(format!("no closed-loop case with index {case_index}")))?;
+            .ok_or(Error::NoClosedLoopCase { index: case_index, cases: self.traces.len() })?;
         closed_loop_figure(tr)
     }
 }

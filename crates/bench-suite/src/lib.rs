@@ -97,7 +97,7 @@ pub fn reproduce_all(
     let (plant, fixtures, raw) = plant_and_fixtures(config)?;
     let prepared = run::Prepared::new(config, &raw, CASES)?;
     let (main, tuned_runs) = rayon::join(
-        || run::run_prepared(&plant, config, 0, &raw, true, config.noisy_runs, prepared.clone()),
+        || run::run_prepared(&plant, config, 0, true, config.noisy_runs, prepared.clone()),
         || {
             tuned::tune_and_execute(
                 &plant,

@@ -6,13 +6,13 @@
 use std::collections::BTreeMap;
 
 use motion::Demonstration;
-use plant::{AcceptanceReport, Plant, PlantConfig, Recording};
+use plant::{AcceptanceReport, Plant, PlantConfig};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::cases::{CASES, TestCase, case};
 use crate::claims::{CLAIMS, ClaimResult, evaluate_claims};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::paper::PAPER_TABLE1;
 use crate::report::{SetTable, Summary};
 use crate::rows::{ROWS, Row};
@@ -270,32 +270,11 @@ pub fn demonstration_set(
     set: u32,
 ) -> Result<(Vec<Demonstration>, AcceptanceReport)> {
     let specs = plant::standard_demonstrations();
-    let recordings: Vec<Recording> = specs
-        .par_iter()
-        .map(|spec| {
-            plant.demonstrate_with(
-                spec,
-                &config.demonstrator,
-                plant::demo_seed(spec.index, set),
-                false,
-            )
-        })
-        .collect::<std::result::Result<_, _>>()?;
-    let recordings: [Recording; 3] =
-        recordings.try_into().map_err(|_| Error::Setup("three demonstrations expected".into()))?;
-    let report = plant::acceptance(&recordings, &specs);
-    let demos = recordings
-        .iter()
-        .enumerate()
-        .map(|(k, r)| {
-            let text = r.to_csv_table().to_csv_string()?;
-            crate::run::demonstration_from_csv(
-                text.as_bytes(),
-                std::path::Path::new(&format!("{}/set{set}/demo{}.csv", config.name, k + 1)),
-            )
-        })
-        .collect::<Result<Vec<_>>>()?;
-    Ok((demos, report))
+    let folder = format!("{}/set{set}", config.name);
+    let (recordings, demos) = crate::run::record_demo_set(&specs, &folder, |spec| {
+        plant.demonstrate_with(spec, &config.demonstrator, plant::demo_seed(spec.index, set), false)
+    })?;
+    Ok((demos, plant::acceptance(&recordings, &specs)))
 }
 
 /// What one set of one configuration gave, kept small (the set's profiles are dropped).

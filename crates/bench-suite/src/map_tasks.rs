@@ -66,14 +66,14 @@ impl MapPlan {
     pub fn new(map: MapConfig) -> Result<Self> {
         let mut names = std::collections::BTreeSet::new();
         for c in &map.configurations {
-            c.check().map_err(|e| Error::Setup(format!("configuration `{}`: {e}", c.name)))?;
+            c.check().map_err(|source| Error::Configuration { name: c.name.clone(), source })?;
             if !names.insert(c.name.clone()) || (map.search.is_some() && c.name == "paper-nearest")
             {
-                return Err(Error::Setup(format!("two configurations are named `{}`", c.name)));
+                return Err(Error::DuplicateConfiguration { name: c.name.clone() });
             }
         }
         if map.sets == 0 {
-            return Err(Error::Setup("a map needs at least one demonstration set".into()));
+            return Err(Error::NoSets);
         }
         Ok(Self { map })
     }
@@ -107,11 +107,11 @@ impl MapPlan {
         let Some(search) = &self.map.search else { return Ok(None) };
         let points = search.points();
         if scores.len() != points.len() + 1 {
-            return Err(Error::Setup(format!(
-                "the search has {} tasks, {} results were given",
-                points.len() + 1,
-                scores.len()
-            )));
+            return Err(Error::TaskCount {
+                what: "search",
+                expected: points.len() + 1,
+                found: scores.len(),
+            });
         }
         let mut best: Option<(f64, PlantConfig, Vec<NearestCell>)> = None;
         let mut evaluated = Vec::with_capacity(points.len());
@@ -134,11 +134,10 @@ impl MapPlan {
                 refused,
             });
         }
-        let (score, mut params, table1) =
-            best.ok_or_else(|| Error::Setup("no point of the search could be scored".into()))?;
+        let (score, mut params, table1) = best.ok_or(Error::NoScoredPoint)?;
         params.name = "paper-nearest".into();
         let (default_score, default_table1) =
-            scores[points.len()].0.clone().map_err(Error::Setup)?;
+            scores[points.len()].0.clone().map_err(Error::DefaultNotScored)?;
         Ok(Some(PaperNearest {
             method: "grid",
             budget: points.len(),
@@ -190,10 +189,7 @@ impl MapPlan {
         }
         let expected = configurations.len() * self.map.sets as usize;
         if outcomes.len() != expected {
-            return Err(Error::Setup(format!(
-                "the map has {expected} cells, {} outcomes were given",
-                outcomes.len()
-            )));
+            return Err(Error::TaskCount { what: "map", expected, found: outcomes.len() });
         }
         Ok(assemble_map(&self.map, &configurations, outcomes, paper_nearest, git_commit, rustc))
     }
@@ -206,11 +202,9 @@ fn to_bytes(value: &impl Serialize) -> Vec<u8> {
     out
 }
 
-fn from_bytes<T: for<'de> Deserialize<'de>>(bytes: &[u8], what: &str) -> Result<T> {
-    let body = bytes.strip_prefix(TASK_MAGIC).ok_or_else(|| {
-        Error::Setup(format!("{what}: not a forcegen map task result of this version"))
-    })?;
-    postcard::from_bytes(body).map_err(|e| Error::Setup(format!("{what}: {e}")))
+fn from_bytes<T: for<'de> Deserialize<'de>>(bytes: &[u8], what: &'static str) -> Result<T> {
+    let body = bytes.strip_prefix(TASK_MAGIC).ok_or(Error::NotATaskResult { what })?;
+    postcard::from_bytes(body).map_err(|source| Error::TaskResult { what, source })
 }
 
 impl PointScore {

@@ -141,12 +141,8 @@ pub fn load_fixtures(dir: &Path) -> Result<Vec<Fixture>> {
         .map(|k| {
             let name = format!("demo{k}.csv");
             let path = dir.join(&name);
-            let bytes = std::fs::read(&path).map_err(|e| {
-                Error::Setup(format!(
-                    "{}: {e} (regenerate the fixtures with `cargo xtask fixtures`)",
-                    path.display()
-                ))
-            })?;
+            let bytes = std::fs::read(&path)
+                .map_err(|source| Error::Fixture { path: path.clone(), source })?;
             Ok(Fixture {
                 sha256: sha256_hex(&bytes),
                 demonstration: demonstration_from_csv(&bytes, &path)?,
@@ -172,25 +168,32 @@ pub fn sha256_hex(bytes: &[u8]) -> String {
 /// CSV text a fixture file would hold.
 pub fn generate_demo_set(plant: &Plant, set: u32) -> Result<(Vec<Demonstration>, bool)> {
     let specs = plant::standard_demonstrations();
-    let recordings: Vec<Recording> = specs
-        .par_iter()
-        .map(|spec| plant.demonstrate(spec, plant::demo_seed(spec.index, set)))
-        .collect::<std::result::Result<_, _>>()?;
-    let recordings: [Recording; 3] =
-        recordings.try_into().map_err(|_| Error::Setup("three demonstrations expected".into()))?;
-    let accepted = plant::acceptance(&recordings, &specs).passed();
+    let (recordings, demos) = record_demo_set(&specs, &format!("set{set}"), |spec| {
+        plant.demonstrate(spec, plant::demo_seed(spec.index, set))
+    })?;
+    Ok((demos, plant::acceptance(&recordings, &specs).passed()))
+}
+
+/// The three demonstrations of `specs` recorded by `record` (side by side), and each read
+/// back through the CSV text a fixture file would hold, named `{folder}/demo{k}.csv`.
+pub(crate) fn record_demo_set(
+    specs: &[plant::DemoSpec; 3],
+    folder: &str,
+    record: impl Fn(&plant::DemoSpec) -> plant::Result<Recording> + Sync,
+) -> Result<([Recording; 3], Vec<Demonstration>)> {
+    let [a, b, c] = specs;
+    let (a, (b, c)) = rayon::join(|| record(a), || rayon::join(|| record(b), || record(c)));
+    let recordings = [a?, b?, c?];
     let demos = recordings
         .iter()
         .enumerate()
         .map(|(k, r)| {
             let text = r.to_csv_table().to_csv_string()?;
-            demonstration_from_csv(
-                text.as_bytes(),
-                Path::new(&format!("set{set}/demo{}.csv", k + 1)),
-            )
+            let name = format!("{folder}/demo{}.csv", k + 1);
+            demonstration_from_csv(text.as_bytes(), Path::new(&name))
         })
         .collect::<Result<Vec<_>>>()?;
-    Ok((demos, accepted))
+    Ok((recordings, demos))
 }
 
 /// One execution of a row's profile for a case: ideal sensors or noisy run r.
@@ -255,6 +258,21 @@ pub struct SetResult {
     pub aligned: align::Aligned,
 }
 
+impl SetResult {
+    /// The place of the case named `case` in the per-case vectors.
+    pub fn case_index(&self, case: &'static str) -> Result<usize> {
+        self.cases.iter().position(|c| c.name == case).ok_or(Error::CaseNotRun { case })
+    }
+
+    /// Case `case`'s cell of `row` ([`Error::RowNotRun`] if the set did not run the row).
+    pub fn cell(&self, case: usize, row: Row) -> Result<&Cell> {
+        self.cells
+            .get(case)
+            .and_then(|cells| cells.iter().find(|cell| cell.row == row))
+            .ok_or(Error::RowNotRun { row })
+    }
+}
+
 /// One (case, row): its profile, its ideal execution and its noisy scores.
 #[derive(Debug, Clone)]
 pub struct Cell {
@@ -289,7 +307,11 @@ pub fn run_set(
 #[derive(Debug, Clone, Copy)]
 enum Exec {
     Run(Run),
-    OracleUntilStroke,
+    /// The ORACLE's force until the stroke starts, the job's after; `oracle_job` is the
+    /// job of the same case's ORACLE row.
+    OracleUntilStroke {
+        oracle_job: usize,
+    },
 }
 
 /// [`run_set`] on the given cases only; the result's per-case vectors follow `cases`.
@@ -303,7 +325,7 @@ pub fn run_cases(
     cases: &[TestCase],
 ) -> Result<SetResult> {
     let prepared = Prepared::new(config, raw, cases)?;
-    run_prepared(plant, config, set, raw, accepted, noisy_runs, prepared)
+    run_prepared(plant, config, set, accepted, noisy_runs, prepared)
 }
 
 /// What every computation on a demonstration set starts from: the desired trajectory of
@@ -316,6 +338,8 @@ pub(crate) struct Prepared {
     pub(crate) desired: Vec<Trajectory>,
     pub(crate) phases: Vec<Phases>,
     pub(crate) aligned: align::Aligned,
+    /// The reference demonstration, as read (the REPLAY row's force).
+    pub(crate) reference: Demonstration,
 }
 
 impl Prepared {
@@ -324,10 +348,10 @@ impl Prepared {
         raw: &[Demonstration],
         cases: &[TestCase],
     ) -> Result<Self> {
-        if raw.len() != 3 {
-            return Err(Error::Setup(format!("three demonstrations expected, got {}", raw.len())));
-        }
-        let reference = &raw[REFERENCE_DEMO];
+        let reference = match raw {
+            [_, _, _] => &raw[REFERENCE_DEMO],
+            _ => return Err(Error::DemonstrationCount { found: raw.len() }),
+        };
         let axes = reference.axes().to_vec();
         let reference_x: Vec<Vec<f64>> =
             (0..axes.len()).map(|i| reference.trajectory().position(i).to_vec()).collect();
@@ -344,9 +368,31 @@ impl Prepared {
         let aligned =
             generalize::AlignmentChoice::dtw(align::Reference::Index(REFERENCE_DEMO), None)
                 .align(raw, motion::DerivativeMode::Recompute)?
-                .ok_or_else(|| Error::Setup("the demonstrations were not aligned".into()))?;
-        Ok(Self { cases: cases.to_vec(), desired, phases, aligned })
+                .ok_or(Error::NotAligned)?;
+        Ok(Self { cases: cases.to_vec(), desired, phases, aligned, reference: reference.clone() })
     }
+}
+
+/// How one row's force profile is made on a set, resolved once for all its cases.
+enum Source {
+    /// The plant's discrete-exact inverse dynamics.
+    Oracle,
+    /// The reference demonstration's logged force.
+    Replay,
+    /// The RFWR row's models.
+    Rfwr(Box<crate::rfwr_row::RfwrPolicy>),
+    /// A learned policy: `policies[fit]`, profiled as the `slot`-th request of the case's
+    /// call, with its reading of Eq. 12.
+    Learned { fit: usize, slot: usize, eq12: Eq12Weights },
+}
+
+/// The ideal execution of one job, its noisy runs and its ORACLE-until-stroke
+/// counterfactual (NaN when off).
+struct Executed {
+    ideal: Scores,
+    positions: [Vec<f64>; 2],
+    noisy: Vec<Scores>,
+    oracle_until_stroke: [f64; 2],
 }
 
 /// [`run_cases`] from its [`Prepared`] start.
@@ -354,29 +400,36 @@ pub(crate) fn run_prepared(
     plant: &Plant,
     config: &SuiteConfig,
     set: u32,
-    raw: &[Demonstration],
     accepted: bool,
     noisy_runs: u32,
     prepared: Prepared,
 ) -> Result<SetResult> {
-    let Prepared { cases, desired, phases, aligned } = prepared;
+    let Prepared { cases, desired, phases, aligned, reference } = prepared;
     let rows: Vec<Row> = ROWS.iter().copied().filter(|r| config.runs(*r)).collect();
-    if config.oracle_until_stroke && !config.runs(Row::Oracle) {
-        return Err(Error::Setup(
-            "the ORACLE-until-stroke executions need the ORACLE row to be run".into(),
-        ));
-    }
+    // Where the ORACLE-until-stroke executions find the ORACLE's force among the rows.
+    let oracle_row = match config.oracle_until_stroke {
+        true => Some(
+            rows.iter()
+                .position(|r| *r == Row::Oracle)
+                .ok_or(Error::OracleUntilStrokeWithoutOracle)?,
+        ),
+        false => None,
+    };
     // The fits the rows read: their own, or for a sensitivity row without one its column's.
     let fit_row =
         |row: Row| if row.has_own_fit() { row } else { row.sensitivity_of().unwrap_or(row) };
     let fits: Vec<&(Row, generalize::TrainingParams)> =
         config.fits.iter().filter(|(r, _)| rows.iter().any(|w| fit_row(*w) == *r)).collect();
-    let reference = raw
-        .get(REFERENCE_DEMO)
-        .ok_or_else(|| Error::Setup(format!("three demonstrations expected, got {}", raw.len())))?;
+    let fit_of = |row: Row| -> Result<usize> {
+        let fitted = fit_row(row);
+        fits.iter()
+            .position(|(r, _)| *r == fitted)
+            .ok_or(Error::NoFit { row: fitted, needed_by: row })
+    };
     // LWPR rows that differ only in their prediction cutoff share one training (the
     // cutoff acts on predictions only): the first of them is fitted, the others read that
-    // fit with their own cutoff.
+    // fit with their own cutoff. `owners` are the fits trained; `trained_by[i]` is the
+    // place in `owners` of the training fit `i` reads.
     let without_cutoff = |t: &generalize::TrainingParams| {
         let mut t = t.clone();
         if let generalize::MethodParams::Lwpr(o) = &mut t.method {
@@ -384,103 +437,103 @@ pub(crate) fn run_prepared(
         }
         t
     };
-    let trained_by: Vec<Option<usize>> = fits
-        .iter()
-        .enumerate()
-        .map(|(i, (_, t))| {
-            let generalize::MethodParams::Lwpr(_) = t.method else { return None };
-            fits[..i].iter().position(|(_, u)| {
-                matches!(u.method, generalize::MethodParams::Lwpr(_))
-                    && without_cutoff(u) == without_cutoff(t)
-            })
-        })
-        .collect();
-    let lwpr_coupling = match config.runs(Row::Rfwr) {
-        true => Some(
-            config
-                .fits
-                .iter()
-                .find(|(r, _)| *r == Row::Lwpr)
-                .map(|(_, t)| t.coupling.clone())
-                .ok_or_else(|| {
-                    Error::Setup("the RFWR row needs the LWPR column's inputs".into())
-                })?,
-        ),
-        false => None,
+    let is_lwpr =
+        |t: &generalize::TrainingParams| matches!(t.method, generalize::MethodParams::Lwpr(_));
+    let mut owners: Vec<usize> = Vec::new();
+    let mut trained_by: Vec<usize> = Vec::with_capacity(fits.len());
+    for (i, (_, t)) in fits.iter().enumerate() {
+        let shared = owners.iter().position(|&o| {
+            is_lwpr(t) && is_lwpr(&fits[o].1) && without_cutoff(&fits[o].1) == without_cutoff(t)
+        });
+        trained_by.push(shared.unwrap_or_else(|| {
+            owners.push(i);
+            owners.len() - 1
+        }));
+    }
+    let lwpr_coupling = || -> Result<&generalize::Coupling> {
+        config
+            .fits
+            .iter()
+            .find(|(r, _)| *r == Row::Lwpr)
+            .map(|(_, t)| &t.coupling)
+            .ok_or(Error::NoFit { row: Row::Lwpr, needed_by: Row::Rfwr })
     };
     // The RFWR row trains beside the policies: it needs only their inputs.
-    let (fitted, rfwr) = rayon::join(
+    let (fitted, sources) = rayon::join(
         || {
-            fits.par_iter()
-                .zip(&trained_by)
-                .map(|((_, training), shared)| match shared {
-                    Some(_) => Ok(None),
-                    None => {
-                        let params = generalize::PolicyParams::from(training.clone()).check()?;
-                        Ok(Some(params.fit_aligned(&aligned.demonstrations)?))
-                    }
+            owners
+                .par_iter()
+                .map(|&o| {
+                    let params = generalize::PolicyParams::from(fits[o].1.clone()).check()?;
+                    Ok(params.fit_aligned(&aligned.demonstrations)?)
                 })
-                .collect::<Result<Vec<Option<generalize::TaskPolicy>>>>()
+                .collect::<Result<Vec<generalize::TaskPolicy>>>()
         },
         || {
-            lwpr_coupling
-                .as_ref()
-                .map(|c| crate::rfwr_row::RfwrPolicy::fit(&aligned.demonstrations, c))
-                .transpose()
+            rows.par_iter()
+                .map(|&row| {
+                    Ok(match row {
+                        Row::Oracle => Source::Oracle,
+                        Row::Replay => Source::Replay,
+                        Row::Rfwr => Source::Rfwr(Box::new(crate::rfwr_row::RfwrPolicy::fit(
+                            &aligned.demonstrations,
+                            lwpr_coupling()?,
+                        )?)),
+                        learned => Source::Learned {
+                            fit: fit_of(learned)?,
+                            slot: 0,
+                            eq12: eq12_weights(config, learned),
+                        },
+                    })
+                })
+                .collect::<Result<Vec<Source>>>()
         },
     );
-    let (fitted, rfwr) = (fitted?, rfwr?);
-    let policies: Vec<(Row, generalize::TaskPolicy)> = fits
+    let (fitted, mut sources) = (fitted?, sources?);
+    let mut learned = 0;
+    for source in &mut sources {
+        if let Source::Learned { slot, .. } = source {
+            *slot = learned;
+            learned += 1;
+        }
+    }
+    let policies: Vec<generalize::TaskPolicy> = fits
         .iter()
+        .zip(&trained_by)
         .enumerate()
-        .map(|(i, (row, training))| {
-            let mut policy = match (trained_by[i], &training.method) {
-                (Some(j), generalize::MethodParams::Lwpr(o)) => {
-                    let mut shared = fitted[j].clone().ok_or_else(|| {
-                        Error::Setup(format!("row {} shares a fit that was not made", row.name()))
-                    })?;
-                    shared.set_lwpr_cutoff(o.cutoff)?;
-                    shared
-                }
-                _ => fitted[i]
-                    .clone()
-                    .ok_or_else(|| Error::Setup(format!("row {} was not fitted", row.name())))?,
-            };
+        .map(|(i, ((_, training), &k))| {
+            let mut policy = fitted[k].clone();
+            if let (true, generalize::MethodParams::Lwpr(o)) = (owners[k] != i, &training.method) {
+                policy.set_lwpr_cutoff(o.cutoff)?;
+            }
             policy.set_limits(config.limits)?;
-            Ok((*row, policy))
+            Ok(policy)
         })
         .collect::<Result<_>>()?;
 
     let reference_force: Vec<[Vec<f64>; 2]> =
         desired.par_iter().map(|d| Ok(plant.oracle_continuous(d)?.f)).collect::<Result<_>>()?;
 
-    let jobs: Vec<(usize, Row)> =
-        (0..cases.len()).flat_map(|c| rows.iter().map(move |r| (c, *r))).collect();
+    // Job `c · rows.len() + k` is case `c` × row `rows[k]`.
+    let jobs: Vec<(usize, usize)> =
+        (0..cases.len()).flat_map(|c| (0..rows.len()).map(move |k| (c, k))).collect();
     // The learned rows of a case are profiled in one call, which runs Eq. 9's search once
     // for the rows whose policies share average paths (all of them at the defaults).
-    let learned: Vec<Row> = rows.iter().copied().filter(|r| r.method().is_some()).collect();
-    let mut learned_profiles = desired
-        .par_iter()
-        .map(|d| {
-            let requests = learned
-                .iter()
-                .map(|&row| Ok((policy_of(&policies, row)?, eq12_weights(config, row))))
-                .collect::<Result<Vec<_>>>()?;
-            Ok(generalize::force_profiles_eq12(&requests, d).into_iter())
-        })
-        .collect::<Result<Vec<_>>>()?;
-    let pending: Vec<Option<generalize::Result<generalize::ForceProfile>>> = jobs
+    let requests: Vec<(&generalize::TaskPolicy, Eq12Weights)> = sources
         .iter()
-        .map(|&(c, row)| if learned.contains(&row) { learned_profiles[c].next() } else { None })
+        .filter_map(|s| match s {
+            Source::Learned { fit, eq12, .. } => Some((&policies[*fit], *eq12)),
+            _ => None,
+        })
         .collect();
+    let learned_profiles: Vec<Vec<generalize::ForceProfile>> = desired
+        .par_iter()
+        .map(|d| generalize::force_profiles_eq12(&requests, d).into_iter().collect())
+        .collect::<generalize::Result<_>>()?;
     let profiles: Vec<Profile> = jobs
         .par_iter()
-        .zip(pending)
-        .map(|(&(c, row), fp)| match row {
-            Row::Rfwr => {
-                let rfwr = rfwr
-                    .as_ref()
-                    .ok_or_else(|| Error::Setup("the RFWR row was not fitted".into()))?;
+        .map(|&(c, k)| match &sources[k] {
+            Source::Rfwr(rfwr) => {
                 let f = rfwr.forces(&desired[c], plant.params().device.force_limit)?;
                 let count = |m: &[bool]| m.iter().filter(|b| **b).count();
                 Ok(Profile {
@@ -492,120 +545,123 @@ pub(crate) fn run_prepared(
                     out_of_range: [Vec::new(), Vec::new()],
                 })
             }
-            Row::Oracle => Ok(Profile::given(plant.oracle_discrete(&desired[c])?.f)),
-            Row::Replay => replay_profile(reference, &desired[c]),
-            learned => {
-                let fp = fp.ok_or_else(|| {
-                    Error::Setup(format!("row {} was not profiled", learned.name()))
-                })??;
-                learned_profile(policy_of(&policies, learned)?, fp, &desired[c])
+            Source::Oracle => Ok(Profile::given(plant.oracle_discrete(&desired[c])?.f)),
+            Source::Replay => replay_profile(&reference, &desired[c]),
+            Source::Learned { fit, slot, .. } => {
+                learned_profile(&policies[*fit], &learned_profiles[c][*slot], &desired[c])
             }
         })
         .collect::<Result<_>>()?;
     // DLWR rows: what Δπ was asked along each case (docs/results.md, the diagnostics).
     // Each DLWR row's training set is built once, for all its cases.
-    let dlwr_sets: Vec<(Row, generalize::TrainingSet)> = rows
+    let dlwr_sets: Vec<Option<(&generalize::TaskPolicy, generalize::TrainingSet)>> = rows
         .iter()
-        .filter(|r| r.method() == Some(generalize::Method::Dlwr))
-        .map(|&row| {
-            let coupling = &policy_of(&policies, row)?.training().coupling;
-            Ok((row, generalize::TrainingSet::new(&aligned.demonstrations, coupling)?))
+        .zip(&sources)
+        .map(|(row, source)| match source {
+            Source::Learned { fit, .. } if row.method() == Some(generalize::Method::Dlwr) => {
+                let policy = &policies[*fit];
+                let coupling = &policy.training().coupling;
+                Ok(Some((policy, generalize::TrainingSet::new(&aligned.demonstrations, coupling)?)))
+            }
+            _ => Ok(None),
         })
         .collect::<Result<_>>()?;
     let difference_spans: Vec<[Option<DifferenceSpan>; 2]> = jobs
         .par_iter()
-        .map(|&(c, row)| {
-            let Some((_, set)) = dlwr_sets.iter().find(|(r, _)| *r == row) else {
+        .map(|&(c, k)| {
+            let Some((policy, set)) = &dlwr_sets[k] else {
                 return Ok([None, None]);
             };
-            let policy = policy_of(&policies, row)?;
             Ok([
                 difference_span(policy, set, 0, &desired[c])?,
                 difference_span(policy, set, 1, &desired[c])?,
             ])
         })
         .collect::<Result<_>>()?;
-    let oracle_job = |c: usize| {
-        jobs.iter()
-            .position(|&(cc, r)| cc == c && r == Row::Oracle)
-            .ok_or_else(|| Error::Setup("the ORACLE row is missing from ROWS".into()))
-    };
 
-    let runs: Vec<Exec> = std::iter::once(Exec::Run(Run::Ideal))
-        .chain((0..noisy_runs).map(|r| Exec::Run(Run::Noisy(r))))
-        .chain(config.oracle_until_stroke.then_some(Exec::OracleUntilStroke))
-        .collect();
     let dt = plant.params().device.dt;
     // One plant-side profile per job, shared by its ideal and noisy runs.
     let applied: Vec<plant::ForceProfile> = profiles
         .iter()
         .map(|pr| plant::ForceProfile::new(dt, pr.force.clone()))
         .collect::<std::result::Result<_, _>>()?;
-    let exec_jobs: Vec<(usize, Exec)> =
-        (0..jobs.len()).flat_map(|j| runs.iter().map(move |r| (j, *r))).collect();
-    let executed: Vec<(Scores, Option<[Vec<f64>; 2]>)> = exec_jobs
-        .par_iter()
-        .map(|&(j, exec)| {
-            let (c, _) = jobs[j];
-            let ideal =
-                ExecOptions { seed: plant::EXECUTION_SEED_BASE, ideal_sensors: true, substeps: 1 };
-            let d = &desired[c];
-            let (rec, force) = match exec {
-                Exec::Run(Run::Ideal) => (plant.execute(&applied[j], &ideal)?, None),
-                Exec::Run(Run::Noisy(r)) => {
-                    let opts = ExecOptions {
-                        seed: plant::EXECUTION_SEED_BASE + u64::from(r),
-                        ideal_sensors: false,
-                        substeps: 1,
-                    };
-                    (plant.execute(&applied[j], &opts)?, None)
-                }
-                Exec::OracleUntilStroke => {
-                    let until = phases[c].stroke_start();
-                    let oracle = &profiles[oracle_job(c)?].force;
-                    let spliced: [Vec<f64>; 2] = std::array::from_fn(|axis| {
-                        let own = &profiles[j].force[axis];
-                        oracle[axis][..until].iter().chain(&own[until..]).copied().collect()
-                    });
-                    let p = plant::ForceProfile::new(dt, spliced.clone())?;
-                    (plant.execute(&p, &ideal)?, Some(spliced))
-                }
-            };
-            let force = force.as_ref().unwrap_or(&profiles[j].force);
-            let s = score(
-                [d.position(0), d.position(1)],
-                [&rec.measured.x[0], &rec.measured.x[1]],
-                Some(Forces {
-                    applied: [&force[0], &force[1]],
-                    reference: [&reference_force[c][0], &reference_force[c][1]],
-                }),
-            )?;
-            let keep = matches!(exec, Exec::Run(Run::Ideal)).then(|| rec.measured.x.clone());
-            Ok((s, keep))
+    // One execution of job `j`: its score and the measured positions.
+    let execute = |j: usize, exec: Exec| -> Result<(Scores, [Vec<f64>; 2])> {
+        let (c, _) = jobs[j];
+        let ideal =
+            ExecOptions { seed: plant::EXECUTION_SEED_BASE, ideal_sensors: true, substeps: 1 };
+        let d = &desired[c];
+        let (rec, force) = match exec {
+            Exec::Run(Run::Ideal) => (plant.execute(&applied[j], &ideal)?, None),
+            Exec::Run(Run::Noisy(r)) => {
+                let opts = ExecOptions {
+                    seed: plant::EXECUTION_SEED_BASE + u64::from(r),
+                    ideal_sensors: false,
+                    substeps: 1,
+                };
+                (plant.execute(&applied[j], &opts)?, None)
+            }
+            Exec::OracleUntilStroke { oracle_job } => {
+                let until = phases[c].stroke_start();
+                let oracle = &profiles[oracle_job].force;
+                let spliced: [Vec<f64>; 2] = std::array::from_fn(|axis| {
+                    let own = &profiles[j].force[axis];
+                    oracle[axis][..until].iter().chain(&own[until..]).copied().collect()
+                });
+                let p = plant::ForceProfile::new(dt, spliced.clone())?;
+                (plant.execute(&p, &ideal)?, Some(spliced))
+            }
+        };
+        let force = force.as_ref().unwrap_or(&profiles[j].force);
+        let s = score(
+            [d.position(0), d.position(1)],
+            [&rec.measured.x[0], &rec.measured.x[1]],
+            Some(Forces {
+                applied: [&force[0], &force[1]],
+                reference: [&reference_force[c][0], &reference_force[c][1]],
+            }),
+        )?;
+        Ok((s, rec.measured.x))
+    };
+    let executed: Vec<Executed> = (0..jobs.len())
+        .into_par_iter()
+        .map(|j| {
+            let ((ideal, noisy), counterfactual) = rayon::join(
+                || {
+                    rayon::join(
+                        || execute(j, Exec::Run(Run::Ideal)),
+                        || {
+                            (0..noisy_runs)
+                                .into_par_iter()
+                                .map(|r| execute(j, Exec::Run(Run::Noisy(r))).map(|(s, _)| s))
+                                .collect::<Result<Vec<Scores>>>()
+                        },
+                    )
+                },
+                || {
+                    oracle_row
+                        .map(|k| {
+                            let oracle_job = jobs[j].0 * rows.len() + k;
+                            execute(j, Exec::OracleUntilStroke { oracle_job }).map(|(s, _)| s)
+                        })
+                        .transpose()
+                },
+            );
+            let (ideal, positions) = ideal?;
+            let oracle_until_stroke = counterfactual?.map_or([f64::NAN; 2], |s| [s.e_n, s.e_p]);
+            Ok(Executed { ideal, positions, noisy: noisy?, oracle_until_stroke })
         })
         .collect::<Result<_>>()?;
 
-    let per_job = runs.len();
-    let mut executed = executed.into_iter();
     let mut cells: Vec<Vec<Cell>> =
-        (0..cases.len()).map(|_| Vec::with_capacity(ROWS.len())).collect();
-    for (j, profile) in profiles.into_iter().enumerate() {
-        let (c, row) = jobs[j];
-        let mut results: Vec<_> = executed.by_ref().take(per_job).collect();
-        let oracle_until_stroke = match config.oracle_until_stroke {
-            true => {
-                let (c, _) = results
-                    .pop()
-                    .ok_or_else(|| Error::Setup("missing counterfactual run".into()))?;
-                [c.e_n, c.e_p]
-            }
-            false => [f64::NAN; 2],
-        };
-        let (ideal, positions) = results.remove(0);
-        let positions = positions
-            .ok_or_else(|| Error::Setup("the first run of every job is the ideal one".into()))?;
+        (0..cases.len()).map(|_| Vec::with_capacity(rows.len())).collect();
+    for ((profile, executed), (&(c, k), difference_spans)) in
+        profiles.into_iter().zip(executed).zip(jobs.iter().zip(difference_spans))
+    {
+        let Executed { ideal, positions, noisy, oracle_until_stroke } = executed;
         let d = &desired[c];
-        let axis = |a: usize| -> Result<AxisDiagnostics> {
+        let [span_n, span_p] = difference_spans;
+        let axis = |a: usize, difference_span: Option<DifferenceSpan>| -> Result<AxisDiagnostics> {
             let k = phases[c].stroke_start().min(d.len() - 1);
             Ok(AxisDiagnostics {
                 phase_errors: phase_errors(d.position(a), &positions[a], &phases[c])?,
@@ -613,34 +669,21 @@ pub(crate) fn run_prepared(
                 no_support: spans(&profile.no_support_mask[a], d.t(), d.position(0)),
                 clamped: spans(&profile.clamped_mask[a], d.t(), d.position(0)),
                 out_of_range: profile.out_of_range[a].clone(),
-                difference_span: difference_spans[j][a].clone(),
+                difference_span,
             })
         };
-        let diagnostics = Diagnostics { axes: [axis(0)?, axis(1)?], oracle_until_stroke };
+        let diagnostics =
+            Diagnostics { axes: [axis(0, span_n)?, axis(1, span_p)?], oracle_until_stroke };
         cells[c].push(Cell {
-            row,
+            row: rows[k],
             profile,
             ideal,
             ideal_positions: positions,
-            noisy: results.into_iter().map(|(s, _)| s).collect(),
+            noisy,
             diagnostics,
         });
     }
     Ok(SetResult { set, accepted, cases, desired, phases, reference_force, cells, aligned })
-}
-
-/// The policy behind a learned row: its own fit, or for a sensitivity row without one the
-/// fit of the row it varies.
-fn policy_of(
-    policies: &[(Row, generalize::TaskPolicy)],
-    row: Row,
-) -> Result<&generalize::TaskPolicy> {
-    let fitted = if row.has_own_fit() { row } else { row.sensitivity_of().unwrap_or(row) };
-    policies
-        .iter()
-        .find(|(r, _)| *r == fitted)
-        .map(|(_, p)| p)
-        .ok_or_else(|| Error::Setup(format!("no fit options for row {}", fitted.name())))
 }
 
 /// The reading of Eq. 12 a learned row uses.
@@ -655,12 +698,10 @@ fn eq12_weights(config: &SuiteConfig, row: Row) -> Eq12Weights {
 /// The REPLAY row: the reference demonstration's logged force, sample for sample.
 fn replay_profile(reference_demo: &Demonstration, desired: &Trajectory) -> Result<Profile> {
     if reference_demo.len() != desired.len() {
-        return Err(Error::Setup(format!(
-            "REPLAY needs the reference demonstration ({} samples) to be as long as the \
-             desired trajectory ({})",
-            reference_demo.len(),
-            desired.len()
-        )));
+        return Err(Error::ReplayLength {
+            demonstration: reference_demo.len(),
+            desired: desired.len(),
+        });
     }
     Ok(Profile::given([reference_demo.force(0).to_vec(), reference_demo.force(1).to_vec()]))
 }
@@ -668,7 +709,7 @@ fn replay_profile(reference_demo: &Demonstration, desired: &Trajectory) -> Resul
 /// A learned row's [`Profile`] from the policy's force profile `fp` along `desired`.
 fn learned_profile(
     policy: &generalize::TaskPolicy,
-    fp: generalize::ForceProfile,
+    fp: &generalize::ForceProfile,
     desired: &Trajectory,
 ) -> Result<Profile> {
     let two = |v: &[usize]| [v.first().copied().unwrap_or(0), v.get(1).copied().unwrap_or(0)];
@@ -678,8 +719,7 @@ fn learned_profile(
     };
     let clamped_mask = [mask(0, Status::CLAMPED), mask(1, Status::CLAMPED)];
     let no_support_mask = [mask(0, Status::NO_SUPPORT), mask(1, Status::NO_SUPPORT)];
-    let mut force = fp.force.into_iter();
-    let force = [force.next().unwrap_or_default(), force.next().unwrap_or_default()];
+    let force = [0, 1].map(|axis| fp.force.get(axis).cloned().unwrap_or_default());
     let inputs = generalize::desired_inputs(policy.layout(), desired)?;
     let out_of_range = |axis: usize| -> Vec<Excursion> {
         let (Some(rows), Some(ranges)) = (inputs.get(axis), policy.training_ranges().get(axis))

@@ -22,11 +22,9 @@ pub struct Scores {
     pub final_stroke_error_mm: f64,
 }
 
-fn check_len(what: &str, expected: usize, found: usize) -> Result<()> {
+fn check_len(what: &'static str, expected: usize, found: usize) -> Result<()> {
     if expected != found {
-        return Err(Error::Setup(format!(
-            "{what} has {found} samples, the desired trajectory {expected}"
-        )));
+        return Err(Error::Length { what, expected, found });
     }
     Ok(())
 }
@@ -42,7 +40,7 @@ pub fn tracking_error(desired: &[f64], measured: &[f64]) -> Result<f64> {
 pub fn rmse(a: &[f64], b: &[f64]) -> Result<f64> {
     check_len("the force profile", b.len(), a.len())?;
     if a.is_empty() {
-        return Err(Error::Setup("empty force profile".into()));
+        return Err(Error::Empty { what: "force profile" });
     }
     let s: f64 = a.iter().zip(b).map(|(p, q)| (p - q) * (p - q)).sum();
     Ok((s / a.len() as f64).sqrt())
@@ -65,7 +63,7 @@ pub fn score(
     forces: Option<Forces<'_>>,
 ) -> Result<Scores> {
     if desired[0].is_empty() {
-        return Err(Error::Setup("empty desired trajectory".into()));
+        return Err(Error::Empty { what: "desired trajectory" });
     }
     let e_n = tracking_error(desired[0], measured[0])?;
     let e_p = tracking_error(desired[1], measured[1])?;

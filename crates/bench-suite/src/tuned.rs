@@ -108,7 +108,7 @@ pub(crate) fn tune_and_execute(
             .iter()
             .find(|(r, _)| *r == row)
             .map(|(_, t)| t.clone())
-            .ok_or_else(|| Error::Setup(format!("no fit options for row {}", row.name())))
+            .ok_or(Error::NoFit { row, needed_by: row })
     };
     let fold_params = generalize::PolicyParams::from(training(TUNED_ROWS[0])?)
         .reference(align::Reference::Index(REFERENCE_DEMO))
@@ -196,19 +196,16 @@ impl TunedRuns {
             .flat_map(|c| (0..self.rows.len()).map(move |r| (c, r)))
             .collect();
         if self.scores.len() != jobs.len() * self.runs_per_job {
-            return Err(Error::Setup(format!(
-                "the tuned runs cover {} executions, the set's cases need {}",
-                self.scores.len(),
-                jobs.len() * self.runs_per_job
-            )));
+            return Err(Error::TunedRunCount {
+                expected: jobs.len() * self.runs_per_job,
+                found: self.scores.len(),
+            });
         }
         let mut records = Vec::with_capacity(jobs.len());
         for (j, &(c, r)) in jobs.iter().enumerate() {
             let mine = &self.scores[j * self.runs_per_job..(j + 1) * self.runs_per_job];
             let row = TUNED_ROWS[r];
-            let cell = set.cells[c].iter().find(|cell| cell.row == row).ok_or_else(|| {
-                Error::Setup(format!("row {} is missing from the open-loop table", row.name()))
-            })?;
+            let cell = set.cell(c, row)?;
             let noisy = &mine[1..];
             let pick = |a: usize| Summary::of(&noisy.iter().map(|e| e[a]).collect::<Vec<_>>());
             records.push(TunedRecord {
