@@ -14,6 +14,7 @@ use crate::report::Summary;
 use crate::rows::Row;
 use crate::run::SetResult;
 use crate::score::tracking_error;
+use crate::text::{csv_number as num, sci};
 
 /// The feedforward rows of the closed-loop table, in order; PD alone comes first.
 pub const FEEDFORWARD_ROWS: [Row; 6] =
@@ -71,7 +72,54 @@ pub struct ClosedLoopNoisy {
     pub feedforward_share: [Summary; 2],
 }
 
+impl ClosedLoopScores {
+    /// E_n, E_p, then the feedback RMS, the feedback peak and the feedforward share of
+    /// each axis: the order of the tables' columns.
+    fn columns(&self) -> [f64; 8] {
+        [
+            self.e_n,
+            self.e_p,
+            self.feedback_rms[0],
+            self.feedback_rms[1],
+            self.feedback_peak[0],
+            self.feedback_peak[1],
+            self.feedforward_share[0],
+            self.feedforward_share[1],
+        ]
+    }
+}
+
+/// The Markdown cells of [`ClosedLoopScores::columns`]: E in scientific notation, the
+/// forces and shares with three decimals.
+fn markdown_columns(v: [f64; 8]) -> String {
+    format!(
+        "{} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3}",
+        sci(v[0]),
+        sci(v[1]),
+        v[2],
+        v[3],
+        v[4],
+        v[5],
+        v[6],
+        v[7]
+    )
+}
+
 impl ClosedLoopNoisy {
+    /// The medians, in the order of [`ClosedLoopScores::columns`].
+    fn median_columns(&self) -> [f64; 8] {
+        [
+            self.e_n.median,
+            self.e_p.median,
+            self.feedback_rms[0].median,
+            self.feedback_rms[1].median,
+            self.feedback_peak[0].median,
+            self.feedback_peak[1].median,
+            self.feedforward_share[0].median,
+            self.feedforward_share[1].median,
+        ]
+    }
+
     fn of(runs: &[ClosedLoopScores]) -> Option<Self> {
         let pick = |f: &dyn Fn(&ClosedLoopScores) -> f64| {
             Summary::of(&runs.iter().map(f).collect::<Vec<_>>())
@@ -263,17 +311,10 @@ pub fn closed_loop_table(
     })
 }
 
-fn sci(v: f64) -> String {
-    if v.is_nan() { "–".into() } else { format!("{v:.3e}") }
-}
-
 impl ClosedLoopTable {
     /// The JSON form (pretty-printed, fixed field order).
     pub fn to_json(&self) -> String {
-        let mut s = serde_json::to_string_pretty(self)
-            .unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
-        s.push('\n');
-        s
+        crate::text::pretty_json(self)
     }
 
     /// The CSV form: one line per case × row, ideal figures then the noisy medians.
@@ -286,39 +327,13 @@ impl ClosedLoopTable {
              noisy_feedback_peak_p_median,noisy_feedforward_share_n_median,\
              noisy_feedforward_share_p_median\n",
         );
-        let num = |v: f64| if v.is_nan() { String::new() } else { format!("{v}") };
         for r in &self.records {
             let s = &r.ideal;
             let (ol_n, ol_p) = r.open_loop.map_or((f64::NAN, f64::NAN), |e| (e[0], e[1]));
-            let noisy = match &r.noisy {
-                Some(n) => vec![
-                    n.e_n.median,
-                    n.e_p.median,
-                    n.feedback_rms[0].median,
-                    n.feedback_rms[1].median,
-                    n.feedback_peak[0].median,
-                    n.feedback_peak[1].median,
-                    n.feedforward_share[0].median,
-                    n.feedforward_share[1].median,
-                ],
-                None => vec![f64::NAN; 8],
-            };
+            let noisy = r.noisy.as_ref().map_or([f64::NAN; 8], ClosedLoopNoisy::median_columns);
             let mut fields = vec![r.case.to_string(), r.row.clone()];
-            fields.extend(
-                [
-                    s.e_n,
-                    s.e_p,
-                    s.feedback_rms[0],
-                    s.feedback_rms[1],
-                    s.feedback_peak[0],
-                    s.feedback_peak[1],
-                    s.feedforward_share[0],
-                    s.feedforward_share[1],
-                    ol_n,
-                    ol_p,
-                ]
-                .map(num),
-            );
+            fields.extend(s.columns().map(num));
+            fields.extend([ol_n, ol_p].map(num));
             fields.push(r.noisy.as_ref().map_or(0, |n| n.runs).to_string());
             fields.extend(noisy.into_iter().map(num));
             out.push_str(&fields.join(","));
@@ -354,17 +369,10 @@ impl ClosedLoopTable {
             for r in &self.records {
                 if let Some(n) = &r.noisy {
                     out.push_str(&format!(
-                        "| {} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |\n",
+                        "| {} | {} | {} |\n",
                         r.case,
                         r.row,
-                        sci(n.e_n.median),
-                        sci(n.e_p.median),
-                        n.feedback_rms[0].median,
-                        n.feedback_rms[1].median,
-                        n.feedback_peak[0].median,
-                        n.feedback_peak[1].median,
-                        n.feedforward_share[0].median,
-                        n.feedforward_share[1].median,
+                        markdown_columns(n.median_columns())
                     ));
                 }
             }
@@ -383,17 +391,10 @@ impl ClosedLoopTable {
             let (ol_n, ol_p) =
                 r.open_loop.map_or(("–".into(), "–".into()), |e| (sci(e[0]), sci(e[1])));
             out.push_str(&format!(
-                "| {} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {ol_n} | {ol_p} |\n",
+                "| {} | {} | {} | {ol_n} | {ol_p} |\n",
                 r.case,
                 r.row,
-                sci(s.e_n),
-                sci(s.e_p),
-                s.feedback_rms[0],
-                s.feedback_rms[1],
-                s.feedback_peak[0],
-                s.feedback_peak[1],
-                s.feedforward_share[0],
-                s.feedforward_share[1],
+                markdown_columns(s.columns())
             ));
         }
         out

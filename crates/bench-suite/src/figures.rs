@@ -50,6 +50,74 @@ fn range(series: &[&[f64]]) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// The legend's mark of a curve: a short line in its colour.
+fn legend_line(colour: RGBColor) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], colour.stroke_width(2))
+}
+
+/// Draws the legend of `chart` at `position` (figure `name`).
+fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+    name: &str,
+) -> Result<()> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 11))
+        .position(position)
+        .draw()
+        .map_err(plot_err(name))
+}
+
+/// One curve against time: its legend label, colour, stroke width and values.
+struct Curve {
+    label: String,
+    colour: RGBColor,
+    width: u32,
+    values: Vec<f64>,
+}
+
+/// A panel of `curves` against the times `t` (every [`STRIDE`]-th sample) with its legend
+/// at the upper left, in figure `name`.
+fn time_panel<DB: DrawingBackend>(
+    panel: &DrawingArea<DB, plotters::coord::Shift>,
+    name: &str,
+    caption: String,
+    y_desc: &str,
+    t: &[f64],
+    curves: &[Curve],
+) -> Result<()> {
+    let err = plot_err(name);
+    let refs: Vec<&[f64]> = curves.iter().map(|c| c.values.as_slice()).collect();
+    let (lo, hi) = range(&refs);
+    let (t0, t1) = (t[0], t[t.len() - 1]);
+    let mut chart = ChartBuilder::on(panel)
+        .margin(8)
+        .x_label_area_size(36)
+        .y_label_area_size(56)
+        .caption(caption, ("sans-serif", 15))
+        .build_cartesian_2d(t0..t1, lo..hi)
+        .map_err(&err)?;
+    chart
+        .configure_mesh()
+        .x_desc("t (s)")
+        .y_desc(y_desc)
+        .label_style(("sans-serif", 12))
+        .draw()
+        .map_err(&err)?;
+    for c in curves {
+        let points = t.iter().zip(&c.values).step_by(STRIDE).map(|(a, b)| (*a, *b));
+        chart
+            .draw_series(LineSeries::new(points, c.colour.stroke_width(c.width)))
+            .map_err(&err)?
+            .label(c.label.as_str())
+            .legend(legend_line(c.colour));
+    }
+    draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, name)
+}
+
 /// One test case as SVG text: forces (top) and positions (bottom) of every row against
 /// time, with the desired positions in black.
 pub fn case_figure(set: &SetResult, case_index: usize) -> Result<String> {
@@ -73,78 +141,48 @@ pub fn case_figure(set: &SetResult, case_index: usize) -> Result<String> {
             let axis = k % 2;
             let is_force = k < 2;
             let axis_name = if axis == 0 { "n (depth)" } else { "p (stroke)" };
-            let mut series: Vec<(String, RGBColor, Vec<f64>)> = Vec::new();
+            let curve = |label: &str, colour, width, values| Curve {
+                label: label.into(),
+                colour,
+                width,
+                values,
+            };
+            let mut curves = Vec::new();
             if is_force {
-                series.push((
-                    "continuous oracle".into(),
+                curves.push(curve(
+                    "continuous oracle",
                     BLACK,
+                    2,
                     set.reference_force[case_index][axis].clone(),
                 ));
                 for cell in &cells {
-                    series.push((
-                        cell.row.name().into(),
+                    curves.push(curve(
+                        cell.row.name(),
                         colour(cell.row),
+                        1,
                         cell.profile.force[axis].clone(),
                     ));
                 }
             } else {
-                series.push((
-                    "desired".into(),
+                curves.push(curve(
+                    "desired",
                     BLACK,
+                    2,
                     desired.position(axis).iter().map(|x| 1e3 * x).collect(),
                 ));
                 for cell in &cells {
-                    series.push((
-                        cell.row.name().into(),
+                    curves.push(curve(
+                        cell.row.name(),
                         colour(cell.row),
+                        1,
                         cell.ideal_positions[axis].iter().map(|x| 1e3 * x).collect(),
                     ));
                 }
             }
-            let refs: Vec<&[f64]> = series.iter().map(|s| s.2.as_slice()).collect();
-            let (lo, hi) = range(&refs);
-            let (t0, t1) = (t[0], t[t.len() - 1]);
-            let mut chart = ChartBuilder::on(panel)
-                .margin(8)
-                .x_label_area_size(36)
-                .y_label_area_size(56)
-                .caption(
-                    format!("{} on axis {axis_name}", if is_force { "force" } else { "position" }),
-                    ("sans-serif", 15),
-                )
-                .build_cartesian_2d(t0..t1, lo..hi)
-                .map_err(&err)?;
-            chart
-                .configure_mesh()
-                .x_desc("t (s)")
-                .y_desc(if is_force { "f (N)" } else { "x (mm)" })
-                .label_style(("sans-serif", 12))
-                .draw()
-                .map_err(&err)?;
-            for (label, c, values) in &series {
-                let style = if label == "desired" || label == "continuous oracle" {
-                    c.stroke_width(2)
-                } else {
-                    c.stroke_width(1)
-                };
-                let points = t.iter().zip(values).step_by(STRIDE).map(|(a, b)| (*a, *b));
-                let c = *c;
-                chart
-                    .draw_series(LineSeries::new(points, style))
-                    .map_err(&err)?
-                    .label(label.as_str())
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 16, y)], c.stroke_width(2))
-                    });
-            }
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 11))
-                .position(SeriesLabelPosition::UpperLeft)
-                .draw()
-                .map_err(&err)?;
+            let caption =
+                format!("{} on axis {axis_name}", if is_force { "force" } else { "position" });
+            let y_desc = if is_force { "f (N)" } else { "x (mm)" };
+            time_panel(panel, &name, caption, y_desc, &t, &curves)?;
         }
         root.present().map_err(&err)?;
     }
@@ -226,18 +264,9 @@ pub fn movements_figure(set: &SetResult) -> Result<String> {
                     .draw_series(LineSeries::new(points, colour.stroke_width(path.width)))
                     .map_err(&err)?
                     .label(path.name.as_str())
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 16, y)], colour.stroke_width(2))
-                    });
+                    .legend(legend_line(colour));
             }
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 11))
-                .position(SeriesLabelPosition::LowerRight)
-                .draw()
-                .map_err(&err)?;
+            draw_legend(&mut chart, SeriesLabelPosition::LowerRight, name)?;
         }
         root.present().map_err(&err)?;
     }
@@ -319,14 +348,7 @@ pub fn phases_figure(set: &SetResult) -> Result<String> {
                 );
             }
             if k == 0 {
-                chart
-                    .configure_series_labels()
-                    .background_style(WHITE.mix(0.85))
-                    .border_style(BLACK)
-                    .label_font(("sans-serif", 11))
-                    .position(SeriesLabelPosition::UpperLeft)
-                    .draw()
-                    .map_err(&err)?;
+                draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, name)?;
             }
         }
         root.present().map_err(&err)?;
@@ -363,14 +385,14 @@ pub fn closed_loop_figure(tr: &crate::closed_loop::CaseTraces) -> Result<String>
             let axis = k % 2;
             let is_position = k < 2;
             let axis_name = if axis == 0 { "n (depth)" } else { "p (stroke)" };
-            let mut series: Vec<(String, RGBColor, u32, Vec<f64>)> = Vec::new();
+            let mut curves: Vec<Curve> = Vec::new();
             if is_position {
-                series.push((
-                    "desired".into(),
-                    BLACK,
-                    2,
-                    tr.desired[axis].iter().map(|x| 1e3 * x).collect(),
-                ));
+                curves.push(Curve {
+                    label: "desired".into(),
+                    colour: BLACK,
+                    width: 2,
+                    values: tr.desired[axis].iter().map(|x| 1e3 * x).collect(),
+                });
             }
             for (row, x, fb) in &tr.rows {
                 let values = if is_position {
@@ -378,50 +400,19 @@ pub fn closed_loop_figure(tr: &crate::closed_loop::CaseTraces) -> Result<String>
                 } else {
                     fb[axis].clone()
                 };
-                series.push((row.name(), closed_loop_colour(*row), 1, values));
+                curves.push(Curve {
+                    label: row.name(),
+                    colour: closed_loop_colour(*row),
+                    width: 1,
+                    values,
+                });
             }
-            let refs: Vec<&[f64]> = series.iter().map(|s| s.3.as_slice()).collect();
-            let (lo, hi) = range(&refs);
-            let (t0, t1) = (t[0], t[t.len() - 1]);
-            let mut chart = ChartBuilder::on(panel)
-                .margin(8)
-                .x_label_area_size(36)
-                .y_label_area_size(56)
-                .caption(
-                    format!(
-                        "{} on axis {axis_name}",
-                        if is_position { "position" } else { "feedback force" }
-                    ),
-                    ("sans-serif", 15),
-                )
-                .build_cartesian_2d(t0..t1, lo..hi)
-                .map_err(&err)?;
-            chart
-                .configure_mesh()
-                .x_desc("t (s)")
-                .y_desc(if is_position { "x (mm)" } else { "f_fb (N)" })
-                .label_style(("sans-serif", 12))
-                .draw()
-                .map_err(&err)?;
-            for (label, c, width, values) in &series {
-                let points = t.iter().zip(values).step_by(STRIDE).map(|(a, b)| (*a, *b));
-                let c = *c;
-                chart
-                    .draw_series(LineSeries::new(points, c.stroke_width(*width)))
-                    .map_err(&err)?
-                    .label(label.as_str())
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 16, y)], c.stroke_width(2))
-                    });
-            }
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 11))
-                .position(SeriesLabelPosition::UpperLeft)
-                .draw()
-                .map_err(&err)?;
+            let caption = format!(
+                "{} on axis {axis_name}",
+                if is_position { "position" } else { "feedback force" }
+            );
+            let y_desc = if is_position { "x (mm)" } else { "f_fb (N)" };
+            time_panel(panel, &name, caption, y_desc, t, &curves)?;
         }
         root.present().map_err(&err)?;
     }
@@ -503,21 +494,12 @@ pub fn tuning_figure(table: &crate::tuned::TunedTable) -> Result<String> {
                     .draw_series(LineSeries::new(line.clone(), c.stroke_width(2)))
                     .map_err(&err)?
                     .label(format!("M = {m}"))
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 16, y)], c.stroke_width(2))
-                    });
+                    .legend(legend_line(c));
                 chart
                     .draw_series(line.into_iter().map(|p| Circle::new(p, 3, c.filled())))
                     .map_err(&err)?;
             }
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 11))
-                .position(SeriesLabelPosition::UpperRight)
-                .draw()
-                .map_err(&err)?;
+            draw_legend(&mut chart, SeriesLabelPosition::UpperRight, name)?;
         }
         root.present().map_err(&err)?;
     }

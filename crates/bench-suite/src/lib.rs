@@ -29,6 +29,7 @@ mod rfwr_row;
 pub mod rows;
 pub mod run;
 pub mod score;
+mod text;
 pub mod tuned;
 
 pub use cases::{CASES, TestCase, case, desired_trajectory};

@@ -8,9 +8,28 @@ use std::fmt::Write as _;
 use crate::claims::CLAIMS;
 use crate::map::{ClaimsMap, MapCell, PICKABLE, paper_score};
 use crate::report::Summary;
+use crate::text::sci;
 
-fn sci(v: f64) -> String {
-    if v.is_nan() { "–".into() } else { format!("{v:.3e}") }
+/// The opening of a `w` × `h` SVG figure on a white ground.
+fn svg_open(w: f64, h: f64) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" \
+         font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"{w}\" height=\"{h}\" fill=\"white\"/>"
+    );
+    s
+}
+
+/// A configuration's name over its column (centred at `x`, above `top`), rotated.
+fn column_label(s: &mut String, x: f64, top: f64, name: &str) {
+    let _ = writeln!(
+        s,
+        "<text x=\"{x}\" y=\"{}\" transform=\"rotate(-40 {x} {})\">{}</text>",
+        top - 8.0,
+        top - 8.0,
+        escape(name)
+    );
 }
 
 fn escape(s: &str) -> String {
@@ -42,10 +61,7 @@ fn method_colour(method: &str) -> &'static str {
 impl ClaimsMap {
     /// The JSON form (pretty, one trailing newline).
     pub fn to_json(&self) -> String {
-        let mut s = serde_json::to_string_pretty(self)
-            .unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
-        s.push('\n');
-        s
+        crate::text::pretty_json(self)
     }
 
     fn held(&self, id: &str, configuration: &str) -> (u32, u32) {
@@ -194,12 +210,7 @@ impl ClaimsMap {
         let (left, top, cw, ch) = (300.0, 150.0, 90.0, 24.0);
         let ncol = self.configurations.len() as f64;
         let (w, h) = (left + cw * ncol + 20.0, top + ch * CLAIMS.len() as f64 + 40.0);
-        let mut s = String::new();
-        let _ = writeln!(
-            s,
-            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" \
-             font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"{w}\" height=\"{h}\" fill=\"white\"/>"
-        );
+        let mut s = svg_open(w, h);
         let _ = writeln!(
             s,
             "<text x=\"10\" y=\"20\" font-size=\"14\">Share of {} demonstration sets in which each \
@@ -208,13 +219,7 @@ impl ClaimsMap {
         );
         for (j, c) in self.configurations.iter().enumerate() {
             let x = left + cw * j as f64 + cw / 2.0;
-            let _ = writeln!(
-                s,
-                "<text x=\"{x}\" y=\"{}\" transform=\"rotate(-40 {x} {})\">{}</text>",
-                top - 8.0,
-                top - 8.0,
-                escape(&c.name)
-            );
+            column_label(&mut s, x, top, &c.name);
         }
         for (i, claim) in CLAIMS.iter().enumerate() {
             let y = top + ch * i as f64;
@@ -249,12 +254,7 @@ impl ClaimsMap {
         let (left, top, cw, ch) = (60.0, 150.0, 110.0, 40.0);
         let ncol = self.configurations.len() as f64;
         let (w, h) = (left + cw * ncol + 20.0, top + 2.0 * ch + 60.0);
-        let mut s = String::new();
-        let _ = writeln!(
-            s,
-            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" \
-             font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"{w}\" height=\"{h}\" fill=\"white\"/>"
-        );
+        let mut s = svg_open(w, h);
         let _ = writeln!(
             s,
             "<text x=\"10\" y=\"20\" font-size=\"14\">Lowest median E (m², over the sets and TC1–TC3, \
@@ -262,13 +262,7 @@ impl ClaimsMap {
         );
         for (j, c) in self.configurations.iter().enumerate() {
             let x = left + cw * j as f64 + cw / 2.0;
-            let _ = writeln!(
-                s,
-                "<text x=\"{x}\" y=\"{}\" transform=\"rotate(-40 {x} {})\">{}</text>",
-                top - 8.0,
-                top - 8.0,
-                escape(&c.name)
-            );
+            column_label(&mut s, x, top, &c.name);
             for (i, axis) in ["n", "p"].iter().enumerate() {
                 let y = top + ch * i as f64;
                 if j == 0 {

@@ -4,10 +4,7 @@
 use crate::diagnostics::{AxisDiagnostics, PHASES, Span};
 use crate::paper::{PAPER_METHODS, paper_value};
 use crate::report::{Record, Report, Summary};
-
-fn sci(v: f64) -> String {
-    if v.is_nan() { "–".into() } else { format!("{v:.3e}") }
-}
+use crate::text::{csv_number as num, sci};
 
 fn fixed(v: f64, digits: usize) -> String {
     if v.is_nan() { "–".into() } else { format!("{v:.digits$}") }
@@ -92,10 +89,7 @@ fn axis_line(name: &str, a: &AxisDiagnostics) -> String {
 impl Report {
     /// The JSON form (pretty-printed, fixed field order).
     pub fn to_json(&self) -> String {
-        let mut s = serde_json::to_string_pretty(self)
-            .unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
-        s.push('\n');
-        s
+        crate::text::pretty_json(self)
     }
 
     /// The CSV form: one line per case × row with every figure.
@@ -108,7 +102,6 @@ impl Report {
              depth_error_at_stroke_start_mm,stroke_error_at_stroke_start_mm,\
              oracle_until_stroke_e_n,oracle_until_stroke_e_p,paper_e_n,paper_e_p\n",
         );
-        let num = |v: f64| if v.is_nan() { String::new() } else { format!("{v}") };
         for r in &self.records {
             let (runs, ns) = match &r.noisy {
                 Some(n) => (

@@ -17,6 +17,7 @@ use crate::report::Summary;
 use crate::rows::Row;
 use crate::run::{REFERENCE_DEMO, SetResult, SuiteConfig};
 use crate::score::tracking_error;
+use crate::text::{csv_number as num, sci};
 
 /// The rows tuned in the benchmark.
 pub const TUNED_ROWS: [Row; 2] = [Row::Lwr, Row::Dlwr];
@@ -224,10 +225,6 @@ impl TunedRuns {
     }
 }
 
-fn sci(v: f64) -> String {
-    if v.is_nan() { "–".into() } else { format!("{v:.3e}") }
-}
-
 fn describe(m: &MethodParams) -> String {
     let opts = generalize::method_options(m);
     if opts.is_empty() {
@@ -239,10 +236,7 @@ fn describe(m: &MethodParams) -> String {
 impl TunedTable {
     /// The JSON form (pretty-printed, fixed field order).
     pub fn to_json(&self) -> String {
-        let mut s = serde_json::to_string_pretty(self)
-            .unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
-        s.push('\n');
-        s
+        crate::text::pretty_json(self)
     }
 
     /// The CSV form: one line per case × tuned row.
@@ -251,7 +245,6 @@ impl TunedTable {
             "case,row,default_e_n,default_e_p,tuned_e_n,tuned_e_p,tuned_noisy_e_n_median,\
              tuned_noisy_e_p_median\n",
         );
-        let num = |v: f64| if v.is_nan() { String::new() } else { format!("{v}") };
         for r in &self.records {
             let (nn, np) = r
                 .tuned_noisy_e
