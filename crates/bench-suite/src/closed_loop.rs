@@ -9,11 +9,12 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::cases::TestCase;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::report::Summary;
 use crate::rows::Row;
 use crate::run::SetResult;
 use crate::score::tracking_error;
+use crate::text::{csv_number as num, sci};
 
 /// The feedforward rows of the closed-loop table, in order; PD alone comes first.
 pub const FEEDFORWARD_ROWS: [Row; 6] =
@@ -71,7 +72,54 @@ pub struct ClosedLoopNoisy {
     pub feedforward_share: [Summary; 2],
 }
 
+impl ClosedLoopScores {
+    /// E_n, E_p, then the feedback RMS, the feedback peak and the feedforward share of
+    /// each axis: the order of the tables' columns.
+    fn columns(&self) -> [f64; 8] {
+        [
+            self.e_n,
+            self.e_p,
+            self.feedback_rms[0],
+            self.feedback_rms[1],
+            self.feedback_peak[0],
+            self.feedback_peak[1],
+            self.feedforward_share[0],
+            self.feedforward_share[1],
+        ]
+    }
+}
+
+/// The Markdown cells of [`ClosedLoopScores::columns`]: E in scientific notation, the
+/// forces and shares with three decimals.
+fn markdown_columns(v: [f64; 8]) -> String {
+    format!(
+        "{} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3}",
+        sci(v[0]),
+        sci(v[1]),
+        v[2],
+        v[3],
+        v[4],
+        v[5],
+        v[6],
+        v[7]
+    )
+}
+
 impl ClosedLoopNoisy {
+    /// The medians, in the order of [`ClosedLoopScores::columns`].
+    fn median_columns(&self) -> [f64; 8] {
+        [
+            self.e_n.median,
+            self.e_p.median,
+            self.feedback_rms[0].median,
+            self.feedback_rms[1].median,
+            self.feedback_peak[0].median,
+            self.feedback_peak[1].median,
+            self.feedforward_share[0].median,
+            self.feedforward_share[1].median,
+        ]
+    }
+
     fn of(runs: &[ClosedLoopScores]) -> Option<Self> {
         let pick = |f: &dyn Fn(&ClosedLoopScores) -> f64| {
             Summary::of(&runs.iter().map(f).collect::<Vec<_>>())
@@ -179,9 +227,7 @@ pub fn closed_loop_table(
                 Ok((ActuatorForces::new(dt, [vec![0.0; len], vec![0.0; len]])?, None))
             }
             ClosedLoopRow::WithPd(r) => {
-                let cell = set.cells[c].iter().find(|cell| cell.row == r).ok_or_else(|| {
-                    Error::Setup(format!("row {} is missing from the open-loop table", r.name()))
-                })?;
+                let cell = set.cell(c, r)?;
                 Ok((
                     ActuatorForces::new(dt, cell.profile.force.clone())?,
                     Some([cell.ideal.e_n, cell.ideal.e_p]),
@@ -189,42 +235,48 @@ pub fn closed_loop_table(
             }
         }
     };
-    let runs: Vec<Option<u32>> = std::iter::once(None).chain((0..noisy_runs).map(Some)).collect();
-    let mut jobs: Vec<(usize, ClosedLoopRow, Option<u32>)> = Vec::new();
-    for c in 0..set.desired.len() {
-        for &r in &rows {
-            for &run in &runs {
-                jobs.push((c, r, run));
-            }
-        }
-    }
-    type Done = (ClosedLoopScores, Option<([Vec<f64>; 2], [Vec<f64>; 2])>);
-    let done: Vec<Done> = jobs
+    // One execution of (case, row): its scores, and the measured positions and feedback.
+    let execute = |c: usize, ff: &ForceProfile, run: Option<u32>| -> Result<Kept> {
+        let opts = match run {
+            None => ExecOptions { ideal_sensors: true, ..Default::default() },
+            Some(r) => ExecOptions {
+                seed: plant::EXECUTION_SEED_BASE + u64::from(r),
+                ..Default::default()
+            },
+        };
+        let out = plant.execute_closed_loop(ff, &references[c], &gains, &opts)?;
+        let d = &set.desired[c];
+        let x = out.recording.measured.x;
+        let fb = out.feedback;
+        let scores = ClosedLoopScores {
+            e_n: tracking_error(d.position(0), &x[0])?,
+            e_p: tracking_error(d.position(1), &x[1])?,
+            feedback_rms: [rms(&fb[0]), rms(&fb[1])],
+            feedback_peak: std::array::from_fn(|a| {
+                fb[a].iter().fold(0.0f64, |m, v| m.max(v.abs()))
+            }),
+            feedforward_share: std::array::from_fn(|a| share(&ff.f[a], &fb[a])),
+        };
+        Ok((scores, x, fb))
+    };
+    type Kept = (ClosedLoopScores, [Vec<f64>; 2], [Vec<f64>; 2]);
+    let jobs: Vec<(usize, ClosedLoopRow)> =
+        (0..set.desired.len()).flat_map(|c| rows.iter().map(move |r| (c, *r))).collect();
+    // Per job: the ideal execution (kept for the figures) and the noisy runs' scores.
+    let done: Vec<(Kept, Vec<ClosedLoopScores>)> = jobs
         .par_iter()
-        .map(|&(c, row, run)| -> Result<Done> {
+        .map(|&(c, row)| {
             let (ff, _) = feedforward(c, row)?;
-            let opts = match run {
-                None => ExecOptions { ideal_sensors: true, ..Default::default() },
-                Some(r) => ExecOptions {
-                    seed: plant::EXECUTION_SEED_BASE + u64::from(r),
-                    ..Default::default()
+            let (ideal, noisy) = rayon::join(
+                || execute(c, &ff, None),
+                || {
+                    (0..noisy_runs)
+                        .into_par_iter()
+                        .map(|r| execute(c, &ff, Some(r)).map(|(s, _, _)| s))
+                        .collect::<Result<Vec<_>>>()
                 },
-            };
-            let out = plant.execute_closed_loop(&ff, &references[c], &gains, &opts)?;
-            let d = &set.desired[c];
-            let x = &out.recording.measured.x;
-            let fb = &out.feedback;
-            let scores = ClosedLoopScores {
-                e_n: tracking_error(d.position(0), &x[0])?,
-                e_p: tracking_error(d.position(1), &x[1])?,
-                feedback_rms: [rms(&fb[0]), rms(&fb[1])],
-                feedback_peak: std::array::from_fn(|a| {
-                    fb[a].iter().fold(0.0f64, |m, v| m.max(v.abs()))
-                }),
-                feedforward_share: std::array::from_fn(|a| share(&ff.f[a], &fb[a])),
-            };
-            let keep = run.is_none().then(|| (x.clone(), out.feedback));
-            Ok((scores, keep))
+            );
+            Ok((ideal?, noisy?))
         })
         .collect::<Result<_>>()?;
 
@@ -239,16 +291,8 @@ pub fn closed_loop_table(
             desired: [d.position(0).to_vec(), d.position(1).to_vec()],
             rows: Vec::with_capacity(rows.len()),
         };
-        for &row in &rows {
-            let mut results: Vec<Done> = done.by_ref().take(runs.len()).collect();
-            if results.len() != runs.len() {
-                return Err(Error::Setup("missing closed-loop runs".into()));
-            }
-            let (ideal, kept) = results.remove(0);
-            let (x, fb) = kept
-                .ok_or_else(|| Error::Setup("the first closed-loop run is the ideal one".into()))?;
+        for (&row, ((ideal, x, fb), noisy)) in rows.iter().zip(done.by_ref()) {
             trace.rows.push((row, x, fb));
-            let noisy: Vec<ClosedLoopScores> = results.into_iter().map(|(s, _)| s).collect();
             records.push(ClosedLoopRecord {
                 case: case.name,
                 row: row.name(),
@@ -269,17 +313,10 @@ pub fn closed_loop_table(
     })
 }
 
-fn sci(v: f64) -> String {
-    if v.is_nan() { "–".into() } else { format!("{v:.3e}") }
-}
-
 impl ClosedLoopTable {
     /// The JSON form (pretty-printed, fixed field order).
     pub fn to_json(&self) -> String {
-        let mut s = serde_json::to_string_pretty(self)
-            .unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
-        s.push('\n');
-        s
+        crate::text::pretty_json(self)
     }
 
     /// The CSV form: one line per case × row, ideal figures then the noisy medians.
@@ -292,39 +329,13 @@ impl ClosedLoopTable {
              noisy_feedback_peak_p_median,noisy_feedforward_share_n_median,\
              noisy_feedforward_share_p_median\n",
         );
-        let num = |v: f64| if v.is_nan() { String::new() } else { format!("{v}") };
         for r in &self.records {
             let s = &r.ideal;
             let (ol_n, ol_p) = r.open_loop.map_or((f64::NAN, f64::NAN), |e| (e[0], e[1]));
-            let noisy = match &r.noisy {
-                Some(n) => vec![
-                    n.e_n.median,
-                    n.e_p.median,
-                    n.feedback_rms[0].median,
-                    n.feedback_rms[1].median,
-                    n.feedback_peak[0].median,
-                    n.feedback_peak[1].median,
-                    n.feedforward_share[0].median,
-                    n.feedforward_share[1].median,
-                ],
-                None => vec![f64::NAN; 8],
-            };
+            let noisy = r.noisy.as_ref().map_or([f64::NAN; 8], ClosedLoopNoisy::median_columns);
             let mut fields = vec![r.case.to_string(), r.row.clone()];
-            fields.extend(
-                [
-                    s.e_n,
-                    s.e_p,
-                    s.feedback_rms[0],
-                    s.feedback_rms[1],
-                    s.feedback_peak[0],
-                    s.feedback_peak[1],
-                    s.feedforward_share[0],
-                    s.feedforward_share[1],
-                    ol_n,
-                    ol_p,
-                ]
-                .map(num),
-            );
+            fields.extend(s.columns().map(num));
+            fields.extend([ol_n, ol_p].map(num));
             fields.push(r.noisy.as_ref().map_or(0, |n| n.runs).to_string());
             fields.extend(noisy.into_iter().map(num));
             out.push_str(&fields.join(","));
@@ -360,17 +371,10 @@ impl ClosedLoopTable {
             for r in &self.records {
                 if let Some(n) = &r.noisy {
                     out.push_str(&format!(
-                        "| {} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |\n",
+                        "| {} | {} | {} |\n",
                         r.case,
                         r.row,
-                        sci(n.e_n.median),
-                        sci(n.e_p.median),
-                        n.feedback_rms[0].median,
-                        n.feedback_rms[1].median,
-                        n.feedback_peak[0].median,
-                        n.feedback_peak[1].median,
-                        n.feedforward_share[0].median,
-                        n.feedforward_share[1].median,
+                        markdown_columns(n.median_columns())
                     ));
                 }
             }
@@ -389,17 +393,10 @@ impl ClosedLoopTable {
             let (ol_n, ol_p) =
                 r.open_loop.map_or(("–".into(), "–".into()), |e| (sci(e[0]), sci(e[1])));
             out.push_str(&format!(
-                "| {} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {ol_n} | {ol_p} |\n",
+                "| {} | {} | {} | {ol_n} | {ol_p} |\n",
                 r.case,
                 r.row,
-                sci(s.e_n),
-                sci(s.e_p),
-                s.feedback_rms[0],
-                s.feedback_rms[1],
-                s.feedback_peak[0],
-                s.feedback_peak[1],
-                s.feedforward_share[0],
-                s.feedforward_share[1],
+                markdown_columns(s.columns())
             ));
         }
         out

@@ -17,6 +17,7 @@ use crate::report::Summary;
 use crate::rows::Row;
 use crate::run::{REFERENCE_DEMO, SetResult, SuiteConfig};
 use crate::score::tracking_error;
+use crate::text::{csv_number as num, sci};
 
 /// The rows tuned in the benchmark.
 pub const TUNED_ROWS: [Row; 2] = [Row::Lwr, Row::Dlwr];
@@ -108,7 +109,7 @@ pub(crate) fn tune_and_execute(
             .iter()
             .find(|(r, _)| *r == row)
             .map(|(_, t)| t.clone())
-            .ok_or_else(|| Error::Setup(format!("no fit options for row {}", row.name())))
+            .ok_or(Error::NoFit { row, needed_by: row })
     };
     let fold_params = generalize::PolicyParams::from(training(TUNED_ROWS[0])?)
         .reference(align::Reference::Index(REFERENCE_DEMO))
@@ -196,19 +197,16 @@ impl TunedRuns {
             .flat_map(|c| (0..self.rows.len()).map(move |r| (c, r)))
             .collect();
         if self.scores.len() != jobs.len() * self.runs_per_job {
-            return Err(Error::Setup(format!(
-                "the tuned runs cover {} executions, the set's cases need {}",
-                self.scores.len(),
-                jobs.len() * self.runs_per_job
-            )));
+            return Err(Error::TunedRunCount {
+                expected: jobs.len() * self.runs_per_job,
+                found: self.scores.len(),
+            });
         }
         let mut records = Vec::with_capacity(jobs.len());
         for (j, &(c, r)) in jobs.iter().enumerate() {
             let mine = &self.scores[j * self.runs_per_job..(j + 1) * self.runs_per_job];
             let row = TUNED_ROWS[r];
-            let cell = set.cells[c].iter().find(|cell| cell.row == row).ok_or_else(|| {
-                Error::Setup(format!("row {} is missing from the open-loop table", row.name()))
-            })?;
+            let cell = set.cell(c, row)?;
             let noisy = &mine[1..];
             let pick = |a: usize| Summary::of(&noisy.iter().map(|e| e[a]).collect::<Vec<_>>());
             records.push(TunedRecord {
@@ -227,10 +225,6 @@ impl TunedRuns {
     }
 }
 
-fn sci(v: f64) -> String {
-    if v.is_nan() { "–".into() } else { format!("{v:.3e}") }
-}
-
 fn describe(m: &MethodParams) -> String {
     let opts = generalize::method_options(m);
     if opts.is_empty() {
@@ -242,10 +236,7 @@ fn describe(m: &MethodParams) -> String {
 impl TunedTable {
     /// The JSON form (pretty-printed, fixed field order).
     pub fn to_json(&self) -> String {
-        let mut s = serde_json::to_string_pretty(self)
-            .unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
-        s.push('\n');
-        s
+        crate::text::pretty_json(self)
     }
 
     /// The CSV form: one line per case × tuned row.
@@ -254,7 +245,6 @@ impl TunedTable {
             "case,row,default_e_n,default_e_p,tuned_e_n,tuned_e_p,tuned_noisy_e_n_median,\
              tuned_noisy_e_p_median\n",
         );
-        let num = |v: f64| if v.is_nan() { String::new() } else { format!("{v}") };
         for r in &self.records {
             let (nn, np) = r
                 .tuned_noisy_e
