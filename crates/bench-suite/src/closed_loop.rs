@@ -236,7 +236,7 @@ pub fn closed_loop_table(
         }
     };
     // One execution of (case, row): its scores, and the measured positions and feedback.
-    let execute = |c: usize, ff: &ForceProfile, run: Option<u32>| -> Result<Kept> {
+    let execute = |c: usize, ff: &ActuatorForces, run: Option<u32>| -> Result<Kept> {
         let opts = match run {
             None => ExecOptions { ideal_sensors: true, ..Default::default() },
             Some(r) => ExecOptions {
