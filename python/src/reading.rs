@@ -70,54 +70,49 @@ fn read_options(
 // The signatures show `max_gap`'s default as a literal (a path would show as `...`).
 const _: () = assert!(motion::DEFAULT_MAX_GAP_STEPS == 5.0);
 
-/// Reads a demonstration CSV (the CLI's schema and options: `columns` maps roles of the
-/// schema to columns of the file, `units` gives the units they were logged in, `rate`
-/// resamples onto a uniform grid).
-#[pyfunction]
-#[pyo3(signature = (
-    path, *, derivatives="recompute", axes=None, columns=None, units=None, rate=None,
-    max_gap=5.0, savgol_window=0.051, savgol_order=3
-))]
-#[allow(clippy::too_many_arguments)]
-fn read_demonstration(
-    py: Python<'_>,
-    path: PathBuf,
-    derivatives: &str,
-    axes: Option<Vec<String>>,
-    columns: Option<Bound<'_, PyDict>>,
-    units: Option<Bound<'_, PyDict>>,
-    rate: Option<f64>,
-    max_gap: f64,
-    savgol_window: f64,
-    savgol_order: usize,
-) -> PyResult<PyDemonstration> {
-    let schema = SchemaArgs { columns, units, rate, max_gap };
-    let opts = read_options(derivatives, axes, savgol_window, savgol_order, schema)?;
-    let inner = py.detach(|| motion::read_demonstration(&path, &opts)).or_raise()?;
-    Ok(PyDemonstration { inner })
+/// A reader of the CLI's CSV schema and options as a Python function: `$read` is the
+/// library's reader, `$class` the Python class of what it reads.
+macro_rules! csv_reader {
+    ($(#[$doc:meta])* $name:ident, $read:path, $class:ident) => {
+        $(#[$doc])*
+        #[pyfunction]
+        #[pyo3(signature = (
+            path, *, derivatives="recompute", axes=None, columns=None, units=None, rate=None,
+            max_gap=5.0, savgol_window=0.051, savgol_order=3
+        ))]
+        #[allow(clippy::too_many_arguments)]
+        fn $name(
+            py: Python<'_>,
+            path: PathBuf,
+            derivatives: &str,
+            axes: Option<Vec<String>>,
+            columns: Option<Bound<'_, PyDict>>,
+            units: Option<Bound<'_, PyDict>>,
+            rate: Option<f64>,
+            max_gap: f64,
+            savgol_window: f64,
+            savgol_order: usize,
+        ) -> PyResult<$class> {
+            let schema = SchemaArgs { columns, units, rate, max_gap };
+            let opts = read_options(derivatives, axes, savgol_window, savgol_order, schema)?;
+            let inner = py.detach(|| $read(&path, &opts)).or_raise()?;
+            Ok($class { inner })
+        }
+    };
 }
 
-/// Reads a desired-trajectory CSV (the demonstration schema, forces not needed).
-#[pyfunction]
-#[pyo3(signature = (
-    path, *, derivatives="recompute", axes=None, columns=None, units=None, rate=None,
-    max_gap=5.0, savgol_window=0.051, savgol_order=3
-))]
-#[allow(clippy::too_many_arguments)]
-fn read_trajectory(
-    py: Python<'_>,
-    path: PathBuf,
-    derivatives: &str,
-    axes: Option<Vec<String>>,
-    columns: Option<Bound<'_, PyDict>>,
-    units: Option<Bound<'_, PyDict>>,
-    rate: Option<f64>,
-    max_gap: f64,
-    savgol_window: f64,
-    savgol_order: usize,
-) -> PyResult<PyTrajectory> {
-    let schema = SchemaArgs { columns, units, rate, max_gap };
-    let opts = read_options(derivatives, axes, savgol_window, savgol_order, schema)?;
-    let inner = py.detach(|| motion::read_trajectory(&path, &opts)).or_raise()?;
-    Ok(PyTrajectory { inner })
-}
+csv_reader!(
+    /// Reads a demonstration CSV (the CLI's schema and options: `columns` maps roles of the
+    /// schema to columns of the file, `units` gives the units they were logged in, `rate`
+    /// resamples onto a uniform grid).
+    read_demonstration,
+    motion::read_demonstration,
+    PyDemonstration
+);
+
+csv_reader!(
+    /// Reads a desired-trajectory CSV (the demonstration schema, forces not needed).
+    read_trajectory,
+    motion::read_trajectory,
+    PyTrajectory
+);

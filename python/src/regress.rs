@@ -5,11 +5,11 @@
 use forcegen::regress::faer::MatRef;
 use forcegen::regress::{
     Centres, Dataset, Fit, FitOrder, LinearModel, LrParams, LwprModel, LwprParams, LwrModel,
-    LwrParams, ParamGuard, Predict, RfwrModel, RfwrParams,
+    LwrParams, ParamGuard, ParamTable, ParamValue, Predict, RfwrModel, RfwrParams,
 };
 use numpy::PyArray1;
 use pyo3::prelude::*;
-use pyo3::types::{PyBytes, PyDict, PyDictMethods, PyTuple};
+use pyo3::types::{PyBytes, PyDict, PyDictMethods, PyList, PyTuple};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
@@ -27,9 +27,6 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<NativeLwr>()?;
     m.add_class::<NativeLwpr>()?;
     m.add_class::<NativeRfwr>()?;
-    m.add_function(wrap_pyfunction!(lwr_defaults, m)?)?;
-    m.add_function(wrap_pyfunction!(lwpr_defaults, m)?)?;
-    m.add_function(wrap_pyfunction!(rfwr_defaults, m)?)?;
     Ok(())
 }
 
@@ -174,20 +171,201 @@ impl NativeLinear {
     }
 }
 
-/// The LWR defaults, as a dict, for the Python estimator's signature test.
-#[pyfunction]
-fn lwr_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
-    let p = LwrParams::default().check().or_raise()?;
+/// The front end's own spelling of the rows that are not plain values: a fit's row order
+/// is `shuffle` and `seed`, LWR's placement is `seed` (of k-means++) and `centres`.
+const SHUFFLE: &str = "shuffle";
+const SEED: &str = "seed";
+const CENTRES: &str = "centres";
+
+/// One keyword argument of a Python estimator, as a dict: `name`, `kind` (`real`,
+/// `count`, `flag`, `reals`, `array`), `default`, `domain` (in words), `range` (a count's
+/// smallest and largest value, else None) and `doc`.
+fn keyword<'py>(
+    py: Python<'py>,
+    name: &str,
+    kind: &str,
+    default: Bound<'py, PyAny>,
+    domain: &str,
+    range: Option<(u64, u64)>,
+    doc: &str,
+) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("fields", p.fields())?;
-    d.set_item("bandwidth", p.bandwidth())?;
-    d.set_item("ridge", p.ridge())?;
-    let Centres::KMeansPlusPlus { seed } = p.centres() else {
-        return Err(invalid("the default LWR centres are not k-means++"));
-    };
-    d.set_item("seed", *seed)?;
-    d.set_item("odd", p.odd())?;
+    d.set_item("name", name)?;
+    d.set_item("kind", kind)?;
+    d.set_item("default", default)?;
+    d.set_item("domain", domain)?;
+    d.set_item("range", range)?;
+    d.set_item("doc", doc)?;
     Ok(d)
+}
+
+/// The keyword arguments of the Python estimator of the learner `P`: its table's rows in
+/// order (see [`SHUFFLE`] for the two that become two arguments each).
+fn keywords<P: ParamTable>(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
+    let out = PyList::empty(py);
+    let seed = |seed: u64, doc: &str| {
+        keyword(
+            py,
+            SEED,
+            "count",
+            seed.into_pyobject(py)?.into_any(),
+            "0 to 2**64 - 1",
+            Some((0, u64::MAX)),
+            doc,
+        )
+    };
+    for spec in P::specs() {
+        let range = spec.range.map(|(lo, hi)| (lo as u64, hi as u64));
+        let (name, domain, doc) = (spec.name, spec.domain.as_str(), spec.doc.as_str());
+        match spec.default {
+            ParamValue::Real(v) => out.append(keyword(
+                py,
+                name,
+                "real",
+                v.into_pyobject(py)?.into_any(),
+                domain,
+                range,
+                doc,
+            )?)?,
+            ParamValue::Count(v) => out.append(keyword(
+                py,
+                name,
+                "count",
+                v.into_pyobject(py)?.into_any(),
+                domain,
+                range,
+                doc,
+            )?)?,
+            ParamValue::Flag(v) => out.append(keyword(
+                py,
+                name,
+                "flag",
+                v.into_pyobject(py)?.to_owned().into_any(),
+                domain,
+                range,
+                doc,
+            )?)?,
+            // An empty list is the default (all 1): None in Python, whose defaults are
+            // immutable.
+            ParamValue::Reals(_) => out.append(keyword(
+                py,
+                name,
+                "reals",
+                py.None().into_bound(py),
+                domain,
+                range,
+                &format!(
+                    "{doc} None (the default) for all 1, a number for every input, or a \
+                          sequence of one per input."
+                ),
+            )?)?,
+            ParamValue::Order(order) => {
+                let (shuffle, s) = match order {
+                    FitOrder::File => (false, 0),
+                    FitOrder::Shuffled { seed, .. } => (true, seed),
+                };
+                out.append(keyword(
+                    py,
+                    SHUFFLE,
+                    "flag",
+                    shuffle.into_pyobject(py)?.to_owned().into_any(),
+                    "any",
+                    None,
+                    &format!(
+                        "{doc} Shuffle the rows in every epoch of `fit` (ChaCha8 seeded \
+                              with `seed`), or keep their order."
+                    ),
+                )?)?;
+                out.append(seed(s, "The seed of the shuffle (ChaCha8).")?)?;
+            }
+            ParamValue::Centres(centres) => {
+                let Centres::KMeansPlusPlus { seed: s } = centres else {
+                    return Err(invalid("the default centres are not k-means++"));
+                };
+                out.append(seed(s, "Seed of the k-means++ placement (ChaCha8).")?)?;
+                out.append(keyword(
+                    py,
+                    CENTRES,
+                    "array",
+                    py.None().into_bound(py),
+                    "rows of one length, finite",
+                    None,
+                    "Explicit centres in input units, shape (m, n_features), instead of \
+                     k-means++ (`fields` is then ignored).",
+                )?)?;
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The keyword argument `key` of the dict `p` (see [`table_params`]), extracted as a `T`.
+fn item<'py, T: for<'a> FromPyObject<'a, 'py>>(
+    p: &Bound<'py, PyDict>,
+    method: &str,
+    key: &str,
+) -> PyResult<T> {
+    let v =
+        p.get_item(key)?.ok_or_else(|| invalid(format!("missing {method} parameter `{key}`")))?;
+    v.extract::<T>().map_err(|_| {
+        invalid(format!("invalid parameter `{key}` = {v}: not a {}", std::any::type_name::<T>()))
+    })
+}
+
+/// A list of reals of the dict `p`: absent or None (empty), a number (one for every input)
+/// or a sequence of numbers.
+fn reals_item(p: &Bound<'_, PyDict>, key: &str) -> PyResult<Vec<f64>> {
+    Ok(match p.get_item(key)? {
+        None => Vec::new(),
+        Some(v) if v.is_none() => Vec::new(),
+        Some(v) => match v.extract::<f64>() {
+            Ok(x) => vec![x],
+            Err(_) => v.extract::<Vec<f64>>().map_err(|_| {
+                invalid(format!(
+                    "invalid parameter `{key}` = {v}: a number or a sequence of numbers"
+                ))
+            })?,
+        },
+    })
+}
+
+/// The parameters of the learner `P` from the Python estimator's keyword arguments (a dict
+/// with every name of [`keywords`]; the Python side has checked each one's type and a
+/// count's range), checked.
+fn table_params<P: ParamTable + ParamGuard>(p: &Bound<'_, PyDict>) -> PyResult<P::Checked> {
+    let method = P::METHOD;
+    let mut params = P::default();
+    for spec in P::specs() {
+        let value = match spec.default {
+            ParamValue::Real(_) => ParamValue::Real(item(p, method, spec.name)?),
+            ParamValue::Count(_) => ParamValue::Count(item(p, method, spec.name)?),
+            ParamValue::Flag(_) => ParamValue::Flag(item(p, method, spec.name)?),
+            ParamValue::Reals(_) => ParamValue::Reals(reals_item(p, spec.name)?),
+            ParamValue::Order(_) => ParamValue::Order(if item::<bool>(p, method, SHUFFLE)? {
+                FitOrder::Shuffled { seed: item(p, method, SEED)?, stream: 0 }
+            } else {
+                FitOrder::File
+            }),
+            ParamValue::Centres(_) => {
+                let given = p.get_item(CENTRES)?;
+                ParamValue::Centres(match crate::arrays::optional(given.as_ref(), CENTRES)? {
+                    None => Centres::KMeansPlusPlus { seed: item(p, method, SEED)? },
+                    Some(c) => {
+                        let (data, m, cols) = c.matrix()?;
+                        Centres::Explicit {
+                            raw: data
+                                .chunks_exact(cols.max(1))
+                                .take(m)
+                                .map(<[f64]>::to_vec)
+                                .collect(),
+                        }
+                    }
+                })
+            }
+        };
+        params.set_value(spec.name, value).or_raise()?;
+    }
+    params.check().or_raise()
 }
 
 /// A fitted LWR model (Eq. 6).
@@ -198,39 +376,22 @@ struct NativeLwr {
 
 #[pymethods]
 impl NativeLwr {
-    /// Fits LWR with these hyperparameters; `centres`, when given, are the receptive
-    /// fields' centres in input units (m × p) instead of k-means++.
+    /// The keyword arguments of `forcegen.LWR`, from the library's parameter table: a list
+    /// of dicts (`name`, `kind`, `default`, `domain`, `range`, `doc`).
     #[staticmethod]
-    #[pyo3(signature = (x, y, fields, bandwidth, ridge, seed, odd, centres=None))]
-    #[allow(clippy::too_many_arguments)]
+    fn params(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
+        keywords::<LwrParams>(py)
+    }
+
+    /// Fits LWR with the keyword arguments `params` (every name of `params()`).
+    #[staticmethod]
     fn fit(
         py: Python<'_>,
         x: &Bound<'_, PyAny>,
         y: &Bound<'_, PyAny>,
-        fields: usize,
-        bandwidth: f64,
-        ridge: f64,
-        seed: u64,
-        odd: bool,
-        centres: Option<&Bound<'_, PyAny>>,
+        params: &Bound<'_, PyDict>,
     ) -> PyResult<Self> {
-        let centres = match crate::arrays::optional(centres, "centres")? {
-            None => Centres::KMeansPlusPlus { seed },
-            Some(c) => {
-                let (data, m, p) = c.matrix()?;
-                Centres::Explicit {
-                    raw: data.chunks_exact(p.max(1)).take(m).map(<[f64]>::to_vec).collect(),
-                }
-            }
-        };
-        let params = LwrParams::default()
-            .fields(fields)
-            .bandwidth(bandwidth)
-            .ridge(ridge)
-            .centres(centres)
-            .odd(odd)
-            .check()
-            .or_raise()?;
+        let params = table_params::<LwrParams>(params)?;
         with_dataset(x, y, |data| {
             let model = py.detach(|| params.fit(data)).or_raise()?;
             Ok(Self { model })
@@ -285,399 +446,160 @@ impl NativeLwr {
     }
 }
 
-/// The LWPR defaults, as a dict, for the Python estimator's signature test.
-#[pyfunction]
-fn lwpr_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
-    let p = LwprParams::default().check().or_raise()?;
-    let d = PyDict::new(py);
-    d.set_item("init_d", p.init_d())?;
-    d.set_item("init_alpha", p.init_alpha())?;
-    d.set_item("w_gen", p.w_gen())?;
-    d.set_item("w_prune", p.w_prune())?;
-    d.set_item("penalty", p.penalty())?;
-    d.set_item("diag_only", p.diag_only())?;
-    d.set_item("update_d", p.update_d())?;
-    d.set_item("meta", p.meta())?;
-    d.set_item("meta_rate", p.meta_rate())?;
-    d.set_item("init_lambda", p.init_lambda())?;
-    d.set_item("final_lambda", p.final_lambda())?;
-    d.set_item("tau_lambda", p.tau_lambda())?;
-    d.set_item("init_s2", p.init_s2())?;
-    d.set_item("add_threshold", p.add_threshold())?;
-    d.set_item("cutoff", p.cutoff())?;
-    d.set_item("max_fields", p.max_fields())?;
-    d.set_item("epochs", p.epochs())?;
-    match p.order() {
-        FitOrder::File => {
-            d.set_item("shuffle", false)?;
-            d.set_item("seed", 0)?;
+/// The native class of an incremental learner (LWPR, RFWR): trained in batches (`fit`,
+/// `train`) or one sample at a time (`update`), with the learner's parameter table as the
+/// Python estimator's keyword arguments. `$kind` is the pickle's model kind; `$extra`, the
+/// class's own methods.
+macro_rules! incremental_model {
+    (
+        $(#[$meta:meta])*
+        $native:ident = $pyname:tt, $model:ty, $params:ty, kind $kind:literal;
+        $($extra:tt)*
+    ) => {
+        $(#[$meta])*
+        #[pyclass(module = "forcegen._forcegen", name = $pyname)]
+        struct $native {
+            model: $model,
         }
-        FitOrder::Shuffled { seed, .. } => {
-            d.set_item("shuffle", true)?;
-            d.set_item("seed", seed)?;
-        }
-    }
-    Ok(d)
-}
 
-/// The hyperparameter `key` of a dict of keyword hyperparameters (see [`lwpr_params`]),
-/// extracted as a `T`.
-fn param_item<'py, T: for<'a> FromPyObject<'a, 'py>>(
-    p: &Bound<'py, PyDict>,
-    method: &str,
-    key: &str,
-) -> PyResult<T> {
-    let v =
-        p.get_item(key)?.ok_or_else(|| invalid(format!("missing {method} parameter `{key}`")))?;
-    v.extract::<T>().map_err(|_| {
-        invalid(format!("invalid parameter `{key}` = {v}: not a {}", std::any::type_name::<T>()))
-    })
-}
+        #[pymethods]
+        impl $native {
+            /// The keyword arguments of the Python estimator, from the library's parameter
+            /// table: a list of dicts (`name`, `kind`, `default`, `domain`, `range`, `doc`).
+            #[staticmethod]
+            fn params(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
+                keywords::<$params>(py)
+            }
 
-/// `norm_in` of a dict of keyword hyperparameters: absent or None (empty: all 1), a
-/// number (for every input) or a sequence of numbers (one per input).
-fn norm_in_item(p: &Bound<'_, PyDict>) -> PyResult<Vec<f64>> {
-    Ok(match p.get_item("norm_in")? {
-        None => Vec::new(),
-        Some(v) if v.is_none() => Vec::new(),
-        Some(v) => match v.extract::<f64>() {
-            Ok(x) => vec![x],
-            Err(_) => v.extract::<Vec<f64>>().map_err(|_| {
-                invalid(format!(
-                    "invalid parameter `norm_in` = {v}: a number or a sequence of numbers"
-                ))
-            })?,
-        },
-    })
-}
-
-/// The row order of a fit from the keyword hyperparameters `shuffle` and `seed`.
-fn order_items(p: &Bound<'_, PyDict>, method: &str) -> PyResult<FitOrder> {
-    Ok(if param_item::<bool>(p, method, "shuffle")? {
-        FitOrder::Shuffled { seed: param_item(p, method, "seed")?, stream: 0 }
-    } else {
-        FitOrder::File
-    })
-}
-
-/// LWPR parameters from the Python estimator's keyword hyperparameters (a dict with
-/// every key of [`lwpr_defaults`], and `norm_in`: None, a number or a sequence).
-fn lwpr_params(p: &Bound<'_, PyDict>) -> PyResult<LwprParams> {
-    const M: &str = "LWPR";
-    Ok(LwprParams::default()
-        .init_d(param_item(p, M, "init_d")?)
-        .init_alpha(param_item(p, M, "init_alpha")?)
-        .w_gen(param_item(p, M, "w_gen")?)
-        .w_prune(param_item(p, M, "w_prune")?)
-        .penalty(param_item(p, M, "penalty")?)
-        .diag_only(param_item(p, M, "diag_only")?)
-        .update_d(param_item(p, M, "update_d")?)
-        .meta(param_item(p, M, "meta")?)
-        .meta_rate(param_item(p, M, "meta_rate")?)
-        .init_lambda(param_item(p, M, "init_lambda")?)
-        .final_lambda(param_item(p, M, "final_lambda")?)
-        .tau_lambda(param_item(p, M, "tau_lambda")?)
-        .init_s2(param_item(p, M, "init_s2")?)
-        .add_threshold(param_item(p, M, "add_threshold")?)
-        .cutoff(param_item(p, M, "cutoff")?)
-        .max_fields(param_item(p, M, "max_fields")?)
-        .epochs(param_item(p, M, "epochs")?)
-        .order(order_items(p, M)?)
-        .norm_in(norm_in_item(p)?))
-}
-
-/// An LWPR model, trained in batches (`fit`, `train`) or one sample at a time (`update`).
-#[pyclass(module = "forcegen._forcegen", name = "_LwprModel")]
-struct NativeLwpr {
-    model: LwprModel,
-}
-
-#[pymethods]
-impl NativeLwpr {
-    /// Fits a new model: `epochs` passes over the rows in the order of `params`.
-    #[staticmethod]
-    fn fit(
-        py: Python<'_>,
-        x: &Bound<'_, PyAny>,
-        y: &Bound<'_, PyAny>,
-        params: &Bound<'_, PyDict>,
-    ) -> PyResult<Self> {
-        let params = lwpr_params(params)?.check().or_raise()?;
-        with_dataset(x, y, |data| {
-            let model = py.detach(|| params.fit(data)).or_raise()?;
-            Ok(Self { model })
-        })
-    }
-
-    /// An empty model for `n_inputs` inputs.
-    #[staticmethod]
-    fn empty(params: &Bound<'_, PyDict>, n_inputs: usize) -> PyResult<Self> {
-        let params = lwpr_params(params)?.check().or_raise()?;
-        Ok(Self { model: LwprModel::new(&params, n_inputs).or_raise()? })
-    }
-
-    /// One pass of updates over the rows of `X`, in order.
-    fn train(
-        &mut self,
-        py: Python<'_>,
-        x: &Bound<'_, PyAny>,
-        y: &Bound<'_, PyAny>,
-    ) -> PyResult<()> {
-        let model = &mut self.model;
-        with_dataset(x, y, |data| py.detach(|| model.train(data, 1, FitOrder::File)).or_raise())
-    }
-
-    /// One update with the sample `(x, y)`.
-    fn update(&mut self, x: &Bound<'_, PyAny>, y: f64) -> PyResult<()> {
-        let ix = Input::new(x, "x")?;
-        self.model.update(ix.vector()?, y).or_raise()
-    }
-
-    /// Predictions for every row of `X`; with `confidence`, also the confidence bounds.
-    #[pyo3(signature = (x, confidence=false))]
-    fn predict<'py>(
-        &self,
-        py: Python<'py>,
-        x: &Bound<'py, PyAny>,
-        confidence: bool,
-    ) -> PyResult<PredictionsWithConfidence<'py>> {
-        let ix = Input::new(x, "X")?;
-        let q = query(&ix, self.model.n_inputs())?;
-        forcegen::regress::check_matrix("inputs", q).or_raise()?;
-        let model = &self.model;
-        let (values, conf): (Vec<f64>, Vec<f64>) = py.detach(|| {
-            let mut row = vec![0.0; q.ncols()];
-            (0..q.nrows())
-                .map(|i| {
-                    for (j, r) in row.iter_mut().enumerate() {
-                        *r = q[(i, j)];
-                    }
-                    if confidence {
-                        model.predict_with_confidence(&row)
-                    } else {
-                        (model.predict(&row), 0.0)
-                    }
+            /// Fits a new model: `epochs` passes over the rows in the order of `params`.
+            #[staticmethod]
+            fn fit(
+                py: Python<'_>,
+                x: &Bound<'_, PyAny>,
+                y: &Bound<'_, PyAny>,
+                params: &Bound<'_, PyDict>,
+            ) -> PyResult<Self> {
+                let params = table_params::<$params>(params)?;
+                with_dataset(x, y, |data| {
+                    let model = py.detach(|| params.fit(data)).or_raise()?;
+                    Ok(Self { model })
                 })
-                .unzip()
-        });
-        Ok((vector_out(py, values), confidence.then(|| vector_out(py, conf))))
-    }
+            }
 
-    /// Number of inputs.
-    #[getter]
-    fn n_inputs(&self) -> usize {
-        self.model.n_inputs()
-    }
+            /// An empty model for `n_inputs` inputs.
+            #[staticmethod]
+            fn empty(params: &Bound<'_, PyDict>, n_inputs: usize) -> PyResult<Self> {
+                let params = table_params::<$params>(params)?;
+                Ok(Self { model: <$model>::new(&params, n_inputs).or_raise()? })
+            }
 
-    /// Number of receptive fields.
-    #[getter]
-    fn n_receptive_fields(&self) -> usize {
-        self.model.n_receptive_fields()
-    }
-
-    /// Number of samples the model was updated with.
-    #[getter]
-    fn n_updates(&self) -> u64 {
-        self.model.n_updates()
-    }
-
-    /// A copy of the model (for `copy.deepcopy` of a fitted estimator).
-    fn copy(&self) -> Self {
-        Self { model: self.model.clone() }
-    }
-
-    /// The pickle bytes (versioned, see `from_bytes`).
-    fn to_bytes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
-        model_bytes(py, 2, &self.model)
-    }
-
-    /// A model from `to_bytes`; anything else raises `ModelFileError`.
-    #[staticmethod]
-    fn from_bytes(data: &[u8]) -> PyResult<Self> {
-        Ok(Self { model: model_from_bytes(2, "LWPR", data)? })
-    }
-
-    /// Pickling goes through `to_bytes`.
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-        let bytes = slf.borrow().to_bytes(slf.py())?;
-        reduce(slf.get_type(), bytes)
-    }
-}
-
-/// The RFWR defaults, as a dict, for the Python estimator's signature test.
-#[pyfunction]
-fn rfwr_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
-    let p = RfwrParams::default().check().or_raise()?;
-    let d = PyDict::new(py);
-    d.set_item("init_d", p.init_d())?;
-    d.set_item("update_d", p.update_d())?;
-    d.set_item("init_alpha", p.init_alpha())?;
-    d.set_item("penalty", p.penalty())?;
-    d.set_item("w_gen", p.w_gen())?;
-    d.set_item("w_prune", p.w_prune())?;
-    d.set_item("init_p", p.init_p())?;
-    d.set_item("init_lambda", p.init_lambda())?;
-    d.set_item("final_lambda", p.final_lambda())?;
-    d.set_item("tau_lambda", p.tau_lambda())?;
-    d.set_item("cutoff", p.cutoff())?;
-    d.set_item("max_fields", p.max_fields())?;
-    d.set_item("epochs", p.epochs())?;
-    match p.order() {
-        FitOrder::File => {
-            d.set_item("shuffle", false)?;
-            d.set_item("seed", 0)?;
-        }
-        FitOrder::Shuffled { seed, .. } => {
-            d.set_item("shuffle", true)?;
-            d.set_item("seed", seed)?;
-        }
-    }
-    Ok(d)
-}
-
-/// RFWR parameters from the Python estimator's keyword hyperparameters (a dict with
-/// every key of [`rfwr_defaults`], and `norm_in`: None, a number or a sequence).
-fn rfwr_params(p: &Bound<'_, PyDict>) -> PyResult<RfwrParams> {
-    const M: &str = "RFWR";
-    Ok(RfwrParams::default()
-        .init_d(param_item(p, M, "init_d")?)
-        .update_d(param_item(p, M, "update_d")?)
-        .init_alpha(param_item(p, M, "init_alpha")?)
-        .penalty(param_item(p, M, "penalty")?)
-        .w_gen(param_item(p, M, "w_gen")?)
-        .w_prune(param_item(p, M, "w_prune")?)
-        .init_p(param_item(p, M, "init_p")?)
-        .init_lambda(param_item(p, M, "init_lambda")?)
-        .final_lambda(param_item(p, M, "final_lambda")?)
-        .tau_lambda(param_item(p, M, "tau_lambda")?)
-        .cutoff(param_item(p, M, "cutoff")?)
-        .max_fields(param_item(p, M, "max_fields")?)
-        .epochs(param_item(p, M, "epochs")?)
-        .order(order_items(p, M)?)
-        .norm_in(norm_in_item(p)?))
-}
-
-/// An RFWR model, trained in batches (`fit`, `train`) or one sample at a
-/// time (`update`).
-#[pyclass(module = "forcegen._forcegen", name = "_RfwrModel")]
-struct NativeRfwr {
-    model: RfwrModel,
-}
-
-#[pymethods]
-impl NativeRfwr {
-    /// Fits a new model: `epochs` passes over the rows in the order of `params`.
-    #[staticmethod]
-    fn fit(
-        py: Python<'_>,
-        x: &Bound<'_, PyAny>,
-        y: &Bound<'_, PyAny>,
-        params: &Bound<'_, PyDict>,
-    ) -> PyResult<Self> {
-        let params = rfwr_params(params)?.check().or_raise()?;
-        with_dataset(x, y, |data| {
-            let model = py.detach(|| params.fit(data)).or_raise()?;
-            Ok(Self { model })
-        })
-    }
-
-    /// An empty model for `n_inputs` inputs.
-    #[staticmethod]
-    fn empty(params: &Bound<'_, PyDict>, n_inputs: usize) -> PyResult<Self> {
-        let params = rfwr_params(params)?.check().or_raise()?;
-        Ok(Self { model: RfwrModel::new(&params, n_inputs).or_raise()? })
-    }
-
-    /// One pass of updates over the rows of `X`, in order.
-    fn train(
-        &mut self,
-        py: Python<'_>,
-        x: &Bound<'_, PyAny>,
-        y: &Bound<'_, PyAny>,
-    ) -> PyResult<()> {
-        let model = &mut self.model;
-        with_dataset(x, y, |data| py.detach(|| model.train(data, 1, FitOrder::File)).or_raise())
-    }
-
-    /// One update with the sample `(x, y)`.
-    fn update(&mut self, x: &Bound<'_, PyAny>, y: f64) -> PyResult<()> {
-        let ix = Input::new(x, "x")?;
-        self.model.update(ix.vector()?, y).or_raise()
-    }
-
-    /// Predictions for every row of `X`; with `confidence`, also the confidence bounds.
-    #[pyo3(signature = (x, confidence=false))]
-    fn predict<'py>(
-        &self,
-        py: Python<'py>,
-        x: &Bound<'py, PyAny>,
-        confidence: bool,
-    ) -> PyResult<PredictionsWithConfidence<'py>> {
-        let ix = Input::new(x, "X")?;
-        let q = query(&ix, self.model.n_inputs())?;
-        forcegen::regress::check_matrix("inputs", q).or_raise()?;
-        let model = &self.model;
-        let (values, conf): (Vec<f64>, Vec<f64>) = py.detach(|| {
-            let mut row = vec![0.0; q.ncols()];
-            (0..q.nrows())
-                .map(|i| {
-                    for (j, r) in row.iter_mut().enumerate() {
-                        *r = q[(i, j)];
-                    }
-                    if confidence {
-                        model.predict_with_confidence(&row)
-                    } else {
-                        (model.predict(&row), 0.0)
-                    }
+            /// One pass of updates over the rows of `X`, in order.
+            fn train(
+                &mut self,
+                py: Python<'_>,
+                x: &Bound<'_, PyAny>,
+                y: &Bound<'_, PyAny>,
+            ) -> PyResult<()> {
+                let model = &mut self.model;
+                with_dataset(x, y, |data| {
+                    py.detach(|| model.train(data, 1, FitOrder::File)).or_raise()
                 })
-                .unzip()
-        });
-        Ok((vector_out(py, values), confidence.then(|| vector_out(py, conf))))
-    }
+            }
 
-    /// Number of inputs.
-    #[getter]
-    fn n_inputs(&self) -> usize {
-        self.model.n_inputs()
-    }
+            /// One update with the sample `(x, y)`.
+            fn update(&mut self, x: &Bound<'_, PyAny>, y: f64) -> PyResult<()> {
+                let ix = Input::new(x, "x")?;
+                self.model.update(ix.vector()?, y).or_raise()
+            }
 
-    /// Number of receptive fields.
-    #[getter]
-    fn n_receptive_fields(&self) -> usize {
-        self.model.n_receptive_fields()
-    }
+            /// Predictions for every row of `X`; with `confidence`, also the confidence
+            /// bounds.
+            #[pyo3(signature = (x, confidence=false))]
+            fn predict<'py>(
+                &self,
+                py: Python<'py>,
+                x: &Bound<'py, PyAny>,
+                confidence: bool,
+            ) -> PyResult<PredictionsWithConfidence<'py>> {
+                let ix = Input::new(x, "X")?;
+                let q = query(&ix, self.model.n_inputs())?;
+                forcegen::regress::check_matrix("inputs", q).or_raise()?;
+                let model = &self.model;
+                let (values, conf): (Vec<f64>, Vec<f64>) = py.detach(|| {
+                    let mut row = vec![0.0; q.ncols()];
+                    (0..q.nrows())
+                        .map(|i| {
+                            for (j, r) in row.iter_mut().enumerate() {
+                                *r = q[(i, j)];
+                            }
+                            if confidence {
+                                model.predict_with_confidence(&row)
+                            } else {
+                                (model.predict(&row), 0.0)
+                            }
+                        })
+                        .unzip()
+                });
+                Ok((vector_out(py, values), confidence.then(|| vector_out(py, conf))))
+            }
 
-    /// Number of samples the model was updated with.
-    #[getter]
-    fn n_updates(&self) -> u64 {
-        self.model.n_updates()
-    }
+            /// Number of inputs.
+            #[getter]
+            fn n_inputs(&self) -> usize {
+                self.model.n_inputs()
+            }
+
+            /// Number of receptive fields.
+            #[getter]
+            fn n_receptive_fields(&self) -> usize {
+                self.model.n_receptive_fields()
+            }
+
+            /// Number of samples the model was updated with.
+            #[getter]
+            fn n_updates(&self) -> u64 {
+                self.model.n_updates()
+            }
+
+            /// A copy of the model (for `copy.deepcopy` of a fitted estimator).
+            fn copy(&self) -> Self {
+                Self { model: self.model.clone() }
+            }
+
+            /// The pickle bytes (versioned, see `from_bytes`).
+            fn to_bytes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+                model_bytes(py, $kind, &self.model)
+            }
+
+            /// A model from `to_bytes`; anything else raises `ModelFileError`.
+            #[staticmethod]
+            fn from_bytes(data: &[u8]) -> PyResult<Self> {
+                Ok(Self { model: model_from_bytes($kind, <$params>::METHOD, data)? })
+            }
+
+            /// Pickling goes through `to_bytes`.
+            fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+                let bytes = slf.borrow().to_bytes(slf.py())?;
+                reduce(slf.get_type(), bytes)
+            }
+
+            $($extra)*
+        }
+    };
+}
+
+incremental_model! {
+    /// An LWPR model.
+    NativeLwpr = "_LwprModel", LwprModel, LwprParams, kind 2;
+}
+
+incremental_model! {
+    /// An RFWR model.
+    NativeRfwr = "_RfwrModel", RfwrModel, RfwrParams, kind 3;
 
     /// Number of receptive fields removed by pruning.
     #[getter]
     fn n_pruned(&self) -> u64 {
         self.model.n_pruned()
-    }
-
-    /// A copy of the model (for `copy.deepcopy` of a fitted estimator).
-    fn copy(&self) -> Self {
-        Self { model: self.model.clone() }
-    }
-
-    /// The pickle bytes (versioned, see `from_bytes`).
-    fn to_bytes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
-        model_bytes(py, 3, &self.model)
-    }
-
-    /// A model from `to_bytes`; anything else raises `ModelFileError`.
-    #[staticmethod]
-    fn from_bytes(data: &[u8]) -> PyResult<Self> {
-        Ok(Self { model: model_from_bytes(3, "RFWR", data)? })
-    }
-
-    /// Pickling goes through `to_bytes`.
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-        let bytes = slf.borrow().to_bytes(slf.py())?;
-        reduce(slf.get_type(), bytes)
     }
 }

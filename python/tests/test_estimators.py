@@ -67,7 +67,7 @@ def test_one_dimensional_X_follows_scikit_learns_rule(est):
         (forcegen.LWR(seed=-3), "seed", "allowed range is 0 to 18446744073709551615"),
         (forcegen.LWR(bandwidth="wide"), "bandwidth", "a real number"),
         (forcegen.LWR(odd=1), "odd", "True or False"),
-        (forcegen.LWPR(epochs=-1), "epochs", "allowed range is 0 to"),
+        (forcegen.LWPR(epochs=-1), "epochs", "allowed range is 1 to 100000"),
         (forcegen.LWPR(max_fields=0), "max_fields", "allowed range is 1 to"),
         (forcegen.LWPR(seed=2**64), "seed", "allowed range is 0 to"),
         (forcegen.LWPR(init_d=None), "init_d", "a real number"),

@@ -1,4 +1,5 @@
 import copy
+import inspect
 
 import numpy as np
 import pytest
@@ -159,16 +160,27 @@ def test_partial_fit_checks_n_features_across_calls(cls):
         fresh.n_features_in_
 
 
-def test_defaults_are_the_librarys():
-    lwr = forcegen.LWR().get_params()
-    assert {k: v for k, v in lwr.items() if k != "centres"} == _forcegen.lwr_defaults()
+def test_keyword_arguments_are_the_librarys_tables():
+    for cls in (forcegen.LWR, forcegen.LWPR, forcegen.RFWR):
+        specs = cls._native.params()
+        params = cls().get_params()
+        assert list(params) == [s["name"] for s in specs], cls.__name__
+        assert params == {s["name"]: s["default"] for s in specs}, cls.__name__
+        assert list(inspect.signature(cls).parameters) == list(params)
+        for s in specs:  # the docstring says each one's meaning, domain and default
+            assert f"    {s['name']}:\n        {s['doc']} ({s['domain']}; default" in cls.__doc__
+    # The library's defaults, as its tables give them (the row order of a fit is
+    # `shuffle` and `seed`, LWR's placement `seed` and `centres`).
     lwpr = forcegen.LWPR().get_params()
-    native = _forcegen.lwpr_defaults()
-    assert {k: v for k, v in lwpr.items() if k != "norm_in"} == native
-    assert lwpr["norm_in"] is None
-    rfwr = forcegen.RFWR().get_params()
-    assert {k: v for k, v in rfwr.items() if k != "norm_in"} == _forcegen.rfwr_defaults()
-    assert rfwr["norm_in"] is None
+    assert (lwpr["init_d"], lwpr["epochs"], lwpr["shuffle"], lwpr["seed"]) == (25.0, 10, True, 0)
+    assert lwpr["norm_in"] is None and forcegen.RFWR().init_p == 1e4
+    assert forcegen.LWR().get_params() == {
+        "fields": 30, "bandwidth": 1.0, "ridge": 1e-6, "seed": 0, "centres": None, "odd": False,
+    }
+    by_name = {s["name"]: s for s in _forcegen._RfwrModel.params()}
+    assert by_name["max_fields"]["range"] == (1, 10000) and by_name["w_gen"]["domain"] == "(0, 1)"
+    with pytest.raises(TypeError):
+        forcegen.RFWR(diag_only=True)  # LWPR's, not RFWR's
 
 
 def test_get_set_params_and_clone():

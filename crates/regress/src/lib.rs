@@ -32,6 +32,7 @@
 mod activations;
 mod centres;
 mod checked;
+mod choices;
 mod cholesky;
 mod data;
 mod error;
@@ -61,7 +62,7 @@ pub use lwr::{
     LwrValidParams, SkipReason, SkippedField,
 };
 pub use mi::{MI_DEFAULT_JITTER, MI_MAX_K, MiParams, digamma, mutual_information};
-pub use params::{Fit, ParamGuard};
+pub use params::{Fit, ParamGuard, ParamSpec, ParamTable, ParamValue};
 pub use rfwr::{
     RFWR_FORMAT_VERSION, RFWR_MAX_EPOCHS, RFWR_MAX_FIELDS, RFWR_MAX_INPUTS, RfwrKey, RfwrModel,
     RfwrParams, RfwrValidParams,

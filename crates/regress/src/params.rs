@@ -2,6 +2,7 @@
 //! parameters → [`Fit::fit`] on a [`Dataset`] → a model that implements [`Predict`].
 
 use crate::Predict;
+use crate::choices::{Centres, FitOrder};
 use crate::data::Dataset;
 use crate::error::Result;
 
@@ -80,6 +81,10 @@ pub(crate) trait Domain<T: ?Sized> {
     fn admit(&self, value: &T) -> std::result::Result<(), Refusal>;
     /// The domain in a few words (`> 0`, `[0, 1)`, `1 to 10000`).
     fn describe(&self) -> String;
+    /// The smallest and largest whole number of a count's domain (`None`: not a count).
+    fn range(&self) -> Option<(usize, usize)> {
+        None
+    }
 }
 
 /// A parameter's value as an error message and the help text show it.
@@ -251,6 +256,9 @@ impl Domain<usize> for Count {
     fn describe(&self) -> String {
         format!("{} to {}", self.0, self.1)
     }
+    fn range(&self) -> Option<(usize, usize)> {
+        Some((self.0, self.1))
+    }
 }
 
 /// Every entry finite and > 0.
@@ -286,8 +294,7 @@ pub(crate) fn admit<T: ShowValue + ?Sized>(
 /// a table's docs leave the domain and the default to the table), the domain and the
 /// default.
 pub(crate) fn help_line(name: &str, doc: &str, domain: &str, default: &str) -> String {
-    let doc = doc.split_whitespace().collect::<Vec<_>>().join(" ");
-    let doc = doc.replace("[`", "`").replace("`]", "`");
+    let doc = doc_text(doc);
     let mut first = doc.as_str();
     for stop in [". ", ": "] {
         if let Some(i) = first.find(stop) {
@@ -297,6 +304,99 @@ pub(crate) fn help_line(name: &str, doc: &str, domain: &str, default: &str) -> S
     let first = first.trim().trim_end_matches('.');
     format!("  {name:<14} {first} ({domain}; default {default})\n")
 }
+
+/// A table row's doc as plain text: white space folded, intra-doc links as code.
+pub(crate) fn doc_text(doc: &str) -> String {
+    let doc = doc.split_whitespace().collect::<Vec<_>>().join(" ");
+    doc.replace("[`", "`").replace("`]", "`")
+}
+
+/// A parameter's value as a front end passes it ([`ParamTable::set_value`]) and as a table
+/// gives its default ([`ParamSpec::default`]).
+#[derive(Clone, Debug, PartialEq)]
+pub enum ParamValue {
+    /// A real number (`f64`).
+    Real(f64),
+    /// A whole number (`usize`).
+    Count(usize),
+    /// A flag.
+    Flag(bool),
+    /// A list of real numbers (`norm_in`).
+    Reals(Vec<f64>),
+    /// The row order of a fit.
+    Order(FitOrder),
+    /// LWR's centre placement.
+    Centres(Centres),
+}
+
+/// One row of a learner's parameter table, for a front end that builds its own arguments
+/// from the table (the Python package's keyword arguments).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParamSpec {
+    /// The parameter's name (the builder setter's, and the key of `set` when keyed).
+    pub name: &'static str,
+    /// Whether `set` and the CLI's `--set` take it by key.
+    pub keyed: bool,
+    /// What it means (the table's doc, as plain text).
+    pub doc: String,
+    /// Its domain in a few words, as the help text shows it (`> 0`, `[0, 1)`).
+    pub domain: String,
+    /// A count's smallest and largest value.
+    pub range: Option<(usize, usize)>,
+    /// Its default.
+    pub default: ParamValue,
+}
+
+/// The parameter table of a learner, as front ends read and fill it: implemented by every
+/// unchecked params type that `learner_params!` declares.
+pub trait ParamTable: Default {
+    /// The method's name in messages (`LWPR`).
+    const METHOD: &'static str;
+    /// Every row of the table, in its order, with the defaults of `Self::default()` (a
+    /// domain that reads another parameter is described against its default).
+    fn specs() -> Vec<ParamSpec>;
+    /// Sets the parameter `name` to `value`: an unknown name, or a value of another type
+    /// than the parameter's, is [`crate::Error::InvalidParameter`]. The domains are checked
+    /// by `check`, as for the builder setters.
+    fn set_value(&mut self, name: &str, value: ParamValue) -> Result<()>;
+}
+
+/// The parameter types of the tables, to and from [`ParamValue`].
+pub(crate) trait TableValue: Sized {
+    fn to_value(&self) -> ParamValue;
+    fn from_value(value: ParamValue) -> Option<Self>;
+}
+
+macro_rules! table_value {
+    ($($ty:ty => $variant:ident by $copy:ident),*) => {
+        $(impl TableValue for $ty {
+            fn to_value(&self) -> ParamValue {
+                let value: &$ty = self;
+                ParamValue::$variant(table_value!(@$copy value))
+            }
+            fn from_value(value: ParamValue) -> Option<Self> {
+                match value {
+                    ParamValue::$variant(v) => Some(v),
+                    _ => None,
+                }
+            }
+        })*
+    };
+    (@copy $v:ident) => {
+        *$v
+    };
+    (@clone $v:ident) => {
+        $v.clone()
+    };
+}
+table_value!(
+    f64 => Real by copy,
+    usize => Count by copy,
+    bool => Flag by copy,
+    Vec<f64> => Reals by clone,
+    FitOrder => Order by copy,
+    Centres => Centres by clone
+);
 
 /// The parameters of a learner, declared once: from one table (name, type, default, domain,
 /// doc) it yields the unchecked builder, the checked type with its getters and its checked
@@ -500,10 +600,68 @@ macro_rules! learner_params {
             }
         }
 
+        impl $crate::params::ParamTable for $unchecked {
+            const METHOD: &'static str = $method;
+
+            fn specs() -> Vec<$crate::params::ParamSpec> {
+                use $crate::params::TableValue as _;
+                let defaults = Self::default();
+                let $p = &defaults.0;
+                vec![$(
+                    $crate::params::ParamSpec {
+                        name: stringify!($name),
+                        keyed: $crate::params::learner_params!(@keyed $($key)?),
+                        doc: $crate::params::doc_text(concat!($($doc, " ",)*)),
+                        domain: $crate::params::Domain::<$ty>::describe(&$domain),
+                        range: $crate::params::Domain::<$ty>::range(&$domain),
+                        default: $p.$name.to_value(),
+                    },
+                )*]
+            }
+
+            fn set_value(
+                &mut self,
+                name: &str,
+                value: $crate::params::ParamValue,
+            ) -> $crate::error::Result<()> {
+                use $crate::params::TableValue as _;
+                $(
+                    if name == stringify!($name) {
+                        let shown = format!("{value:?}");
+                        self.0.$name = <$ty>::from_value(value).ok_or_else(|| {
+                            $crate::error::invalid(
+                                stringify!($name),
+                                shown,
+                                format!(
+                                    "expected {}",
+                                    ::std::any::type_name::<$ty>()
+                                ),
+                            )
+                        })?;
+                        return Ok(());
+                    }
+                )*
+                Err($crate::error::invalid(
+                    "name",
+                    name,
+                    format!(
+                        concat!("unknown ", $method, " parameter; expected one of {}"),
+                        [$(stringify!($name)),*].join(", ")
+                    ),
+                ))
+            }
+        }
+
         $crate::params::param_guard!($unchecked, $checked);
     };
     (@pick $key:ident $e:expr) => {
         $e
+    };
+    (@keyed) => {
+        false
+    };
+    (@keyed $key:ident) => {
+        true
     };
     (@help $out:ident, [], $($rest:tt)*) => {};
     (@help $out:ident, [$key:ident], $name:expr, $doc:expr, $domain:expr, $default:expr) => {

@@ -3,7 +3,7 @@
 
 use forcegen_regress::{
     Centres, Error, FitOrder, LwprKey, LwprParams, LwprValidParams, LwrKey, LwrParams,
-    LwrValidParams, ParamGuard, RfwrKey, RfwrParams, RfwrValidParams,
+    LwrValidParams, ParamGuard, ParamTable, ParamValue, RfwrKey, RfwrParams, RfwrValidParams,
 };
 
 #[test]
@@ -121,4 +121,43 @@ fn the_stored_layout_is_the_fields_in_order() {
     assert!(postcard::from_bytes::<LwrValidParams>(&bad).is_err());
     let reason = forcegen_regress::take_refusal().unwrap();
     assert!(reason.contains("`fields` = 0"), "{reason}");
+}
+
+#[test]
+fn specs_are_the_table_rows_with_their_defaults_and_set_value_fills_them() {
+    let specs = LwprParams::specs();
+    let names: Vec<_> = specs.iter().filter(|s| s.keyed).map(|s| s.name).collect();
+    assert_eq!(names, LwprParams::KEYS, "keyed rows are the keys, in order");
+    let defaults = LwprParams::default().check().unwrap();
+    let by = |n: &str| specs.iter().find(|s| s.name == n).unwrap().clone();
+    assert_eq!(by("init_d").default, ParamValue::Real(defaults.init_d()));
+    assert_eq!(by("w_prune").domain, "> w_gen");
+    assert_eq!(by("epochs").range, Some((1, 100_000)));
+    assert!(!by("epochs").keyed && by("epochs").doc.starts_with("Passes over the training rows"));
+    assert_eq!(by("norm_in").default, ParamValue::Reals(Vec::new()));
+    assert_eq!(by("order").default, ParamValue::Order(defaults.order()));
+    assert_eq!(by("cutoff").range, None);
+    let lwr = LwrParams::specs();
+    assert_eq!(
+        lwr.iter().map(|s| s.name).collect::<Vec<_>>(),
+        ["fields", "bandwidth", "ridge", "centres", "odd"]
+    );
+    assert_eq!(lwr[0].range, Some((1, 10_000)));
+    assert_eq!(lwr[3].default, ParamValue::Centres(Centres::KMeansPlusPlus { seed: 0 }));
+
+    // Every row is set by value as by its builder setter; the domain is checked by `check`.
+    let mut p = RfwrParams::default();
+    p.set_value("init_p", ParamValue::Real(2.0)).unwrap();
+    p.set_value("epochs", ParamValue::Count(3)).unwrap();
+    p.set_value("order", ParamValue::Order(FitOrder::File)).unwrap();
+    assert_eq!(p, RfwrParams::default().init_p(2.0).epochs(3).order(FitOrder::File));
+    p.set_value("w_gen", ParamValue::Real(1.5)).unwrap();
+    let e = p.check().unwrap_err();
+    assert_eq!(e.to_string(), "invalid parameter `w_gen` = 1.5: must lie in (0, 1)");
+    let mut p = RfwrParams::default();
+    let e = p.set_value("epochs", ParamValue::Real(3.0)).unwrap_err();
+    assert!(matches!(&e, Error::InvalidParameter { name: "epochs", .. }), "{e}");
+    let e = p.set_value("diag_only", ParamValue::Flag(true)).unwrap_err();
+    assert!(e.to_string().contains("unknown RFWR parameter; expected one of init_d,"), "{e}");
+    assert_eq!(p, RfwrParams::default(), "a refused value changes nothing");
 }

@@ -47,9 +47,6 @@ except ImportError:  # pragma: no cover - exercised where scikit-learn is absent
     _NotFittedError = NotFittedError  # type: ignore[misc]
 
 
-_U64_MAX = 2**64 - 1
-
-
 def _int_param(owner: str, name: str, value: Any, low: int, high: int) -> int:
     """``value`` as an int within ``[low, high]``, else :class:`InvalidInput` naming it."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
@@ -81,6 +78,80 @@ def _bool_param(owner: str, name: str, value: Any) -> bool:
             f"invalid parameter `{name}` = {value!r} for {owner}: True or False is required"
         )
     return bool(value)
+
+
+def _reals_param(owner: str, name: str, value: Any) -> Any:
+    """None, a float, or a list of floats."""
+    if value is None:
+        return None
+    if np.isscalar(value):
+        return _float_param(owner, name, value)
+    return [_float_param(owner, name, v) for v in value]
+
+
+def _checked(owner: str, spec: "dict[str, Any]", value: Any) -> Any:
+    """A keyword argument checked for the type of its table row (and a count for its
+    range); the library checks the other domains."""
+    name, kind = spec["name"], spec["kind"]
+    if kind == "count":
+        return _int_param(owner, name, value, *spec["range"])
+    if kind == "flag":
+        return _bool_param(owner, name, value)
+    if kind == "reals":
+        return _reals_param(owner, name, value)
+    if kind == "array":
+        return None if value is None else _array(value, name)
+    return _float_param(owner, name, value)
+
+
+#: The annotation of each kind of keyword argument (the stubs' too).
+_ANNOTATIONS = {
+    "real": "float",
+    "count": "int",
+    "flag": "bool",
+    "reals": "Optional[Union[float, Sequence[float]]]",
+    "array": "Optional[np.ndarray]",
+}
+
+
+def _keyword_arguments(cls: Any) -> Any:
+    """Gives the estimator class ``cls`` the keyword arguments of its native model's
+    parameter table (``cls._native.params()``): an ``__init__`` whose signature names
+    each with its default, and a "Parameters" section in the class docstring."""
+    specs = list(cls._native.params())
+    sig = inspect.Signature(
+        [inspect.Parameter("self", inspect.Parameter.POSITIONAL_OR_KEYWORD)]
+        + [
+            inspect.Parameter(
+                s["name"],
+                inspect.Parameter.POSITIONAL_OR_KEYWORD,
+                default=s["default"],
+                annotation=_ANNOTATIONS[s["kind"]],
+            )
+            for s in specs
+        ],
+        return_annotation="None",
+    )
+
+    def __init__(self: Any, *args: Any, **kwargs: Any) -> None:
+        bound = sig.bind(self, *args, **kwargs)
+        bound.apply_defaults()
+        for name, value in list(bound.arguments.items())[1:]:
+            setattr(self, name, value)
+        self._model = None
+
+    __init__.__signature__ = sig  # type: ignore[attr-defined]
+    __init__.__qualname__ = f"{cls.__name__}.__init__"
+    __init__.__doc__ = f"A {cls.__name__} with these hyperparameters (see the class)."
+    cls.__init__ = __init__
+    cls._specs = specs
+    lines = ["", "    Parameters", "    ----------"]
+    for s in specs:
+        default = "None" if s["default"] is None else repr(s["default"])
+        lines.append(f"    {s['name']}:")
+        lines.append(f"        {s['doc']} ({s['domain']}; default {default})")
+    cls.__doc__ = (cls.__doc__ or "").rstrip() + "\n" + "\n".join(lines) + "\n"
+    return cls
 
 
 def _array(value: Any, name: str) -> np.ndarray:
@@ -147,6 +218,16 @@ class _Estimator(_Mixin, _Base):
     the input checks shared by the regressors."""
 
     _model: Any = None
+    #: The native model class, whose ``params()`` are the keyword arguments.
+    _native: Any = None
+    #: Those keyword arguments (see :func:`_keyword_arguments`).
+    _specs: "list[dict[str, Any]]" = []
+
+    def _params(self) -> "dict[str, Any]":
+        """The hyperparameters, checked for type (and a count for its range) here; the
+        library checks the other domains."""
+        owner = type(self).__name__
+        return {s["name"]: _checked(owner, s, getattr(self, s["name"])) for s in self._specs}
 
     @classmethod
     def _param_names(cls) -> "list[str]":
@@ -273,56 +354,21 @@ class LinearRegression(_Estimator):
         return self._fitted().intercept
 
 
+@_keyword_arguments
 class LWR(_Estimator):
     """Locally weighted regression (the paper's Eq. 6): Gaussian receptive fields in
     standardized input space, each with a weighted least-squares local linear model,
-    combined by their normalized weights.
-
-    Parameters
-    ----------
-    fields:
-        Number of receptive fields M, placed by seeded k-means++ (1 to 10000).
-    bandwidth:
-        Kernel width σ in z-units (> 0).
-    ridge:
-        Relative ridge on the local slopes (≥ 0).
-    seed:
-        Seed of the k-means++ placement (ChaCha8).
-    odd:
-        Constrain the model to be odd, ``f(-x) = -f(x)``.
-    centres:
-        Explicit centres in input units, shape (m, n_features), instead of k-means++
-        (``fields`` is then ignored).
+    combined by their normalized weights. The parameters are those of the Rust
+    library's ``LwrParams``.
     """
 
-    def __init__(
-        self,
-        fields: int = 30,
-        bandwidth: float = 1.0,
-        ridge: float = 1e-6,
-        seed: int = 0,
-        odd: bool = False,
-        centres: Optional[np.ndarray] = None,
-    ) -> None:
-        self.fields = fields
-        self.bandwidth = bandwidth
-        self.ridge = ridge
-        self.seed = seed
-        self.odd = odd
-        self.centres = centres
-        self._model = None
+    _native = _forcegen._LwrModel
 
     def fit(self, X: np.ndarray, y: np.ndarray) -> "LWR":
         """Fits the receptive fields; fields with too few effective points are left out."""
-        owner = "LWR"
-        fields = _int_param(owner, "fields", self.fields, 1, 10000)
-        bandwidth = _float_param(owner, "bandwidth", self.bandwidth)
-        ridge = _float_param(owner, "ridge", self.ridge)
-        seed = _int_param(owner, "seed", self.seed, 0, _U64_MAX)
-        odd = _bool_param(owner, "odd", self.odd)
-        centres = None if self.centres is None else _array(self.centres, "centres")
+        params = self._params()
         X, y = self._train_data(X, y)
-        self._model = _forcegen._LwrModel.fit(X, y, fields, bandwidth, ridge, seed, odd, centres)
+        self._model = self._native.fit(X, y, params)
         self._n_features = int(X.shape[1])
         return self
 
@@ -344,32 +390,6 @@ class LWR(_Estimator):
 class _Incremental(_Estimator):
     """What LWPR and RFWR share: ``fit`` trains a new model, ``partial_fit`` and
     ``update`` keep training the one there is, ``predict`` gives confidence bounds."""
-
-    #: The native model class.
-    _native: Any = None
-    #: Integer hyperparameters and their allowed ranges.
-    _int_ranges: "dict[str, tuple[int, int]]" = {}
-    #: Boolean hyperparameters.
-    _bools: "tuple[str, ...]" = ()
-
-    def _params(self) -> "dict[str, Any]":
-        """The hyperparameters, checked for type (and integer range) here; the library
-        checks the ranges of the real ones."""
-        owner = type(self).__name__
-        p = self.get_params()
-        for name, value in p.items():
-            if name in self._int_ranges:
-                p[name] = _int_param(owner, name, value, *self._int_ranges[name])
-            elif name in self._bools:
-                p[name] = _bool_param(owner, name, value)
-            elif name == "norm_in":
-                if value is not None and not np.isscalar(value):
-                    p[name] = [_float_param(owner, name, v) for v in value]
-                elif value is not None:
-                    p[name] = _float_param(owner, name, value)
-            else:
-                p[name] = _float_param(owner, name, value)
-        return p
 
     def fit(self, X: np.ndarray, y: np.ndarray) -> Any:
         """Trains a new model for ``epochs`` passes over the rows (shuffled with ``seed``
@@ -432,6 +452,7 @@ class _Incremental(_Estimator):
         return self._fitted().n_updates
 
 
+@_keyword_arguments
 class LWPR(_Incremental):
     """Locally weighted projection regression (Vijayakumar, D'Souza & Schaal 2005) with
     the reference library's defaults: an incremental learner that grows receptive fields,
@@ -445,55 +466,9 @@ class LWPR(_Incremental):
     """
 
     _native = _forcegen._LwprModel
-    _int_ranges = {"max_fields": (1, _U64_MAX), "epochs": (0, _U64_MAX), "seed": (0, _U64_MAX)}
-    _bools = ("diag_only", "update_d", "meta", "shuffle")
-
-    def __init__(
-        self,
-        init_d: float = 25.0,
-        init_alpha: float = 50.0,
-        w_gen: float = 0.1,
-        w_prune: float = 1.0,
-        penalty: float = 1e-6,
-        diag_only: bool = True,
-        update_d: bool = True,
-        meta: bool = False,
-        meta_rate: float = 250.0,
-        init_lambda: float = 0.999,
-        final_lambda: float = 0.99999,
-        tau_lambda: float = 0.9999,
-        init_s2: float = 1e-10,
-        add_threshold: float = 0.5,
-        norm_in: Optional[Union[float, Sequence[float]]] = None,
-        cutoff: float = 0.001,
-        max_fields: int = 10000,
-        epochs: int = 10,
-        shuffle: bool = True,
-        seed: int = 0,
-    ) -> None:
-        self.init_d = init_d
-        self.init_alpha = init_alpha
-        self.w_gen = w_gen
-        self.w_prune = w_prune
-        self.penalty = penalty
-        self.diag_only = diag_only
-        self.update_d = update_d
-        self.meta = meta
-        self.meta_rate = meta_rate
-        self.init_lambda = init_lambda
-        self.final_lambda = final_lambda
-        self.tau_lambda = tau_lambda
-        self.init_s2 = init_s2
-        self.add_threshold = add_threshold
-        self.norm_in = norm_in
-        self.cutoff = cutoff
-        self.max_fields = max_fields
-        self.epochs = epochs
-        self.shuffle = shuffle
-        self.seed = seed
-        self._model = None
 
 
+@_keyword_arguments
 class RFWR(_Incremental):
     """Receptive field weighted regression (Schaal & Atkeson 1998), the predecessor of
     LWPR: an incremental learner that grows Gaussian receptive fields (one at a sample
@@ -506,84 +481,11 @@ class RFWR(_Incremental):
 
     ``fit`` trains a new model for ``epochs`` passes over the rows (shuffled with
     ``seed`` when ``shuffle``); ``partial_fit`` makes one pass over new rows in their
-    order; ``update`` learns from one sample. At most 32 features.
-
-    Parameters
-    ----------
-    init_d:
-        The metric of a new receptive field (> 0).
-    update_d:
-        Adapt each field's metric by gradient descent on its penalized leave-one-out
-        cost; False keeps ``D = init_d * I``.
-    init_alpha:
-        The learning rate of that gradient descent, per entry of ``M`` (> 0).
-    penalty:
-        The weight γ of the cost's penalty ``(γ/n) Σ D_ij²`` on large metrics (≥ 0).
-    w_gen:
-        A sample activating no field above this creates one ((0, 1)).
-    w_prune:
-        Of two fields both activated above this, the wider is removed (> ``w_gen``; the
-        default 1.0 never prunes).
-    init_p:
-        Initial inverse covariance of a new field's regression, ``P = init_p * I``
-        (> 0).
-    init_lambda, final_lambda, tau_lambda:
-        The forgetting factor λ starts at ``init_lambda`` ((0, 1]) and is annealed
-        towards ``final_lambda`` ((0, 1]) at the rate ``tau_lambda`` ([0, 1)).
-    norm_in:
-        Per-input divisors (each > 0): None for 1, a number for every input, or one per
-        input.
-    cutoff:
-        Activation above which a trusted field takes part in a prediction ([0, 1)).
-    max_fields:
-        The most receptive fields the model grows (1 to 10000).
-    epochs:
-        Passes over the rows in ``fit`` (1 to 100000).
-    shuffle, seed:
-        Shuffle the rows in every epoch of ``fit`` (ChaCha8 seeded with ``seed``), or
-        keep their order.
+    order; ``update`` learns from one sample. At most 32 features. The parameters are
+    those of the Rust library's ``RfwrParams``.
     """
 
     _native = _forcegen._RfwrModel
-    _int_ranges = {"max_fields": (1, 10000), "epochs": (1, 100000), "seed": (0, _U64_MAX)}
-    _bools = ("update_d", "shuffle")
-
-    def __init__(
-        self,
-        init_d: float = 25.0,
-        update_d: bool = True,
-        init_alpha: float = 50.0,
-        penalty: float = 1e-6,
-        w_gen: float = 0.1,
-        w_prune: float = 1.0,
-        init_p: float = 1e4,
-        init_lambda: float = 0.999,
-        final_lambda: float = 0.99999,
-        tau_lambda: float = 0.9999,
-        norm_in: Optional[Union[float, Sequence[float]]] = None,
-        cutoff: float = 0.001,
-        max_fields: int = 10000,
-        epochs: int = 10,
-        shuffle: bool = True,
-        seed: int = 0,
-    ) -> None:
-        self.init_d = init_d
-        self.update_d = update_d
-        self.init_alpha = init_alpha
-        self.penalty = penalty
-        self.w_gen = w_gen
-        self.w_prune = w_prune
-        self.init_p = init_p
-        self.init_lambda = init_lambda
-        self.final_lambda = final_lambda
-        self.tau_lambda = tau_lambda
-        self.norm_in = norm_in
-        self.cutoff = cutoff
-        self.max_fields = max_fields
-        self.epochs = epochs
-        self.shuffle = shuffle
-        self.seed = seed
-        self._model = None
 
     @property
     def n_pruned_(self) -> int:

@@ -12,7 +12,8 @@ import json
 import os
 from typing import Any, Callable, List, Optional, Sequence, Union
 
-from . import _forcegen
+# The native module, which has no stub of its own (mypy sees it as Any).
+import forcegen._forcegen as _forcegen
 
 BACKENDS = ("local", "ray")
 

@@ -1,8 +1,7 @@
 //! LWPR's parameters, declared once (see `crate::params::learner_params`), and what a model
 //! derives from them.
 
-use serde::{Deserialize, Serialize};
-
+pub use crate::choices::FitOrder;
 use crate::incremental::{self, W_UPDATE};
 use crate::params::{
     Above, Count, EachPositive, End, Free, NonNegative, Positive, ShowValue, Unit,
@@ -22,21 +21,6 @@ pub const LWPR_MAX_FIELDS: usize = 10_000;
 
 /// Why `epochs` is bounded.
 pub(crate) const EPOCHS_WHY: &str = "each epoch is a full pass of updates over the training rows";
-
-/// The order in which a fit presents the rows in each epoch.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub enum FitOrder {
-    /// Rows 0, 1, …, n − 1 in every epoch.
-    File,
-    /// Every epoch a fresh uniformly random permutation, drawn from ChaCha8 seeded with
-    /// `seed` on stream `stream` (one generator for the whole fit).
-    Shuffled {
-        /// The ChaCha8 seed (`seed_from_u64`).
-        seed: u64,
-        /// The ChaCha8 stream (`set_stream`), e.g. an axis index.
-        stream: u64,
-    },
-}
 
 impl ShowValue for FitOrder {
     fn show(&self) -> String {

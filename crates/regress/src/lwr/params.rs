@@ -1,40 +1,8 @@
 //! LWR's parameters, declared once (see `crate::params::learner_params`).
 
-use serde::{Deserialize, Serialize};
-
 use super::LWR_MAX_FIELDS;
+pub use crate::choices::Centres;
 use crate::params::{Domain, Free, NonNegative, Positive, Refusal, ShowValue};
-
-/// Where the receptive-field centres go.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub enum Centres {
-    /// Seeded k-means++ on the standardized training inputs (ChaCha8 stream of `seed`),
-    /// refined by Lloyd iterations; the default for plain data sets. With fewer distinct
-    /// input rows than `fields`, one centre per distinct row.
-    KMeansPlusPlus {
-        /// Seed of the ChaCha8 generator.
-        seed: u64,
-    },
-    /// Equal arc-length spacing along one or more sequences of raw-unit input rows, measured
-    /// in z-units; arc length accumulates within each sequence (no jumps between sequences);
-    /// both ends of the whole length included; centres closer than 1e-9 merged.
-    ArcLength {
-        /// Sequences of rows, each row one raw input vector (p values).
-        sequences: Vec<Vec<Vec<f64>>>,
-    },
-    /// These centres, in raw units, standardized by the model's standardizer (`fields` is
-    /// ignored: one receptive field per row).
-    Explicit {
-        /// Rows of p raw input values.
-        raw: Vec<Vec<f64>>,
-    },
-}
-
-impl Default for Centres {
-    fn default() -> Self {
-        Centres::KMeansPlusPlus { seed: 0 }
-    }
-}
 
 impl ShowValue for Centres {
     fn show(&self) -> String {
@@ -67,6 +35,9 @@ impl Domain<usize> for FieldCount {
     }
     fn describe(&self) -> String {
         format!("1 to {LWR_MAX_FIELDS}")
+    }
+    fn range(&self) -> Option<(usize, usize)> {
+        Some((1, LWR_MAX_FIELDS))
     }
 }
 
