@@ -218,23 +218,22 @@ pub fn closed_loop_table(
         .collect();
     let references: Vec<FeedbackReference> =
         set.desired.iter().map(|d| plant.feedback_reference(d)).collect::<Result<_, _>>()?;
-    let feedforward = |c: usize,
-                       row: ClosedLoopRow|
-     -> Result<(ActuatorForces, Option<[f64; 2]>)> {
-        let len = set.desired[c].len();
-        match row {
-            ClosedLoopRow::PdOnly => {
-                Ok((ActuatorForces::new(dt, [vec![0.0; len], vec![0.0; len]])?, None))
+    let feedforward =
+        |c: usize, row: ClosedLoopRow| -> Result<(ActuatorForces, Option<[f64; 2]>)> {
+            let len = set.desired[c].len();
+            match row {
+                ClosedLoopRow::PdOnly => {
+                    Ok((ActuatorForces::new(dt, [vec![0.0; len], vec![0.0; len]])?, None))
+                }
+                ClosedLoopRow::WithPd(r) => {
+                    let cell = set.cell(c, r)?;
+                    Ok((
+                        ActuatorForces::new(dt, cell.profile.force.clone())?,
+                        Some([cell.ideal.e_n, cell.ideal.e_p]),
+                    ))
+                }
             }
-            ClosedLoopRow::WithPd(r) => {
-                let cell = set.cell(c, r)?;
-                Ok((
-                    ActuatorForces::new(dt, cell.profile.force.clone())?,
-                    Some([cell.ideal.e_n, cell.ideal.e_p]),
-                ))
-            }
-        }
-    };
+        };
     // One execution of (case, row): its scores, and the measured positions and feedback.
     let execute = |c: usize, ff: &ActuatorForces, run: Option<u32>| -> Result<Kept> {
         let opts = match run {
