@@ -41,6 +41,15 @@ fn map_rows(text: &str, f: impl Fn(usize, &mut Vec<String>)) -> String {
     out
 }
 
+/// `text` with cell `col` of data row `row` replaced by `value`.
+fn with_cell(text: &str, row: usize, col: usize, value: &str) -> String {
+    map_rows(text, |k, c| {
+        if k == row {
+            c[col] = value.into()
+        }
+    })
+}
+
 fn setup() -> Files {
     let files = Files { dir: tempfile::tempdir().unwrap() };
     let demo1 = fixture("demo1.csv");
@@ -53,22 +62,8 @@ fn setup() -> Files {
     std::fs::hard_link(files.path("d1.csv"), files.path("hard.csv")).unwrap();
     files.write("empty.csv", "");
     files.write("header_only.csv", "t,x_n,x_p,v_n,v_p,f_n,f_p\n");
-    files.write(
-        "nan.csv",
-        map_rows(&demo1, |k, c| {
-            if k == 7 {
-                c[2] = "NaN".into()
-            }
-        }),
-    );
-    files.write(
-        "text.csv",
-        map_rows(&demo1, |k, c| {
-            if k == 7 {
-                c[2] = "abc".into()
-            }
-        }),
-    );
+    files.write("nan.csv", with_cell(&demo1, 7, 2, "NaN"));
+    files.write("text.csv", with_cell(&demo1, 7, 2, "abc"));
     files.write(
         "ragged.csv",
         map_rows(&demo1, |k, c| {
@@ -79,30 +74,9 @@ fn setup() -> Files {
     );
     files.write("ms.csv", map_rows(&demo1, |k, c| c[0] = k.to_string()));
     files.write("short.csv", demo1.lines().take(11).map(|l| format!("{l}\n")).collect::<String>());
-    files.write(
-        "jitter.csv",
-        map_rows(&demo1, |k, c| {
-            if k == 50 {
-                c[0] = "0.05004".into()
-            }
-        }),
-    );
-    files.write(
-        "backwards.csv",
-        map_rows(&demo1, |k, c| {
-            if k == 50 {
-                c[0] = "0.0001".into()
-            }
-        }),
-    );
-    files.write(
-        "huge.csv",
-        map_rows(&demo1, |k, c| {
-            if k == 3000 {
-                c[2] = "1e300".into()
-            }
-        }),
-    );
+    files.write("jitter.csv", with_cell(&demo1, 50, 0, "0.05004"));
+    files.write("backwards.csv", with_cell(&demo1, 50, 0, "0.0001"));
+    files.write("huge.csv", with_cell(&demo1, 3000, 2, "1e300"));
     let no_fp: String =
         demo1.lines().map(|l| l.rsplit_once(',').unwrap().0.to_string() + "\n").collect();
     files.write("no_fp.csv", no_fp);

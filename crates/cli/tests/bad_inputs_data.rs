@@ -114,16 +114,8 @@ fn the_fixtures_raise_no_outlier_and_predict_writes_the_trust_gate() {
 #[test]
 fn regress_lwpr_writes_rows_no_field_supports() {
     let dir = tempfile::tempdir().unwrap();
-    let mut train = String::from("a,b,y\n");
-    for i in 0..25 {
-        for k in 0..8 {
-            let a = -1.5 + 3.0 * i as f64 / 24.0;
-            let b = -1.0 + 2.0 * k as f64 / 7.0;
-            train.push_str(&format!("{a},{b},{}\n", (2.0 * a).sin() + 0.5 * b));
-        }
-    }
     let (t, q) = (dir.path().join("train.csv"), dir.path().join("query.csv"));
-    std::fs::write(&t, train).unwrap();
+    std::fs::write(&t, common::sine_plane_csv()).unwrap();
     // The middle row is far from every receptive field of the init_D = 50 configuration.
     std::fs::write(&q, "a,b\n0.3,0.2\n50,50\n-1.1,-0.5\n").unwrap();
     for method in ["lwpr", "rfwr"] {

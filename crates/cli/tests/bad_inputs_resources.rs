@@ -42,6 +42,16 @@ fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
+/// `forcegen fit --method lr` with the flags `extra` on the first two fixtures, writing
+/// `out`.
+fn fit_lr(extra: &[&str], out: &Path) -> Run {
+    let (d1, d2) = (fixture("demo1.csv"), fixture("demo2.csv"));
+    let mut args = vec!["fit", "--method", "lr"];
+    args.extend(extra);
+    args.extend(["--out", s(out), &d1, &d2]);
+    forcegen(&args)
+}
+
 #[test]
 fn a_rate_of_one_megahertz_is_refused_naming_the_rate_and_the_window() {
     let dir = tmp();
@@ -72,15 +82,7 @@ fn a_log_sampled_every_microsecond_is_refused_without_any_rate() {
 fn dev_zero_as_the_desired_motion_fails_at_its_first_byte() {
     let dir = tmp();
     let policy = dir.path().join("p.fgp");
-    let fit = forcegen(&[
-        "fit",
-        "--method",
-        "lr",
-        "--out",
-        s(&policy),
-        &fixture("demo1.csv"),
-        &fixture("demo2.csv"),
-    ]);
+    let fit = fit_lr(&[], &policy);
     assert_eq!(fit.code, Some(0), "{}", fit.stderr);
     let out = dir.path().join("o.csv");
     let run =
@@ -108,17 +110,7 @@ fn dev_zero_as_the_policy_is_not_a_policy_file() {
 fn dev_zero_as_the_options_file_fails_at_its_first_byte() {
     let dir = tmp();
     let out = dir.path().join("p.fgp");
-    let run = forcegen(&[
-        "fit",
-        "--method",
-        "lr",
-        "--options",
-        "/dev/zero",
-        "--out",
-        s(&out),
-        &fixture("demo1.csv"),
-        &fixture("demo2.csv"),
-    ]);
+    let run = fit_lr(&["--options", "/dev/zero"], &out);
     fails_with(&run, &["/dev/zero: line 1: a NUL byte at byte 0", "an options file is text"]);
 }
 
@@ -128,17 +120,7 @@ fn an_options_file_above_its_limit_is_refused_with_the_limit() {
     let options = dir.path().join("big.json");
     std::fs::write(&options, " ".repeat(2 << 20)).unwrap();
     let out = dir.path().join("p.fgp");
-    let run = forcegen(&[
-        "fit",
-        "--method",
-        "lr",
-        "--options",
-        s(&options),
-        "--out",
-        s(&out),
-        &fixture("demo1.csv"),
-        &fixture("demo2.csv"),
-    ]);
+    let run = fit_lr(&["--options", s(&options)], &out);
     fails_with(
         &run,
         &["big.json", "(2097152 bytes)", "limit of 1048576 bytes (1 MiB) for an options file"],

@@ -82,3 +82,17 @@ pub fn forcegen_limited(args: &[&str]) -> Run {
     };
     Run { code: status.code(), stdout: out.join().unwrap(), stderr: err.join().unwrap() }
 }
+
+/// Training rows of y = sin(2 a) + 0.5 b on a 25 × 8 grid of a ∈ [−1.5, 1.5],
+/// b ∈ [−1, 1], as CSV with the columns a, b, y.
+pub fn sine_plane_csv() -> String {
+    let mut train = String::from("a,b,y\n");
+    for i in 0..25 {
+        for k in 0..8 {
+            let a = -1.5 + 3.0 * i as f64 / 24.0;
+            let b = -1.0 + 2.0 * k as f64 / 7.0;
+            train.push_str(&format!("{a},{b},{}\n", (2.0 * a).sin() + 0.5 * b));
+        }
+    }
+    train
+}
