@@ -53,7 +53,7 @@ def test_bad_arguments_are_refused_with_their_reason():
     tasks = _forcegen.MapTasks(["default"], None, 1, False)
     with pytest.raises(forcegen.InvalidInput, match="not a forcegen map task result"):
         tasks.assemble([], [b"junk"], "c", "r")
-    with pytest.raises(forcegen.InvalidInput, match="1 cells, 0 outcomes"):
+    with pytest.raises(forcegen.InvalidInput, match="the map has 1 tasks, 0 results were given"):
         tasks.assemble([], [], "c", "r")
 
 
