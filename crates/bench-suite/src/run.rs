@@ -175,7 +175,8 @@ pub fn generate_demo_set(plant: &Plant, set: u32) -> Result<(Vec<Demonstration>,
 }
 
 /// The three demonstrations of `specs` recorded by `record` (side by side), and each read
-/// back through the CSV text a fixture file would hold, named `{folder}/demo{k}.csv`.
+/// back through the CSV text a fixture file would hold, named after `folder` and the
+/// demonstration's number as the fixture files are (`demo1.csv` to `demo3.csv`).
 pub(crate) fn record_demo_set(
     specs: &[plant::DemoSpec; 3],
     folder: &str,
