@@ -1,5 +1,5 @@
-//! The pickled bytes of trajectories and demonstrations: a tag, the format's version, then
-//! the value in postcard. Unpickling checks the tag and version and builds the value
+//! The pickled bytes of trajectories and demonstrations, and the results of a tune's
+//! tasks: a tag, the format's version, then the value in postcard. Unpickling checks the tag and version and builds the value
 //! through its constructor, so bytes from elsewhere cannot make an invalid one.
 
 use forcegen::motion::{Demonstration, Trajectory};
@@ -11,16 +11,24 @@ use crate::errors::{OrRaise, invalid};
 /// The first bytes of a pickled trajectory or demonstration.
 const TRAJECTORY_TAG: &[u8; 4] = b"FGTJ";
 const DEMONSTRATION_TAG: &[u8; 4] = b"FGDM";
+/// The first bytes of a tune task's result: one fold's training demonstrations, and one
+/// candidate's scores.
+pub(crate) const FOLD_TAG: &[u8; 4] = b"FGFD";
+pub(crate) const CANDIDATE_TAG: &[u8; 4] = b"FGCS";
 /// The version of these bytes; a change of the layout bumps it.
 const VERSION: u8 = 1;
 
-fn encode<T: serde::Serialize>(tag: &[u8; 4], value: &T) -> PyResult<Vec<u8>> {
+pub(crate) fn encode<T: serde::Serialize>(tag: &[u8; 4], value: &T) -> PyResult<Vec<u8>> {
     let mut out = tag.to_vec();
     out.push(VERSION);
     postcard::to_extend(value, out).map_err(|e| invalid(format!("cannot be encoded: {e}")))
 }
 
-fn decode<T: serde::de::DeserializeOwned>(tag: &[u8; 4], what: &str, data: &[u8]) -> PyResult<T> {
+pub(crate) fn decode<T: serde::de::DeserializeOwned>(
+    tag: &[u8; 4],
+    what: &str,
+    data: &[u8],
+) -> PyResult<T> {
     let Some(rest) = data.strip_prefix(tag.as_slice()) else {
         return Err(invalid(format!("not the pickled bytes of a forcegen {what}")));
     };
@@ -53,7 +61,11 @@ pub(crate) fn demonstration_bytes(d: &Demonstration) -> PyResult<Vec<u8>> {
 }
 
 pub(crate) fn demonstration_from_bytes(data: &[u8]) -> PyResult<Demonstration> {
-    let d: Demonstration = decode(DEMONSTRATION_TAG, "demonstration", data)?;
+    checked_demonstration(decode(DEMONSTRATION_TAG, "demonstration", data)?)
+}
+
+/// The checked demonstration of decoded parts.
+pub(crate) fn checked_demonstration(d: Demonstration) -> PyResult<Demonstration> {
     let (t, f) = d.into_parts();
     Demonstration::new(checked(t)?, f).or_raise()
 }

@@ -7,7 +7,8 @@ use std::path::PathBuf;
 
 use forcegen::align::Reference;
 use forcegen::generalize::{
-    AlignmentChoice, ForceLimit, Limits, Method, OutsideData, PolicyParams, StepState, TaskPolicy,
+    AlignmentChoice, CheckedPolicyParams, ForceLimit, Limits, Method, OutsideData, PolicyParams,
+    StepState, TaskPolicy,
 };
 use forcegen::motion::{
     self, Demonstration, DerivativeMode, SavitzkyGolay, Trajectory, WriteOptions,
@@ -266,6 +267,36 @@ impl PyDemonstration {
     }
 }
 
+/// The checked parameters of a fit (or a tune) of `count` demonstrations: `method`, the
+/// alignment reference (an index, 0-based, or a name, as the command line reads its
+/// `--reference`), whether the demonstrations are given aligned, the derivatives, the
+/// band and the `(key, value)` options of `PolicyParams::set`.
+pub(crate) fn checked_params(
+    count: usize,
+    method: &str,
+    reference: &Bound<'_, PyAny>,
+    aligned: bool,
+    derivatives: &str,
+    band: Option<i64>,
+    options: &[(String, String)],
+) -> PyResult<CheckedPolicyParams> {
+    let method: Method = method.parse().or_raise()?;
+    let band = crate::dtw::band_of(band)?;
+    let spec = match reference.extract::<i64>() {
+        Ok(k) => k.to_string(),
+        Err(_) => reference.extract::<String>().unwrap_or_else(|_| reference.to_string()),
+    };
+    let reference = Reference::parse(&spec, count, 0, None)
+        .map_err(|e| invalid(format!("invalid parameter `reference` = {reference}: {e}")))?;
+    let alignment = AlignmentChoice::from_flags(aligned, reference, band).or_raise()?;
+    let mode = derivative_mode(derivatives)?;
+    let mut params = PolicyParams::new(method).derivatives(mode);
+    for (k, v) in options {
+        params.set(k, v).or_raise()?;
+    }
+    params.alignment(alignment).check().or_raise()
+}
+
 /// Fits a task policy; `options` are `(key, value)` pairs of `PolicyParams::set` (the
 /// CLI's `--set`). Returns the policy and the data warnings of the demonstrations.
 #[pyfunction]
@@ -281,22 +312,8 @@ fn fit_policy(
     band: Option<i64>,
     options: Vec<(String, String)>,
 ) -> PyResult<(PyPolicy, Vec<String>)> {
-    let method: Method = method.parse().or_raise()?;
-    let band = crate::dtw::band_of(band)?;
-    // An index (0-based) or a name, read as the command line reads its `--reference`.
-    let spec = match reference.extract::<i64>() {
-        Ok(k) => k.to_string(),
-        Err(_) => reference.extract::<String>().unwrap_or_else(|_| reference.to_string()),
-    };
-    let reference = Reference::parse(&spec, demos.len(), 0, None)
-        .map_err(|e| invalid(format!("invalid parameter `reference` = {reference}: {e}")))?;
-    let alignment = AlignmentChoice::from_flags(aligned, reference, band).or_raise()?;
-    let mode = derivative_mode(derivatives)?;
-    let mut params = PolicyParams::new(method).derivatives(mode);
-    for (k, v) in &options {
-        params.set(k, v).or_raise()?;
-    }
-    let params = params.alignment(alignment).check().or_raise()?;
+    let params =
+        checked_params(demos.len(), method, reference, aligned, derivatives, band, &options)?;
     let demos: Vec<Demonstration> = demos.iter().map(|d| d.inner.clone()).collect();
     let (fitted, warnings) = py.detach(|| {
         let mut warnings = Vec::new();

@@ -1,22 +1,30 @@
-//! The claims map from Python: run on this process's threads, or handed out as tasks to
-//! another engine (the Python package's Ray backend) and merged.
+//! The claims map and `tune` from Python: run on this process's threads, or handed out as
+//! tasks to another engine (the Python package's Ray backend) and merged.
 //!
-//! A [`MapTasks`] is the checked plan of one map; its methods are the plan's tasks, each a
-//! pure function of the plan and its index whose result is versioned bytes. It pickles as
-//! its arguments, so a worker process rebuilds the same plan.
+//! A [`MapTasks`] or a [`TuneTasks`] is the checked plan of one sweep; its methods are the
+//! plan's tasks, each a pure function of the plan and its arguments whose result is
+//! versioned bytes. A plan pickles as its arguments, so a worker process rebuilds the same
+//! plan.
 
 use std::path::PathBuf;
 
 use bench_suite::SuiteConfig;
 use bench_suite::map::{ClaimsMap, MapConfig, MapPlan, PointScore, SearchConfig, SetOutcome};
+use forcegen::generalize::{
+    CandidateScore, CheckedPolicyParams, LeaveOneOut, Limits, Method, MethodParams, OptionKey,
+    TuneGrid,
+};
+use forcegen::motion::Demonstration;
 use forcegen::{motion, plant::PlantConfig};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 
 use crate::errors::{OrRaise, invalid};
+use crate::policy::PyDemonstration;
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<MapTasks>()?;
+    m.add_class::<TuneTasks>()?;
     m.add_function(wrap_pyfunction!(write_files, m)?)?;
     m.add("BUILD_COMMIT", env!("FORCEGEN_BUILD_COMMIT"))?;
     m.add("BUILD_RUSTC", env!("FORCEGEN_BUILD_RUSTC"))?;
@@ -185,4 +193,218 @@ pub(crate) fn write_files(out: PathBuf, files: Vec<(String, String)>) -> PyResul
         motion::write_atomic(&out.join(name), text.as_bytes()).or_raise()?;
     }
     Ok(())
+}
+
+/// The plan of one tune: leave-one-demonstration-out validation of a method's grid (the
+/// command line's `forcegen tune`), as tasks: each fold's alignment, then each candidate
+/// on every fold.
+#[pyclass(module = "forcegen._forcegen", frozen)]
+pub(crate) struct TuneTasks {
+    arguments: TuneArguments,
+    demos: Vec<Demonstration>,
+    params: CheckedPolicyParams,
+    grid: TuneGrid,
+    candidates: Vec<MethodParams>,
+}
+
+/// What [`TuneTasks`] is made of, and pickles as.
+struct TuneArguments {
+    demos: Vec<Py<PyDemonstration>>,
+    method: String,
+    reference: Py<PyAny>,
+    aligned: bool,
+    derivatives: String,
+    band: Option<i64>,
+    options: Vec<(String, String)>,
+    grid: Vec<(String, String)>,
+}
+
+type TuneArgs = (
+    Vec<Py<PyDemonstration>>,
+    String,
+    Py<PyAny>,
+    bool,
+    String,
+    Option<i64>,
+    Vec<(String, String)>,
+    Vec<(String, String)>,
+);
+
+fn report_text(report: &forcegen::generalize::TuneReport) -> PyResult<String> {
+    let mut text = serde_json::to_string_pretty(report)
+        .map_err(|e| invalid(format!("the report cannot be written: {e}")))?;
+    text.push('\n');
+    Ok(text)
+}
+
+impl TuneTasks {
+    /// The folds from the first round's results, in fold order.
+    fn folds_of(&self, folds: &[Vec<u8>]) -> PyResult<LeaveOneOut> {
+        let folds = folds
+            .iter()
+            .map(|b| {
+                let fold: Vec<Demonstration> =
+                    crate::pickles::decode(crate::pickles::FOLD_TAG, "tune fold", b)?;
+                fold.into_iter().map(crate::pickles::checked_demonstration).collect()
+            })
+            .collect::<PyResult<Vec<Vec<Demonstration>>>>()?;
+        LeaveOneOut::from_aligned_folds(&self.params, &self.demos, &folds).or_raise()
+    }
+}
+
+#[pymethods]
+impl TuneTasks {
+    /// `demos`, `method`, `reference`, `aligned`, `derivatives`, `band` and `options`
+    /// (`(key, value)` pairs of `--set`) as `fit_policy` takes them; `grid`: `(key,
+    /// "v1,v2,…")` pairs in place of the documented lists (`--grid`). An option the caller
+    /// set is held off the grid; one that is also on `grid` is an error.
+    #[new]
+    #[pyo3(signature = (demos, method, reference, aligned, derivatives, band, options, grid))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        demos: Vec<Py<PyDemonstration>>,
+        method: String,
+        reference: Bound<'_, PyAny>,
+        aligned: bool,
+        derivatives: String,
+        band: Option<i64>,
+        options: Vec<(String, String)>,
+        grid: Vec<(String, String)>,
+    ) -> PyResult<Self> {
+        let params = crate::policy::checked_params(
+            demos.len(),
+            &method,
+            &reference,
+            aligned,
+            &derivatives,
+            band,
+            &options,
+        )?;
+        let kind = params.training().method.method();
+        if matches!(kind, Method::Lr | Method::Gwdl) {
+            return Err(invalid(format!("{kind} has no hyperparameters to tune")));
+        }
+        let mut tune_grid = TuneGrid::default_for(kind);
+        let mut varied = Vec::new();
+        for (key, values) in &grid {
+            varied.push(tune_grid.vary(kind, key, values).or_raise()?);
+        }
+        for (key, _) in &options {
+            let Some(key) = OptionKey::parse(key) else { continue };
+            if varied.contains(&key) {
+                return Err(invalid(format!(
+                    "`{key}` is both an option and on the grid: give one of them"
+                )));
+            }
+            tune_grid.fix(key);
+        }
+        let candidates = tune_grid.candidates(&params.training().method);
+        let inner = demos.iter().map(|d| d.get().inner.clone()).collect();
+        let arguments = TuneArguments {
+            demos,
+            method,
+            reference: reference.unbind(),
+            aligned,
+            derivatives,
+            band,
+            options,
+            grid,
+        };
+        Ok(Self { arguments, demos: inner, params, grid: tune_grid, candidates })
+    }
+
+    fn __reduce__(slf: &Bound<'_, Self>) -> PyResult<(Py<PyAny>, TuneArgs)> {
+        let py = slf.py();
+        let a = &slf.get().arguments;
+        let cls = slf.get_type().into_any().unbind();
+        let demos = a.demos.iter().map(|d| d.clone_ref(py)).collect();
+        let args = (
+            demos,
+            a.method.clone(),
+            a.reference.clone_ref(py),
+            a.aligned,
+            a.derivatives.clone(),
+            a.band,
+            a.options.clone(),
+            a.grid.clone(),
+        );
+        Ok((cls, args))
+    }
+
+    /// How many first-round tasks (folds, one per demonstration) there are.
+    fn fold_tasks(&self) -> usize {
+        self.demos.len()
+    }
+
+    /// How many second-round tasks (candidates of the grid) there are.
+    fn candidate_tasks(&self) -> usize {
+        self.candidates.len()
+    }
+
+    /// First-round task `i`: fold `i`'s training demonstrations, aligned, as bytes.
+    fn align_fold<'py>(&self, py: Python<'py>, i: usize) -> PyResult<Bound<'py, PyBytes>> {
+        let fold =
+            py.detach(|| LeaveOneOut::align_fold(&self.params, &self.demos, i)).or_raise()?;
+        Ok(PyBytes::new(py, &crate::pickles::encode(crate::pickles::FOLD_TAG, &fold)?))
+    }
+
+    /// Second-round task `c`: candidate `c` scored on every fold (`folds`: every
+    /// first-round result, in order), as bytes.
+    fn score_candidate<'py>(
+        &self,
+        py: Python<'py>,
+        folds: Vec<Vec<u8>>,
+        c: usize,
+    ) -> PyResult<Bound<'py, PyBytes>> {
+        let Some(method) = self.candidates.get(c) else {
+            return Err(invalid(format!(
+                "candidate {c}: the grid has {} candidates",
+                self.candidates.len()
+            )));
+        };
+        let folds = self.folds_of(&folds)?;
+        let score = py
+            .detach(|| folds.score_candidate(&self.params, method, Limits::default()))
+            .or_raise()?;
+        Ok(PyBytes::new(py, &crate::pickles::encode(crate::pickles::CANDIDATE_TAG, &score)?))
+    }
+
+    /// The report (the JSON text of `forcegen tune --json`) from every task's result, each
+    /// round in task order.
+    fn assemble(&self, folds: Vec<Vec<u8>>, scores: Vec<Vec<u8>>) -> PyResult<String> {
+        if scores.len() != self.candidates.len() {
+            return Err(invalid(format!(
+                "the grid has {} candidates, {} results were given",
+                self.candidates.len(),
+                scores.len()
+            )));
+        }
+        let scores = scores
+            .iter()
+            .zip(&self.candidates)
+            .enumerate()
+            .map(|(c, (b, method))| {
+                let score: CandidateScore = crate::pickles::decode(
+                    crate::pickles::CANDIDATE_TAG,
+                    "tune candidate score",
+                    b,
+                )?;
+                if &score.method != method {
+                    return Err(invalid(format!("result {c} is not candidate {c}'s")));
+                }
+                Ok(score)
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        report_text(&self.folds_of(&folds)?.report(scores).or_raise()?)
+    }
+
+    /// The whole tune on this process's threads: the JSON text of `forcegen tune --json`.
+    fn run_local(&self, py: Python<'_>) -> PyResult<String> {
+        let report = py
+            .detach(|| {
+                forcegen::generalize::tune(&self.params, &self.demos, &self.grid, Limits::default())
+            })
+            .or_raise()?;
+        report_text(&report)
+    }
 }

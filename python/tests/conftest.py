@@ -57,3 +57,19 @@ def read_csv(path):
         header = f.readline().strip().split(",")
     data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
     return header, data
+
+
+@pytest.fixture(scope="session")
+def local_ray():
+    """A local Ray head bound to 127.0.0.1 with two CPUs, shut down after the session;
+    the test is skipped where Ray is not installed."""
+    ray = pytest.importorskip("ray", reason="Ray is not installed (pip install './python[ray]')")
+    ray.init(
+        num_cpus=2,
+        _node_ip_address="127.0.0.1",
+        include_dashboard=False,
+        object_store_memory=100 * 1024 * 1024,
+        log_to_driver=False,
+    )
+    yield ray
+    ray.shutdown()

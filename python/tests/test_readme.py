@@ -33,7 +33,7 @@ def test_readme_example_runs(tmp_path, monkeypatch):
 
 @pytest.mark.skipif(importlib.util.find_spec("sklearn") is None, reason="scikit-learn is not installed")
 def test_readme_scikit_learn_example_runs(tmp_path, monkeypatch):
-    first, second = readme_examples()
+    first, second, _ = readme_examples()
     shutil.copytree(ROOT / "fixtures", tmp_path / "fixtures")
     monkeypatch.chdir(tmp_path)
     scope = {"__name__": "__main__"}
@@ -43,3 +43,18 @@ def test_readme_scikit_learn_example_runs(tmp_path, monkeypatch):
         exec(compile(second, "README.md", "exec"), scope)
     assert "R² per fold" in out.getvalue()
     assert scope["rfwr"].n_updates_ == 300 and scope["rfwr"].score(scope["X"], scope["y"]) > 0.9
+
+
+def test_readme_ray_example_runs(local_ray, tmp_path, monkeypatch):
+    first, _, ray_example = readme_examples()
+    shutil.copytree(ROOT / "fixtures", tmp_path / "fixtures")
+    monkeypatch.chdir(tmp_path)
+    scope = {"__name__": "__main__"}
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        exec(compile(first, "README.md", "exec"), scope)
+        exec(compile(ray_example, "README.md", "exec"), scope)
+    printed = out.getvalue()
+    assert "chosen: {'Lwr'" in printed and "claims held:" in printed
+    assert len(scope["report"]["candidates"]) == 3
+    assert scope["small"]["configurations"][0]["name"] == "default"

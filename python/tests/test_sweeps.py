@@ -8,6 +8,7 @@ import pickle
 import pytest
 
 import forcegen
+from conftest import run_cli
 from forcegen import _forcegen
 
 # Two configurations, one set each, no search: a few seconds of work per backend.
@@ -64,21 +65,69 @@ def test_a_plan_pickles_as_its_arguments():
     assert back.cell_tasks(1) == tasks.cell_tasks(1) == [(0, 0), (0, 1)]
 
 
-@pytest.fixture(scope="module")
-def local_ray():
-    ray = pytest.importorskip("ray", reason="Ray is not installed (pip install './python[ray]')")
-    ray.init(
-        num_cpus=2,
-        _node_ip_address="127.0.0.1",
-        include_dashboard=False,
-        object_store_memory=100 * 1024 * 1024,
-        log_to_driver=False,
-    )
-    yield ray
-    ray.shutdown()
-
-
 def test_the_map_on_ray_is_the_local_map_byte_for_byte(local_ray, tmp_path):
     forcegen.claims_map(tmp_path / "local", **SMALL, git_commit="c", rustc="r")
     forcegen.claims_map(tmp_path / "ray", **SMALL, backend="ray", git_commit="c", rustc="r")
     assert read_all(tmp_path / "ray") == read_all(tmp_path / "local")
+
+
+DEMOS = ["demo1.csv", "demo2.csv", "demo3.csv"]
+# Two LWR candidates (σ = 0.5 and 2): every fold's alignment and four fits per fold.
+GRID = {"bandwidth": [0.5, 2.0], "fields": [15], "ridge": [1e-6]}
+
+
+@pytest.fixture(scope="module")
+def demos(fixtures):
+    return [forcegen.read_demonstration(fixtures / d) for d in DEMOS]
+
+
+def test_local_tune_is_the_command_lines_report(demos, fixtures, cli):
+    from forcegen._sweeps import _tune_text
+
+    text = _tune_text(demos, "lwr", GRID, "medoid", False, "recompute", None, "local", {})
+    grid_flags = [f"--grid={k}={','.join(map(str, v))}" for k, v in GRID.items()]
+    printed = run_cli(
+        cli, "tune", "--method", "lwr", *grid_flags, "--json", *[fixtures / d for d in DEMOS]
+    )
+    assert text == printed
+    report = forcegen.tune(demos, "lwr", grid=GRID)
+    assert report["demonstrations"] == 3 and len(report["candidates"]) == 2
+    assert report["candidates"][report["best"]]["score"] == min(
+        c["score"] for c in report["candidates"]
+    )
+
+
+def test_bad_tune_arguments_are_refused_with_their_reason(demos):
+    with pytest.raises(ValueError, match="backend"):
+        forcegen.tune(demos, "lwr", backend="spark")
+    with pytest.raises(forcegen.InvalidInput, match="gwdl has no hyperparameters"):
+        forcegen.tune(demos, "gwdl")
+    with pytest.raises(forcegen.InvalidInput, match="lwr does not tune `epochs`"):
+        forcegen.tune(demos, "lwr", grid={"epochs": [5, 10]})
+    with pytest.raises(forcegen.InvalidInput, match="both an option and on the grid"):
+        forcegen.tune(demos, "lwr", grid={"bandwidth": [1, 2]}, bandwidth=1)
+    with pytest.raises(forcegen.InvalidInput, match="must be a list"):
+        forcegen.tune(demos, "lwr", grid={"bandwidth": 1.0})
+    with pytest.raises(forcegen.InvalidInput, match="at least 3|3 demonstrations"):
+        forcegen.tune(demos[:2], "lwr", grid=GRID)
+    grid = [(k, ",".join(map(str, v))) for k, v in GRID.items()]
+    tasks = _forcegen.TuneTasks(demos, "lwr", "medoid", False, "recompute", None, [], grid)
+    with pytest.raises(forcegen.InvalidInput, match="not the pickled bytes|tune fold"):
+        tasks.assemble([b"junk"] * 3, [b"junk"] * 2)
+    with pytest.raises(forcegen.InvalidInput, match="the grid has 2 candidates, 1 results"):
+        tasks.assemble([], [b"x"])
+
+
+def test_a_tune_plan_pickles_as_its_arguments(demos):
+    tasks = _forcegen.TuneTasks(demos, "lwpr", 1, False, "recompute", None, [("epochs", "5")], [])
+    back = pickle.loads(pickle.dumps(tasks))
+    # epochs is held at 5: the documented grid's cutoff × init_d remain.
+    assert back.candidate_tasks() == tasks.candidate_tasks() == 8
+    assert back.fold_tasks() == 3
+
+
+def test_the_tune_on_ray_is_the_local_tune_byte_for_byte(local_ray, demos):
+    from forcegen._sweeps import _tune_text
+
+    args = (demos, "lwr", GRID, "medoid", False, "recompute", None)
+    assert _tune_text(*args, "ray", {}) == _tune_text(*args, "local", {})

@@ -128,6 +128,23 @@ impl TuneGrid {
         Ok(())
     }
 
+    /// Replaces the values of the option named `key` with `values` (comma-separated
+    /// numbers) for a grid of `method`, and returns the key: [`TuneGrid::set`] for a key
+    /// given by name, refusing a key that `method` does not tune.
+    pub fn vary(&mut self, method: Method, key: &str, values: &str) -> Result<OptionKey> {
+        let keys = MethodParams::defaults(method).keys();
+        let Some(parsed) = OptionKey::parse(key).filter(|k| keys.contains(k)) else {
+            let names: Vec<&str> = keys.iter().map(|k| k.name()).collect();
+            return Err(Error::InvalidParameter {
+                name: "grid",
+                value: key.to_string(),
+                reason: format!("{method} does not tune `{key}` (its keys: {})", names.join(", ")),
+            });
+        };
+        self.set(parsed, values)?;
+        Ok(parsed)
+    }
+
     /// Every candidate of the grid around `base` (the base itself when the method has no
     /// hyperparameters or every list is empty), in a fixed order: fields, then bandwidth,
     /// then ridge (LWR, DLWR); epochs, then cutoff, then init_d (LWPR).
@@ -190,7 +207,7 @@ pub fn method_options(method: &MethodParams) -> Vec<(String, String)> {
 /// fields so narrow that none has enough data, say) is not scored: `failure` says why,
 /// `rmse` and `mean_rmse` are empty and `score` is +∞ (`null` in JSON). The other
 /// candidates are still compared.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CandidateScore {
     /// The method with this candidate's options.
     pub method: MethodParams,
@@ -239,6 +256,45 @@ fn without(demos: &[Demonstration], held: usize) -> Vec<Demonstration> {
     demos.iter().enumerate().filter(|(k, _)| *k != held).map(|(_, d)| d.clone()).collect()
 }
 
+/// `demos` with derivatives as `params` gives them (demonstrations given aligned keep
+/// their logged ones, as a fit keeps them); at least three, with the same axes.
+fn prepare(params: &CheckedPolicyParams, demos: &[Demonstration]) -> Result<Vec<Demonstration>> {
+    if demos.len() < 3 {
+        return Err(Error::TooFewDemonstrations { found: demos.len(), required: 3 });
+    }
+    crate::training::check_same_axes(demos)?;
+    let sg = SavitzkyGolay::default();
+    let derivatives = match params.alignment() {
+        AlignmentChoice::Given => motion::DerivativeMode::Logged,
+        AlignmentChoice::Dtw { .. } => params.training().derivatives,
+    };
+    demos
+        .iter()
+        .enumerate()
+        .map(|(index, d)| {
+            d.clone()
+                .with_derivatives(derivatives, &sg)
+                .map_err(|source| Error::Demonstration { index, source })
+        })
+        .collect()
+}
+
+/// Every prepared demonstration but `held`, aligned as `alignment` says.
+fn aligned_rest(
+    prepared: &[Demonstration],
+    held: usize,
+    alignment: &AlignmentChoice,
+) -> Result<Vec<Demonstration>> {
+    let rest = without(prepared, held);
+    match alignment {
+        AlignmentChoice::Dtw { reference, options } => {
+            Ok(align::align_demonstrations(&rest, fold_reference(reference, held), options)?
+                .demonstrations)
+        }
+        AlignmentChoice::Given => Ok(rest),
+    }
+}
+
 /// The folds of leave-one-demonstration-out validation, prepared once: every
 /// demonstration with its derivatives, and for each fold the training set of the others,
 /// aligned. Preparing aligns K times; [`LeaveOneOut::tune`] then fits and scores without
@@ -278,32 +334,74 @@ impl LeaveOneOut {
         Self::build(params, demos, Some(aligned))
     }
 
+    /// The training demonstrations of fold `held` as [`LeaveOneOut::new`] prepares them:
+    /// every demonstration but `held`, given derivatives and aligned as `params` says. One
+    /// task of a tune split across processes (see [`LeaveOneOut::from_aligned_folds`]).
+    pub fn align_fold(
+        params: &CheckedPolicyParams,
+        demos: &[Demonstration],
+        held: usize,
+    ) -> Result<Vec<Demonstration>> {
+        let prepared = prepare(params, demos)?;
+        if held >= prepared.len() {
+            return Err(Error::InvalidParameter {
+                name: "fold",
+                value: held.to_string(),
+                reason: format!("there are {} folds, one per demonstration", prepared.len()),
+            });
+        }
+        aligned_rest(&prepared, held, params.alignment())
+    }
+
+    /// The folds of `demos` from their training demonstrations, `folds[i]` being what
+    /// [`LeaveOneOut::align_fold`] gives for fold i: [`LeaveOneOut::new`]'s folds, bit
+    /// for bit, without aligning. With [`LeaveOneOut::score_candidate`] and
+    /// [`LeaveOneOut::report`] this is [`tune`] as independent tasks (each fold's
+    /// alignment, then each candidate) that another engine can run anywhere.
+    pub fn from_aligned_folds(
+        params: &CheckedPolicyParams,
+        demos: &[Demonstration],
+        folds: &[Vec<Demonstration>],
+    ) -> Result<Self> {
+        let prepared = prepare(params, demos)?;
+        if folds.len() != prepared.len() {
+            return Err(Error::InvalidParameter {
+                name: "folds",
+                value: format!("{} folds", folds.len()),
+                reason: format!("{} demonstrations make {} folds", prepared.len(), prepared.len()),
+            });
+        }
+        let training = params.training();
+        let sets = folds
+            .iter()
+            .enumerate()
+            .map(|(held, fold)| {
+                if fold.len() + 1 != prepared.len() {
+                    return Err(Error::InvalidParameter {
+                        name: "folds",
+                        value: format!("fold {held} of {} demonstrations", fold.len()),
+                        reason: format!("each fold holds {}", prepared.len() - 1),
+                    });
+                }
+                TrainingSet::new(fold, &training.coupling)
+            })
+            .collect::<Result<_>>()?;
+        Ok(Self {
+            prepared,
+            sets,
+            training: training.clone(),
+            alignment: params.alignment().clone(),
+        })
+    }
+
     fn build(
         params: &CheckedPolicyParams,
         demos: &[Demonstration],
         full: Option<&align::Aligned>,
     ) -> Result<Self> {
-        if demos.len() < 3 {
-            return Err(Error::TooFewDemonstrations { found: demos.len(), required: 3 });
-        }
-        crate::training::check_same_axes(demos)?;
-        let sg = SavitzkyGolay::default();
+        let prepared = prepare(params, demos)?;
         let training = params.training();
         let alignment = params.alignment();
-        // Demonstrations given aligned are used as they are, as a fit uses them.
-        let derivatives = match alignment {
-            AlignmentChoice::Given => motion::DerivativeMode::Logged,
-            AlignmentChoice::Dtw { .. } => training.derivatives,
-        };
-        let prepared: Vec<Demonstration> = demos
-            .iter()
-            .enumerate()
-            .map(|(index, d)| {
-                d.clone()
-                    .with_derivatives(derivatives, &sg)
-                    .map_err(|source| Error::Demonstration { index, source })
-            })
-            .collect::<Result<_>>()?;
         let reusable = match (full, alignment) {
             (Some(full), AlignmentChoice::Dtw { reference: Reference::Index(r), options }) => {
                 let wrong = |reason: String| Error::InvalidParameter {
@@ -344,18 +442,7 @@ impl LeaveOneOut {
                         &training.coupling,
                     );
                 }
-                let rest = without(&prepared, held);
-                match alignment {
-                    AlignmentChoice::Dtw { reference, options } => {
-                        let aligned = align::align_demonstrations(
-                            &rest,
-                            fold_reference(reference, held),
-                            options,
-                        )?;
-                        TrainingSet::new(&aligned.demonstrations, &training.coupling)
-                    }
-                    AlignmentChoice::Given => TrainingSet::new(&rest, &training.coupling),
-                }
+                TrainingSet::new(&aligned_rest(&prepared, held, alignment)?, &training.coupling)
             })
             .collect::<Vec<Result<TrainingSet>>>()
             .into_iter()
@@ -407,12 +494,7 @@ impl LeaveOneOut {
                 continue;
             }
             for (c, method) in candidates[r].iter().enumerate() {
-                let p = PolicyParams::from(params.training().clone())
-                    .method(method.clone())
-                    .alignment(self.alignment.clone())
-                    .check()
-                    .map_err(|e| e.to_string());
-                flat.push((r, c, p));
+                flat.push((r, c, self.candidate_params(params, method)));
             }
         }
         let valid: Vec<CheckedPolicyParams> =
@@ -420,31 +502,8 @@ impl LeaveOneOut {
         // rmse[fold][k]: the k-th valid candidate's per-axis RMSE on held-out `fold`, or
         // its failure. Folds run one after the other: a fold's policies are all held at
         // once, and the candidates within it are parallel enough.
-        let rmse: Vec<Vec<std::result::Result<Vec<f64>, String>>> = (0..self.folds())
-            .map(|fold| {
-                let held = &self.prepared[fold];
-                let policies = CheckedPolicyParams::fit_set_each(&valid, &self.sets[fold]);
-                // Candidates with one nearest-point metric share this fold's average
-                // paths, so Eq. 9's answers along the held-out motion are found once.
-                let mut metrics: Vec<(crate::NearestMetric, Option<Vec<Vec<usize>>>)> = Vec::new();
-                for policy in policies.iter().flatten() {
-                    let metric = policy.training().nearest;
-                    if !metrics.iter().any(|(m, _)| *m == metric) {
-                        metrics.push((metric, policy.nearest_along(held.trajectory()).ok()));
-                    }
-                }
-                policies
-                    .into_par_iter()
-                    .map(|policy| {
-                        let policy = policy.and_then(|mut p| {
-                            p.set_limits(limits)?;
-                            Ok(p)
-                        });
-                        held_out_rmse(policy, held, &metrics).map_err(|e| e.to_string())
-                    })
-                    .collect()
-            })
-            .collect();
+        let rmse: Vec<Vec<std::result::Result<Vec<f64>, String>>> =
+            (0..self.folds()).map(|fold| self.fold_rmse(fold, &valid, limits)).collect();
         let mut scores: Vec<Vec<CandidateScore>> =
             candidates.iter().map(|c| Vec::with_capacity(c.len())).collect();
         let mut k = 0;
@@ -466,6 +525,85 @@ impl LeaveOneOut {
             .map(|(checked, scores)| {
                 checked?;
                 report(self.prepared[0].axes().to_vec(), self.folds(), scores)
+            })
+            .collect()
+    }
+
+    /// One candidate of a grid around `params`' method scored on every fold: the
+    /// [`CandidateScore`] that [`LeaveOneOut::tune`] reports for `method`, bit for bit.
+    /// A task of a tune split across processes; [`LeaveOneOut::report`] merges them.
+    pub fn score_candidate(
+        &self,
+        params: &CheckedPolicyParams,
+        method: &MethodParams,
+        limits: Limits,
+    ) -> Result<CandidateScore> {
+        self.check_prepared_like(params)?;
+        let per_fold = self.candidate_params(params, method).and_then(|candidate| {
+            let one = std::slice::from_ref(&candidate);
+            (0..self.folds()).map(|fold| self.fold_rmse(fold, one, limits).swap_remove(0)).collect()
+        });
+        Ok(candidate_score(method.clone(), per_fold))
+    }
+
+    /// The report of `candidates` scored by [`LeaveOneOut::score_candidate`], in grid
+    /// order: what [`LeaveOneOut::tune`] gives for that grid.
+    pub fn report(&self, candidates: Vec<CandidateScore>) -> Result<TuneReport> {
+        if let Some((i, c)) = candidates
+            .iter()
+            .enumerate()
+            .find(|(_, c)| c.failure.is_none() && c.rmse.len() != self.folds())
+        {
+            return Err(Error::InvalidParameter {
+                name: "candidates",
+                value: format!("candidate {i} with {} folds", c.rmse.len()),
+                reason: format!("these folds are {}", self.folds()),
+            });
+        }
+        report(self.prepared[0].axes().to_vec(), self.folds(), candidates)
+    }
+
+    /// The candidate `method` with `params`' preparation and these folds' alignment, or
+    /// why it is not a valid set of parameters.
+    fn candidate_params(
+        &self,
+        params: &CheckedPolicyParams,
+        method: &MethodParams,
+    ) -> std::result::Result<CheckedPolicyParams, String> {
+        PolicyParams::from(params.training().clone())
+            .method(method.clone())
+            .alignment(self.alignment.clone())
+            .check()
+            .map_err(|e| e.to_string())
+    }
+
+    /// Every candidate fitted on fold `fold`'s training set and scored on its held-out
+    /// demonstration: per-axis RMSE or the failure, in `candidates`' order.
+    fn fold_rmse(
+        &self,
+        fold: usize,
+        candidates: &[CheckedPolicyParams],
+        limits: Limits,
+    ) -> Vec<std::result::Result<Vec<f64>, String>> {
+        let held = &self.prepared[fold];
+        let policies = CheckedPolicyParams::fit_set_each(candidates, &self.sets[fold]);
+        // Candidates with one nearest-point metric share this fold's average paths, so
+        // Eq. 9's answers along the held-out motion are found once.
+        let mut metrics: Vec<(crate::NearestMetric, Option<Vec<Vec<usize>>>)> = Vec::new();
+        for policy in policies.iter().flatten() {
+            let metric = policy.training().nearest;
+            if !metrics.iter().any(|(m, _)| *m == metric) {
+                metrics.push((metric, policy.nearest_along(held.trajectory()).ok()));
+            }
+        }
+        policies
+            .into_par_iter()
+            .map(|policy| {
+                let policy = policy.and_then(|mut p| {
+                    p.set_limits(limits)?;
+                    Ok(p)
+                });
+                held_out_rmse(policy, held, &metrics).map_err(|e| e.to_string())
             })
             .collect()
     }

@@ -230,3 +230,40 @@ fn folds_from_the_full_alignment_are_the_folds_aligned_anew() {
     let e = LeaveOneOut::with_alignment(&p, &demos[..3], &full).unwrap_err().to_string();
     assert!(e.contains("not an alignment of these 3 demonstrations"), "{e}");
 }
+
+/// A tune split into tasks (each fold's alignment, then each candidate on the folds rebuilt
+/// from those alignments) merges to `tune`'s report, byte for byte, the candidate that
+/// cannot be fitted included; folds of the wrong count or size are refused.
+#[test]
+fn a_tune_split_into_tasks_merges_to_the_tune() {
+    let demos = [demo(0.97), demo(1.0), demo(1.03), demo(1.06)];
+    let p = params(MethodParams::Dlwr(LwrOptions::default().fields(20)), Coupling::None);
+    let grid = TuneGrid { bandwidth: vec![0.005, 0.3, 3.0], ..TuneGrid::default_for(Method::Gwdl) };
+    let whole = tune(&p, &demos, &grid, Limits::default()).unwrap();
+
+    let aligned: Vec<Vec<Demonstration>> =
+        (0..demos.len()).map(|k| LeaveOneOut::align_fold(&p, &demos, k).unwrap()).collect();
+    let folds = LeaveOneOut::from_aligned_folds(&p, &demos, &aligned).unwrap();
+    let scores: Vec<_> = grid
+        .candidates(&p.training().method)
+        .iter()
+        .rev() // tasks finish in any order; each is a pure function of its candidate
+        .map(|m| folds.score_candidate(&p, m, Limits::default()).unwrap())
+        .collect();
+    let split = folds.report(scores.into_iter().rev().collect()).unwrap();
+    assert!(split.candidates[0].failure.is_some());
+    assert_eq!(serde_json::to_string(&split).unwrap(), serde_json::to_string(&whole).unwrap());
+
+    let e = LeaveOneOut::align_fold(&p, &demos, 4).unwrap_err().to_string();
+    assert!(e.contains("there are 4 folds"), "{e}");
+    let e = LeaveOneOut::from_aligned_folds(&p, &demos, &aligned[..3]).unwrap_err().to_string();
+    assert!(e.contains("4 demonstrations make 4 folds"), "{e}");
+    let mut short = aligned.clone();
+    short[2].pop();
+    let e = LeaveOneOut::from_aligned_folds(&p, &demos, &short).unwrap_err().to_string();
+    assert!(e.contains("fold 2 of 2 demonstrations"), "{e}");
+    let full = params(MethodParams::Lwr(LwrOptions::default().fields(20)), Coupling::Full);
+    let m = full.training().method.clone();
+    let e = folds.score_candidate(&full, &m, Limits::default()).unwrap_err().to_string();
+    assert!(e.contains("coupling differs"), "{e}");
+}

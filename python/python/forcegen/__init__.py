@@ -33,7 +33,8 @@ from ._forcegen import (
     read_trajectory,
 )
 from ._regressors import LWPR, LWR, RFWR, LinearRegression
-from ._sweeps import claims_map
+from ._options import _option_text
+from ._sweeps import claims_map, tune
 from . import plant
 
 __version__: str = _forcegen.__version__
@@ -67,6 +68,7 @@ __all__ = [
     "read_demonstration",
     "read_trajectory",
     "reproduce_table1",
+    "tune",
 ]
 
 #: Status bit: the query is farther than the distance threshold from the data (Eq. 9).
@@ -166,16 +168,6 @@ class StepOutput(NamedTuple):
     nearest: np.ndarray
     #: Status bits (``STATUS_*``), uint8.
     status: np.ndarray
-
-
-def _option_text(key: str, value: Any) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, (list, tuple)):
-        return ",".join(str(v) for v in value)
-    if isinstance(value, (int, float, str, np.integer, np.floating)):
-        return str(value)
-    raise InvalidInput(f"invalid parameter `{key}` = {value!r}: a number, a string or a list")
 
 
 def fit_policy(

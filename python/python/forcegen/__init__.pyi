@@ -40,6 +40,7 @@ __all__ = [
     "read_demonstration",
     "read_trajectory",
     "reproduce_table1",
+    "tune",
 ]
 
 __version__: str
@@ -268,4 +269,16 @@ def claims_map(
     backend: str = ...,
     git_commit: Optional[str] = ...,
     rustc: Optional[str] = ...,
+) -> dict[str, Any]: ...
+def tune(
+    demos: Sequence[Demonstration],
+    method: str = ...,
+    *,
+    grid: Optional[dict[str, Sequence[Any]]] = ...,
+    reference: Union[int, str] = ...,
+    aligned: bool = ...,
+    derivatives: str = ...,
+    band: Optional[int] = ...,
+    backend: str = ...,
+    **options: Any,
 ) -> dict[str, Any]: ...

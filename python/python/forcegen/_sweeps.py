@@ -55,6 +55,112 @@ def _run_cell(tasks: Any, configuration: str, set_index: int) -> bytes:
     return tasks.run_cell(configuration, set_index)
 
 
+def _align_fold(tasks: Any, i: int) -> bytes:
+    return tasks.align_fold(i)
+
+
+def _score_candidate(shared: Any, c: int) -> bytes:
+    tasks, folds = shared
+    return tasks.score_candidate(folds, c)
+
+
+def _grid_text(key: str, values: Any) -> str:
+    if isinstance(values, str) or not hasattr(values, "__iter__"):
+        raise _forcegen.InvalidInput(f"grid[{key!r}] must be a list of values, got {values!r}")
+    return ",".join(str(v) for v in values)
+
+
+def tune(
+    demos: Sequence[Any],
+    method: str = "lwr",
+    *,
+    grid: Optional["dict[str, Sequence[Any]]"] = None,
+    reference: Union[int, str] = "medoid",
+    aligned: bool = False,
+    derivatives: str = "recompute",
+    band: Optional[int] = None,
+    backend: str = "local",
+    **options: Any,
+) -> "dict[str, Any]":
+    """A method's hyperparameters by leave-one-demonstration-out validation, as
+    ``forcegen tune --json``; returns its report as a dict.
+
+    Each demonstration is held out in turn; for every candidate of the grid the method is
+    fitted on the others (prepared and aligned as :func:`forcegen.fit_policy` prepares
+    them; a held-out reference becomes the medoid of the rest) and the force it predicts
+    along the held-out demonstration's motion is scored against the force recorded there
+    (RMSE per axis, N). The candidate with the lowest mean RMSE is chosen.
+
+    Parameters
+    ----------
+    demos:
+        Three or more demonstrations (each fit needs two); a ``plant.Recording`` is taken
+        as its measured demonstration.
+    method:
+        ``"lwr"``, ``"dlwr"`` or ``"lwpr"`` (``"lr"`` and ``"gwdl"`` have nothing to tune).
+    grid:
+        Lists in place of the documented ones, e.g. ``{"bandwidth": [0.5, 1, 2]}``. The
+        documented grids: ``fields`` {15, 30, 60} × ``bandwidth`` {0.25, 0.5, 1, 2, 4} ×
+        ``ridge`` {1e-6, 1e-3} (LWR, DLWR); ``epochs`` {5, 10, 20} × ``cutoff`` {0, 0.001}
+        × ``init_d`` {1.5625, 6.25, 25, 100} (LWPR).
+    reference, aligned, derivatives, band:
+        As in :func:`forcegen.fit_policy`.
+    backend:
+        ``"local"``: the candidates run on this process's threads (the GIL is released).
+        ``"ray"``: each fold's alignment, then each candidate, is a Ray task; with no Ray
+        instance running, ``ray.init()`` starts a local one, so call
+        ``ray.init(address=...)`` first to use a cluster. Both give the same report.
+    options:
+        Options held fixed for every candidate (``fit_policy``'s), taken off the grid; a
+        key that is also in ``grid`` raises :class:`InvalidInput`.
+
+    Returns
+    -------
+    dict
+        ``axes``, ``demonstrations``, ``candidates`` (each with ``method``, ``rmse`` per
+        fold and axis, ``mean_rmse``, ``score`` and ``failure``; a candidate that cannot be
+        fitted has a ``failure`` and no score) and ``best``, the chosen candidate's index.
+    """
+    text = _tune_text(demos, method, grid, reference, aligned, derivatives, band, backend, options)
+    return json.loads(text)
+
+
+def _tune_text(
+    demos: Sequence[Any],
+    method: str,
+    grid: Optional["dict[str, Sequence[Any]]"],
+    reference: Union[int, str],
+    aligned: bool,
+    derivatives: str,
+    band: Optional[int],
+    backend: str,
+    options: "dict[str, Any]",
+) -> str:
+    """The report of :func:`tune` as the JSON text ``forcegen tune --json`` prints."""
+    from . import Demonstration, InvalidInput, plant
+    from ._options import _option_text
+
+    _check_backend(backend)
+    demos = [d.to_demonstration() if isinstance(d, plant.Recording) else d for d in demos]
+    for k, d in enumerate(demos):
+        if not isinstance(d, Demonstration):
+            raise InvalidInput(
+                f"demonstration {k + 1} is a {type(d).__name__}, not a forcegen.Demonstration"
+            )
+    pairs = [(k, _option_text(k, v)) for k, v in options.items()]
+    varied = [(k, _grid_text(k, v)) for k, v in (grid or {}).items()]
+    tasks = _forcegen.TuneTasks(
+        demos, method, reference, aligned, derivatives, band, pairs, varied
+    )
+    if backend == "local":
+        return str(tasks.run_local())
+    folds = ray_map(_align_fold, tasks, [(i,) for i in range(tasks.fold_tasks())])
+    scores = ray_map(
+        _score_candidate, (tasks, folds), [(c,) for c in range(tasks.candidate_tasks())]
+    )
+    return str(tasks.assemble(folds, scores))
+
+
 def claims_map(
     out: Optional[Union[str, "os.PathLike[str]"]] = None,
     *,

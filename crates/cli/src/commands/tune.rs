@@ -61,17 +61,7 @@ fn grid_help() -> String {
 fn parse_grid(grid: &mut TuneGrid, method: Method, spec: &str) -> Result<OptionKey, String> {
     let (key, values) =
         spec.split_once('=').ok_or_else(|| format!("--grid {spec}: expected key=v1,v2,…"))?;
-    let keys = MethodParams::defaults(method).keys();
-    let Some(key) = OptionKey::parse(key.trim()).filter(|k| keys.contains(k)) else {
-        let names: Vec<&str> = keys.iter().map(|k| k.name()).collect();
-        return Err(format!(
-            "--grid {spec}: {method} does not tune `{}` (its keys: {})",
-            key.trim(),
-            names.join(", ")
-        ));
-    };
-    grid.set(key, values).map_err(|e| format!("--grid {spec}: {e}"))?;
-    Ok(key)
+    grid.vary(method, key.trim(), values).map_err(|e| format!("--grid {spec}: {e}"))
 }
 
 fn describe(m: &generalize::MethodParams) -> String {
