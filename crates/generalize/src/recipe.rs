@@ -78,18 +78,27 @@ impl AlignmentChoice {
         }
         // Axes are compared before alignment so that the error names the demonstration.
         crate::training::check_same_axes(demos)?;
-        let sg = SavitzkyGolay::default();
-        let prepared: Vec<Demonstration> = demos
-            .iter()
-            .enumerate()
-            .map(|(index, d)| {
-                d.clone()
-                    .with_derivatives(derivatives, &sg)
-                    .map_err(|source| Error::Demonstration { index, source })
-            })
-            .collect::<Result<_>>()?;
+        let prepared = with_derivatives(demos, derivatives)?;
         Ok(Some(align::align_demonstrations(&prepared, reference.clone(), options)?))
     }
+}
+
+/// Copies of `demos` with derivatives as `mode` gives them (the recipe's Savitzky–Golay
+/// filter for recomputed ones); an error names the demonstration.
+pub(crate) fn with_derivatives(
+    demos: &[Demonstration],
+    mode: DerivativeMode,
+) -> Result<Vec<Demonstration>> {
+    let sg = SavitzkyGolay::default();
+    demos
+        .iter()
+        .enumerate()
+        .map(|(index, d)| {
+            d.clone()
+                .with_derivatives(mode, &sg)
+                .map_err(|source| Error::Demonstration { index, source })
+        })
+        .collect()
 }
 
 /// What [`fit_policy`] refuses before fitting (by default nothing: every warning is

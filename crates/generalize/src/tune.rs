@@ -6,7 +6,7 @@
 //! extrapolation.
 
 use align::Reference;
-use motion::{Demonstration, SavitzkyGolay};
+use motion::Demonstration;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -263,20 +263,11 @@ fn prepare(params: &CheckedPolicyParams, demos: &[Demonstration]) -> Result<Vec<
         return Err(Error::TooFewDemonstrations { found: demos.len(), required: 3 });
     }
     crate::training::check_same_axes(demos)?;
-    let sg = SavitzkyGolay::default();
     let derivatives = match params.alignment() {
         AlignmentChoice::Given => motion::DerivativeMode::Logged,
         AlignmentChoice::Dtw { .. } => params.training().derivatives,
     };
-    demos
-        .iter()
-        .enumerate()
-        .map(|(index, d)| {
-            d.clone()
-                .with_derivatives(derivatives, &sg)
-                .map_err(|source| Error::Demonstration { index, source })
-        })
-        .collect()
+    crate::recipe::with_derivatives(demos, derivatives)
 }
 
 /// Every prepared demonstration but `held`, aligned as `alignment` says.

@@ -33,7 +33,7 @@ from ._forcegen import (
     read_trajectory,
 )
 from ._regressors import LWPR, LWR, RFWR, LinearRegression
-from ._options import _option_text
+from ._options import _demonstrations, _option_text
 from ._sweeps import claims_map, tune
 from . import plant
 
@@ -209,12 +209,7 @@ def fit_policy(
     Suspicious demonstrations (copies, no motion, constant forces) give a
     :class:`DataWarning`. The GIL is released while fitting.
     """
-    demos = [d.to_demonstration() if isinstance(d, plant.Recording) else d for d in demos]
-    for k, d in enumerate(demos):
-        if not isinstance(d, Demonstration):
-            raise InvalidInput(
-                f"demonstration {k + 1} is a {type(d).__name__}, not a forcegen.Demonstration"
-            )
+    demos = _demonstrations(demos)
     pairs = [(k, _option_text(k, v)) for k, v in options.items()]
     policy, notes = _forcegen.fit_policy(
         demos, method, reference, aligned, derivatives, band, pairs

@@ -137,16 +137,10 @@ def _tune_text(
     options: "dict[str, Any]",
 ) -> str:
     """The report of :func:`tune` as the JSON text ``forcegen tune --json`` prints."""
-    from . import Demonstration, InvalidInput, plant
-    from ._options import _option_text
+    from ._options import _demonstrations, _option_text
 
     _check_backend(backend)
-    demos = [d.to_demonstration() if isinstance(d, plant.Recording) else d for d in demos]
-    for k, d in enumerate(demos):
-        if not isinstance(d, Demonstration):
-            raise InvalidInput(
-                f"demonstration {k + 1} is a {type(d).__name__}, not a forcegen.Demonstration"
-            )
+    demos = _demonstrations(demos)
     pairs = [(k, _option_text(k, v)) for k, v in options.items()]
     varied = [(k, _grid_text(k, v)) for k, v in (grid or {}).items()]
     tasks = _forcegen.TuneTasks(
