@@ -12,6 +12,10 @@
 //!   (aligned onto the third) along the criterion bench's trajectory (`step/fixtures` in
 //!   `crates/generalize/benches/generalize.rs`: the third demonstration's normal motion
 //!   scaled by 0.8), against the 1 ms budget of a 1 kHz loop; there is no peer library.
+//! - One claims-map cell: `map::map_cell` of the near-newtonian preset, set 1 (its
+//!   demonstrations, alignment, every Table 1 row's fit, profiles, executions with ideal
+//!   sensors, and the claims), the criterion bench `one map cell` in
+//!   `crates/bench-suite/benches/table.rs`, against the goal of 1 s; no peer either.
 
 use std::fs;
 use std::hint::black_box;
@@ -44,8 +48,8 @@ pub struct Args {
     /// Program that trains the reference LWPR library on a data file (see the module doc).
     #[arg(long)]
     pub lwpr_peer: Option<PathBuf>,
-    /// Only DTW, only LWPR, or only the policy step.
-    #[arg(long, value_parser = ["dtw", "lwpr", "step"])]
+    /// Only DTW, only LWPR, only the policy step or only the claims-map cell.
+    #[arg(long, value_parser = ["dtw", "lwpr", "step", "cell"])]
     pub only: Option<String>,
 }
 
@@ -327,6 +331,30 @@ fn bench_step(args: &Args) -> crate::TaskResult {
     Ok(())
 }
 
+/// Times one claims-map cell, wall clock on every core (as the map runs its cells).
+fn bench_cell(args: &Args) -> crate::TaskResult {
+    let config = bench_suite::SuiteConfig::new(crate::root().join("fixtures"));
+    let preset = plant::PlantConfig::preset("near-newtonian")?;
+    let mut times = Vec::new();
+    // One untimed round first, as for the step.
+    for round in 0..=args.rounds {
+        let t = Instant::now();
+        black_box(bench_suite::map::map_cell(&config, &preset, 1)?);
+        if round > 0 {
+            times.push(t.elapsed().as_secs_f64());
+        }
+    }
+    let lo = times.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = times.iter().copied().fold(0.0, f64::max);
+    let m = median(&mut times);
+    println!(
+        "One claims-map cell (near-newtonian, set 1), {} rounds: median {m:.2} s ({lo:.2}–{hi:.2} s), \
+         goal 1 s",
+        args.rounds
+    );
+    Ok(())
+}
+
 /// Runs the side-by-side measurements.
 pub fn run(args: Args) -> crate::TaskResult {
     let root = crate::root();
@@ -346,6 +374,9 @@ pub fn run(args: Args) -> crate::TaskResult {
     }
     if only("step") {
         bench_step(&args)?;
+    }
+    if only("cell") {
+        bench_cell(&args)?;
     }
     Ok(())
 }

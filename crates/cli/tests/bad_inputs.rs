@@ -443,7 +443,7 @@ fn cases() -> Vec<Case> {
         ),
         case(
             &format!("tune --method lwr --grid fields=abc {three}"),
-            &["fields=abc", "not a number"],
+            &["fields=abc", "not a whole number ≥ 0"],
             None,
         ),
         case(

@@ -97,7 +97,7 @@ impl TuneGrid {
     /// Replaces the values of `key` with `values`, comma-separated numbers (the command
     /// line's `--grid key=v1,v2,…`). A key with no grid (`coupling`, `nearest`) is an error.
     pub fn set(&mut self, key: OptionKey, values: &str) -> Result<()> {
-        fn list<T: std::str::FromStr>(key: OptionKey, values: &str) -> Result<Vec<T>> {
+        fn list<T: std::str::FromStr>(key: OptionKey, values: &str, kind: &str) -> Result<Vec<T>> {
             values
                 .split(',')
                 .map(str::trim)
@@ -105,18 +105,20 @@ impl TuneGrid {
                     v.parse().map_err(|_| Error::InvalidParameter {
                         name: key.name(),
                         value: v.to_string(),
-                        reason: "not a number".into(),
+                        reason: format!("not {kind}"),
                     })
                 })
                 .collect()
         }
+        const COUNT: &str = "a whole number ≥ 0";
+        const NUMBER: &str = "a number";
         match key {
-            OptionKey::Fields => self.fields = list(key, values)?,
-            OptionKey::Bandwidth => self.bandwidth = list(key, values)?,
-            OptionKey::Ridge => self.ridge = list(key, values)?,
-            OptionKey::Epochs => self.epochs = list(key, values)?,
-            OptionKey::Cutoff => self.cutoff = list(key, values)?,
-            OptionKey::InitD => self.init_d = list(key, values)?,
+            OptionKey::Fields => self.fields = list(key, values, COUNT)?,
+            OptionKey::Bandwidth => self.bandwidth = list(key, values, NUMBER)?,
+            OptionKey::Ridge => self.ridge = list(key, values, NUMBER)?,
+            OptionKey::Epochs => self.epochs = list(key, values, COUNT)?,
+            OptionKey::Cutoff => self.cutoff = list(key, values, NUMBER)?,
+            OptionKey::InitD => self.init_d = list(key, values, NUMBER)?,
             OptionKey::Coupling | OptionKey::Nearest => {
                 return Err(Error::InvalidParameter {
                     name: key.name(),
