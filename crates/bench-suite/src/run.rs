@@ -461,14 +461,36 @@ pub(crate) fn run_prepared(
     };
     // The RFWR row trains beside the policies: it needs only their inputs.
     let (fitted, sources) = rayon::join(
-        || {
-            owners
-                .par_iter()
-                .map(|&o| {
-                    let params = generalize::PolicyParams::from(fits[o].1.clone()).check()?;
-                    Ok(params.fit_aligned(&aligned.demonstrations)?)
-                })
-                .collect::<Result<Vec<generalize::TaskPolicy>>>()
+        || -> Result<Vec<generalize::TaskPolicy>> {
+            // The fits of one coupling share a training set, on which they are fitted
+            // together: each average path, its distance threshold and each π shared by
+            // LWR and DLWR are then computed once (`fit_set_each`, bit for bit each fit
+            // alone).
+            let params = owners
+                .iter()
+                .map(|&o| Ok(generalize::PolicyParams::from(fits[o].1.clone()).check()?))
+                .collect::<Result<Vec<generalize::CheckedPolicyParams>>>()?;
+            let mut couplings: Vec<&generalize::Coupling> = Vec::new();
+            for p in &params {
+                if !couplings.contains(&&p.training().coupling) {
+                    couplings.push(&p.training().coupling);
+                }
+            }
+            let mut fitted: Vec<Option<generalize::TaskPolicy>> = vec![None; params.len()];
+            for coupling in couplings {
+                let group: Vec<usize> = (0..params.len())
+                    .filter(|&k| &params[k].training().coupling == coupling)
+                    .collect();
+                let set = generalize::TrainingSet::new(&aligned.demonstrations, coupling)?;
+                let each: Vec<generalize::CheckedPolicyParams> =
+                    group.iter().map(|&k| params[k].clone()).collect();
+                for (&k, policy) in
+                    group.iter().zip(generalize::CheckedPolicyParams::fit_set_each(&each, &set))
+                {
+                    fitted[k] = Some(policy?);
+                }
+            }
+            Ok(fitted.into_iter().flatten().collect())
         },
         || {
             rows.par_iter()

@@ -104,7 +104,12 @@ impl CheckedPolicyParams {
 /// that failed is `None`: the fit that needs it redoes it, so that its error is its own.
 struct SharedFits {
     pi: Vec<(LwrOptions, Vec<Option<regress::LwrModel>>)>,
-    paths: Vec<(NearestMetric, Vec<Option<AveragePath>>)>,
+    /// Per metric and axis: the average path and its leave-one-demonstration-out
+    /// distance threshold, which depend on the training set and the metric only.
+    paths: Vec<(NearestMetric, Vec<Option<(AveragePath, Option<f64>)>>)>,
+    /// Per axis, the inputs' and the force's demonstrated ranges without outliers.
+    ranges: Vec<Vec<(f64, f64)>>,
+    force_ranges: Vec<(f64, f64)>,
 }
 
 impl SharedFits {
@@ -138,10 +143,15 @@ impl SharedFits {
             .into_par_iter()
             .map(|j| fit_pi(&pi_options[j / axes], set, j % axes).ok())
             .collect();
-        let path_models: Vec<Option<AveragePath>> = (0..metrics.len() * axes)
+        let path_models: Vec<Option<(AveragePath, Option<f64>)>> = (0..metrics.len() * axes)
             .into_par_iter()
-            .map(|j| axis_path(metrics[j / axes], set, j % axes).ok())
+            .map(|j| {
+                let path = axis_path(metrics[j / axes], set, j % axes).ok()?;
+                let threshold = crate::calibrate::leave_one_out_threshold(set, j % axes, &path);
+                Some((path, threshold))
+            })
             .collect();
+        let (ranges, force_ranges) = demonstrated_ranges(set);
         let mut pi_models = pi_models.into_iter();
         let mut path_models = path_models.into_iter();
         Self {
@@ -153,6 +163,8 @@ impl SharedFits {
                 .into_iter()
                 .map(|m| (m, path_models.by_ref().take(axes).collect()))
                 .collect(),
+            ranges,
+            force_ranges,
         }
     }
 
@@ -160,9 +172,21 @@ impl SharedFits {
         self.pi.iter().find(|(u, _)| u == o).and_then(|(_, m)| m[axis].as_ref())
     }
 
-    fn path(&self, metric: NearestMetric, axis: usize) -> Option<&AveragePath> {
+    fn path(&self, metric: NearestMetric, axis: usize) -> Option<&(AveragePath, Option<f64>)> {
         self.paths.iter().find(|(m, _)| *m == metric).and_then(|(_, p)| p[axis].as_ref())
     }
+}
+
+/// Per axis, the ranges of the inputs and of the force, each without its outliers.
+fn demonstrated_ranges(set: &TrainingSet) -> (Vec<Vec<(f64, f64)>>, Vec<(f64, f64)>) {
+    let span = crate::calibrate::inlier_span;
+    let ranges = set
+        .axes
+        .iter()
+        .map(|a| (0..a.s.cols).map(|c| span(&mut (0..a.s.rows).map(|r| a.s.row(r)[c]))).collect())
+        .collect();
+    let force_ranges = set.axes.iter().map(|a| span(&mut a.f.iter().copied())).collect();
+    (ranges, force_ranges)
 }
 
 /// The standardizer of axis `i`'s inputs and its average path in `metric`'s units.
@@ -184,7 +208,7 @@ fn fit_with(
     set: &TrainingSet,
     shared: &SharedFits,
 ) -> Result<TaskPolicy> {
-    let axes: Vec<AxisPolicy> = (0..set.axes.len())
+    let axes: Vec<(AxisPolicy, f64)> = (0..set.axes.len())
         .into_par_iter()
         .map(|i| {
             let model = match &training.method {
@@ -198,35 +222,27 @@ fn fit_with(
                 },
                 method => fit_axis(method, set, i)?,
             };
-            let path = match shared.path(training.nearest, i) {
-                Some(path) => path.clone(),
-                None => axis_path(training.nearest, set, i)?,
+            let (path, threshold) = match shared.path(training.nearest, i) {
+                Some((path, threshold)) => (path.clone(), *threshold),
+                None => {
+                    let path = axis_path(training.nearest, set, i)?;
+                    let threshold = crate::calibrate::leave_one_out_threshold(set, i, &path);
+                    (path, threshold)
+                }
             };
-            AxisPolicy::new(set.layout.axes()[i].clone(), model, path)
+            let axis = AxisPolicy::new(set.layout.axes()[i].clone(), model, path)?;
+            let threshold = threshold.ok_or_else(|| Error::AveragePath {
+                axis: axis.axis().to_string(),
+                reason: "the average path of a demonstration left out cannot be built".into(),
+            })?;
+            Ok((axis, threshold))
         })
-        .collect::<Vec<Result<AxisPolicy>>>()
+        .collect::<Vec<Result<(AxisPolicy, f64)>>>()
         // The first axis that failed, whichever finished first.
         .into_iter()
-        .collect::<Result<_>>()?;
-    let span = crate::calibrate::inlier_span;
-    let distance_thresholds = axes
-        .iter()
-        .enumerate()
-        .map(|(i, ax)| {
-            crate::calibrate::leave_one_out_threshold(set, i, ax.average_path()).ok_or_else(|| {
-                Error::AveragePath {
-                    axis: ax.axis().to_string(),
-                    reason: "the average path of a demonstration left out cannot be built".into(),
-                }
-            })
-        })
-        .collect::<Result<Vec<f64>>>()?;
-    let ranges = set
-        .axes
-        .iter()
-        .map(|a| (0..a.s.cols).map(|c| span(&mut (0..a.s.rows).map(|r| a.s.row(r)[c]))).collect())
-        .collect();
-    let force_ranges = set.axes.iter().map(|a| span(&mut a.f.iter().copied())).collect();
+        .collect::<Result<Vec<_>>>()?;
+    let (axes, distance_thresholds): (Vec<AxisPolicy>, Vec<f64>) = axes.into_iter().unzip();
+    let (ranges, force_ranges) = (shared.ranges.clone(), shared.force_ranges.clone());
     Ok(TaskPolicy {
         p: Payload {
             training: training.clone(),
