@@ -112,14 +112,94 @@ fn reduce<'py>(
     PyTuple::new(py, [cls.getattr("from_bytes")?, args.into_any()])
 }
 
-/// A fitted linear model (LR, Eqs. 2–4).
-#[pyclass(module = "forcegen._forcegen", name = "_LinearModel", frozen)]
-struct NativeLinear {
-    model: LinearModel,
+/// A native model class: the pyclass `$native` (`$pyname` in Python, with the pyclass
+/// options `$opt`) holding a `$model`, with its own `$methods`, pickling through
+/// `to_bytes`, `from_bytes` and `__reduce__` (`$kind` is the pickle's model kind, `$what`
+/// the model's name in the errors of `from_bytes`) and, with `table $params`, the learner's
+/// parameter table as the Python estimator's keyword arguments (`params` and `fit`).
+macro_rules! native_model {
+    (
+        $(#[$meta:meta])*
+        $native:ident = $pyname:tt [$($opt:ident),*], $model:ty, kind $kind:literal, $what:expr
+        $(, table $params:ty)?;
+        $($methods:tt)*
+    ) => {
+        $(#[$meta])*
+        #[pyclass(module = "forcegen._forcegen", name = $pyname $(, $opt)*)]
+        struct $native {
+            model: $model,
+        }
+
+        #[pymethods]
+        impl $native {
+            $(
+                /// The keyword arguments of the Python estimator, from the library's
+                /// parameter table: a list of dicts (`name`, `kind`, `default`, `domain`,
+                /// `range`, `doc`).
+                #[staticmethod]
+                fn params(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
+                    keywords::<$params>(py)
+                }
+
+                /// Fits a new model with the keyword arguments `params` (every name of
+                /// `params()`; an incremental learner makes `epochs` passes over the rows
+                /// in the order they set).
+                #[staticmethod]
+                fn fit(
+                    py: Python<'_>,
+                    x: &Bound<'_, PyAny>,
+                    y: &Bound<'_, PyAny>,
+                    params: &Bound<'_, PyDict>,
+                ) -> PyResult<Self> {
+                    let params = table_params::<$params>(params)?;
+                    with_dataset(x, y, |data| {
+                        let model = py.detach(|| params.fit(data)).or_raise()?;
+                        Ok(Self { model })
+                    })
+                }
+            )?
+
+            $($methods)*
+
+            /// The pickle bytes (versioned, see `from_bytes`).
+            fn to_bytes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+                model_bytes(py, $kind, &self.model)
+            }
+
+            /// A model from `to_bytes`; anything else raises `ModelFileError`.
+            #[staticmethod]
+            fn from_bytes(data: &[u8]) -> PyResult<Self> {
+                Ok(Self { model: model_from_bytes($kind, $what, data)? })
+            }
+
+            /// Pickling goes through `to_bytes`.
+            fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+                let bytes = slf.borrow().to_bytes(slf.py())?;
+                reduce(slf.get_type(), bytes)
+            }
+        }
+    };
 }
 
-#[pymethods]
-impl NativeLinear {
+/// `f` of every row of the query `q`, in order, computed without the GIL.
+fn per_row<T: Send>(py: Python<'_>, q: MatRef<'_, f64>, f: impl Fn(&[f64]) -> T + Sync) -> Vec<T> {
+    py.detach(|| {
+        let mut row = vec![0.0; q.ncols()];
+        (0..q.nrows())
+            .map(|i| {
+                for (j, r) in row.iter_mut().enumerate() {
+                    *r = q[(i, j)];
+                }
+                f(&row)
+            })
+            .collect()
+    })
+}
+
+native_model! {
+    /// A fitted linear model (LR, Eqs. 2–4).
+    NativeLinear = "_LinearModel" [frozen], LinearModel, kind 0, "LinearRegression";
+
     /// Fits ordinary least squares with an intercept.
     #[staticmethod]
     fn fit(py: Python<'_>, x: &Bound<'_, PyAny>, y: &Bound<'_, PyAny>) -> PyResult<Self> {
@@ -151,23 +231,6 @@ impl NativeLinear {
     #[getter]
     fn intercept(&self) -> f64 {
         self.model.intercept()
-    }
-
-    /// The pickle bytes (versioned, see `from_bytes`).
-    fn to_bytes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
-        model_bytes(py, 0, &self.model)
-    }
-
-    /// A model from `to_bytes`; anything else raises `ModelFileError`.
-    #[staticmethod]
-    fn from_bytes(data: &[u8]) -> PyResult<Self> {
-        Ok(Self { model: model_from_bytes(0, "LinearRegression", data)? })
-    }
-
-    /// Pickling goes through `to_bytes`.
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-        let bytes = slf.borrow().to_bytes(slf.py())?;
-        reduce(slf.get_type(), bytes)
     }
 }
 
@@ -368,35 +431,9 @@ fn table_params<P: ParamTable + ParamGuard>(p: &Bound<'_, PyDict>) -> PyResult<P
     params.check().or_raise()
 }
 
-/// A fitted LWR model (Eq. 6).
-#[pyclass(module = "forcegen._forcegen", name = "_LwrModel", frozen)]
-struct NativeLwr {
-    model: LwrModel,
-}
-
-#[pymethods]
-impl NativeLwr {
-    /// The keyword arguments of `forcegen.LWR`, from the library's parameter table: a list
-    /// of dicts (`name`, `kind`, `default`, `domain`, `range`, `doc`).
-    #[staticmethod]
-    fn params(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
-        keywords::<LwrParams>(py)
-    }
-
-    /// Fits LWR with the keyword arguments `params` (every name of `params()`).
-    #[staticmethod]
-    fn fit(
-        py: Python<'_>,
-        x: &Bound<'_, PyAny>,
-        y: &Bound<'_, PyAny>,
-        params: &Bound<'_, PyDict>,
-    ) -> PyResult<Self> {
-        let params = table_params::<LwrParams>(params)?;
-        with_dataset(x, y, |data| {
-            let model = py.detach(|| params.fit(data)).or_raise()?;
-            Ok(Self { model })
-        })
-    }
+native_model! {
+    /// A fitted LWR model (Eq. 6).
+    NativeLwr = "_LwrModel" [frozen], LwrModel, kind 1, "LWR", table LwrParams;
 
     /// Predictions for every row of `X`, and whether a receptive field supports each.
     fn predict<'py>(
@@ -407,18 +444,12 @@ impl NativeLwr {
         let ix = Input::new(x, "X")?;
         let q = query(&ix, self.model.n_inputs())?;
         forcegen::regress::check_matrix("inputs", q).or_raise()?;
-        let (values, supported): (Vec<f64>, Vec<bool>) = py.detach(|| {
-            let mut row = vec![0.0; q.ncols()];
-            (0..q.nrows())
-                .map(|i| {
-                    for (j, r) in row.iter_mut().enumerate() {
-                        *r = q[(i, j)];
-                    }
-                    let e = self.model.evaluate(&row);
-                    (e.value, e.supported)
-                })
-                .unzip()
-        });
+        let (values, supported): (Vec<f64>, Vec<bool>) = per_row(py, q, |row| {
+            let e = self.model.evaluate(row);
+            (e.value, e.supported)
+        })
+        .into_iter()
+        .unzip();
         Ok((vector_out(py, values), PyArray1::from_vec(py, supported)))
     }
 
@@ -426,23 +457,6 @@ impl NativeLwr {
     #[getter]
     fn n_receptive_fields(&self) -> usize {
         self.model.n_receptive_fields()
-    }
-
-    /// The pickle bytes (versioned, see `from_bytes`).
-    fn to_bytes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
-        model_bytes(py, 1, &self.model)
-    }
-
-    /// A model from `to_bytes`; anything else raises `ModelFileError`.
-    #[staticmethod]
-    fn from_bytes(data: &[u8]) -> PyResult<Self> {
-        Ok(Self { model: model_from_bytes(1, "LWR", data)? })
-    }
-
-    /// Pickling goes through `to_bytes`.
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-        let bytes = slf.borrow().to_bytes(slf.py())?;
-        reduce(slf.get_type(), bytes)
     }
 }
 
@@ -456,35 +470,9 @@ macro_rules! incremental_model {
         $native:ident = $pyname:tt, $model:ty, $params:ty, kind $kind:literal;
         $($extra:tt)*
     ) => {
-        $(#[$meta])*
-        #[pyclass(module = "forcegen._forcegen", name = $pyname)]
-        struct $native {
-            model: $model,
-        }
-
-        #[pymethods]
-        impl $native {
-            /// The keyword arguments of the Python estimator, from the library's parameter
-            /// table: a list of dicts (`name`, `kind`, `default`, `domain`, `range`, `doc`).
-            #[staticmethod]
-            fn params(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
-                keywords::<$params>(py)
-            }
-
-            /// Fits a new model: `epochs` passes over the rows in the order of `params`.
-            #[staticmethod]
-            fn fit(
-                py: Python<'_>,
-                x: &Bound<'_, PyAny>,
-                y: &Bound<'_, PyAny>,
-                params: &Bound<'_, PyDict>,
-            ) -> PyResult<Self> {
-                let params = table_params::<$params>(params)?;
-                with_dataset(x, y, |data| {
-                    let model = py.detach(|| params.fit(data)).or_raise()?;
-                    Ok(Self { model })
-                })
-            }
+        native_model! {
+            $(#[$meta])*
+            $native = $pyname [], $model, kind $kind, <$params>::METHOD, table $params;
 
             /// An empty model for `n_inputs` inputs.
             #[staticmethod]
@@ -525,21 +513,15 @@ macro_rules! incremental_model {
                 let q = query(&ix, self.model.n_inputs())?;
                 forcegen::regress::check_matrix("inputs", q).or_raise()?;
                 let model = &self.model;
-                let (values, conf): (Vec<f64>, Vec<f64>) = py.detach(|| {
-                    let mut row = vec![0.0; q.ncols()];
-                    (0..q.nrows())
-                        .map(|i| {
-                            for (j, r) in row.iter_mut().enumerate() {
-                                *r = q[(i, j)];
-                            }
-                            if confidence {
-                                model.predict_with_confidence(&row)
-                            } else {
-                                (model.predict(&row), 0.0)
-                            }
-                        })
-                        .unzip()
-                });
+                let (values, conf): (Vec<f64>, Vec<f64>) = per_row(py, q, |row| {
+                    if confidence {
+                        model.predict_with_confidence(row)
+                    } else {
+                        (model.predict(row), 0.0)
+                    }
+                })
+                .into_iter()
+                .unzip();
                 Ok((vector_out(py, values), confidence.then(|| vector_out(py, conf))))
             }
 
@@ -564,23 +546,6 @@ macro_rules! incremental_model {
             /// A copy of the model (for `copy.deepcopy` of a fitted estimator).
             fn copy(&self) -> Self {
                 Self { model: self.model.clone() }
-            }
-
-            /// The pickle bytes (versioned, see `from_bytes`).
-            fn to_bytes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
-                model_bytes(py, $kind, &self.model)
-            }
-
-            /// A model from `to_bytes`; anything else raises `ModelFileError`.
-            #[staticmethod]
-            fn from_bytes(data: &[u8]) -> PyResult<Self> {
-                Ok(Self { model: model_from_bytes($kind, <$params>::METHOD, data)? })
-            }
-
-            /// Pickling goes through `to_bytes`.
-            fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-                let bytes = slf.borrow().to_bytes(slf.py())?;
-                reduce(slf.get_type(), bytes)
             }
 
             $($extra)*
