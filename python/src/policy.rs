@@ -96,14 +96,88 @@ fn trajectory_arrays<'py>(
     columns_out(py, &cols)
 }
 
-/// Positions, velocities and accelerations of named axes at uniformly spaced times.
-#[pyclass(module = "forcegen._forcegen", name = "Trajectory", frozen)]
-pub(crate) struct PyTrajectory {
-    pub(crate) inner: Trajectory,
+/// The Python class `$name` (the pyclass `$class`) of a `$inner` whose kinematics
+/// `$kinematics(&inner)` gives, pickled through `$to_bytes` and `$from_bytes` (see
+/// [`crate::pickles`]): the getters of the kinematics (`axes`, `t`, `x`, `v`, `a`, `dt`),
+/// `len`, `repr` and pickling, shared by `Trajectory` and `Demonstration`, with `$own`,
+/// the class's own methods.
+macro_rules! kinematic_class {
+    (
+        $(#[$meta:meta])*
+        $class:ident = $name:literal, $inner:ty, kinematics $kinematics:expr,
+        bytes $to_bytes:path, $from_bytes:path;
+        $($own:tt)*
+    ) => {
+        $(#[$meta])*
+        #[pyclass(module = "forcegen._forcegen", name = $name, frozen)]
+        pub(crate) struct $class {
+            pub(crate) inner: $inner,
+        }
+
+        impl $class {
+            /// The kinematics of the value.
+            fn kinematics(&self) -> &Trajectory {
+                $kinematics(&self.inner)
+            }
+        }
+
+        #[pymethods]
+        impl $class {
+            $($own)*
+
+            /// Axis names, in column order.
+            #[getter]
+            fn axes(&self) -> Vec<String> {
+                self.kinematics().axes().to_vec()
+            }
+            /// Sample times (s), shape (n,).
+            #[getter]
+            fn t<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+                vector_out(py, self.kinematics().t().to_vec())
+            }
+            /// Positions, shape (n, A).
+            #[getter]
+            fn x<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+                trajectory_arrays(py, self.kinematics(), 'x')
+            }
+            /// Velocities, shape (n, A).
+            #[getter]
+            fn v<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+                trajectory_arrays(py, self.kinematics(), 'v')
+            }
+            /// Accelerations, shape (n, A).
+            #[getter]
+            fn a<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+                trajectory_arrays(py, self.kinematics(), 'a')
+            }
+            /// Mean sample step (s).
+            #[getter]
+            fn dt(&self) -> f64 {
+                self.kinematics().dt()
+            }
+            fn __len__(&self) -> usize {
+                self.kinematics().len()
+            }
+            fn __repr__(&self) -> String {
+                let k = self.kinematics();
+                format!(concat!($name, "(axes={:?}, samples={}, dt={})"), k.axes(), k.len(), k.dt())
+            }
+            fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+                crate::pickles::reduce(slf.as_any(), &$to_bytes(&slf.get().inner)?)
+            }
+            #[staticmethod]
+            fn _from_bytes(data: &[u8]) -> PyResult<Self> {
+                Ok(Self { inner: $from_bytes(data)? })
+            }
+        }
+    };
 }
 
-#[pymethods]
-impl PyTrajectory {
+kinematic_class! {
+    /// Positions, velocities and accelerations of named axes at uniformly spaced times.
+    PyTrajectory = "Trajectory", Trajectory, kinematics std::convert::identity,
+    bytes crate::pickles::trajectory_bytes, crate::pickles::trajectory_from_bytes;
+
     #[new]
     #[pyo3(signature = (t, x, *, v=None, a=None, axes=None, savgol_window=0.051, savgol_order=3))]
     #[allow(clippy::too_many_arguments)]
@@ -120,68 +194,17 @@ impl PyTrajectory {
         Ok(Self { inner })
     }
 
-    /// Axis names, in column order.
-    #[getter]
-    fn axes(&self) -> Vec<String> {
-        self.inner.axes().to_vec()
-    }
-    /// Sample times (s), shape (n,).
-    #[getter]
-    fn t<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vector_out(py, self.inner.t().to_vec())
-    }
-    /// Positions, shape (n, A).
-    #[getter]
-    fn x<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        trajectory_arrays(py, &self.inner, 'x')
-    }
-    /// Velocities, shape (n, A).
-    #[getter]
-    fn v<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        trajectory_arrays(py, &self.inner, 'v')
-    }
-    /// Accelerations, shape (n, A).
-    #[getter]
-    fn a<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        trajectory_arrays(py, &self.inner, 'a')
-    }
-    /// Mean sample step (s).
-    #[getter]
-    fn dt(&self) -> f64 {
-        self.inner.dt()
-    }
-    fn __len__(&self) -> usize {
-        self.inner.len()
-    }
-    fn __repr__(&self) -> String {
-        format!(
-            "Trajectory(axes={:?}, samples={}, dt={})",
-            self.inner.axes(),
-            self.inner.len(),
-            self.inner.dt()
-        )
-    }
     /// Writes the trajectory as CSV (`t, x_<axis>…, v_<axis>…, a_<axis>…`), atomically.
     fn write_csv(&self, path: PathBuf) -> PyResult<()> {
         motion::trajectory_table(&self.inner, &WriteOptions::default()).write(&path).or_raise()
     }
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-        crate::pickles::reduce(slf.as_any(), &crate::pickles::trajectory_bytes(&slf.get().inner)?)
-    }
-    #[staticmethod]
-    fn _from_bytes(data: &[u8]) -> PyResult<Self> {
-        Ok(Self { inner: crate::pickles::trajectory_from_bytes(data)? })
-    }
 }
 
-/// A trajectory with the force measured on each axis at each sample.
-#[pyclass(module = "forcegen._forcegen", name = "Demonstration", frozen)]
-pub(crate) struct PyDemonstration {
-    pub(crate) inner: Demonstration,
-}
+kinematic_class! {
+    /// A trajectory with the force measured on each axis at each sample.
+    PyDemonstration = "Demonstration", Demonstration, kinematics Demonstration::trajectory,
+    bytes crate::pickles::demonstration_bytes, crate::pickles::demonstration_from_bytes;
 
-#[pymethods]
-impl PyDemonstration {
     #[new]
     #[pyo3(signature = (t, x, f, *, v=None, a=None, axes=None, savgol_window=0.051, savgol_order=3))]
     #[allow(clippy::too_many_arguments)]
@@ -205,31 +228,6 @@ impl PyDemonstration {
     fn trajectory(&self) -> PyTrajectory {
         PyTrajectory { inner: self.inner.trajectory().clone() }
     }
-    /// Axis names, in column order.
-    #[getter]
-    fn axes(&self) -> Vec<String> {
-        self.inner.axes().to_vec()
-    }
-    /// Sample times (s), shape (n,).
-    #[getter]
-    fn t<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vector_out(py, self.inner.t().to_vec())
-    }
-    /// Positions, shape (n, A).
-    #[getter]
-    fn x<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        trajectory_arrays(py, self.inner.trajectory(), 'x')
-    }
-    /// Velocities, shape (n, A).
-    #[getter]
-    fn v<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        trajectory_arrays(py, self.inner.trajectory(), 'v')
-    }
-    /// Accelerations, shape (n, A).
-    #[getter]
-    fn a<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        trajectory_arrays(py, self.inner.trajectory(), 'a')
-    }
     /// Forces (N), shape (n, A).
     #[getter]
     fn f<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
@@ -237,33 +235,9 @@ impl PyDemonstration {
             (0..self.inner.axes().len()).map(|i| self.inner.force(i).to_vec()).collect();
         columns_out(py, &cols)
     }
-    /// Mean sample step (s).
-    #[getter]
-    fn dt(&self) -> f64 {
-        self.inner.dt()
-    }
-    fn __len__(&self) -> usize {
-        self.inner.len()
-    }
-    fn __repr__(&self) -> String {
-        format!(
-            "Demonstration(axes={:?}, samples={}, dt={})",
-            self.inner.axes(),
-            self.inner.len(),
-            self.inner.dt()
-        )
-    }
     /// Writes the demonstration as CSV (`t, x_…, v_…, a_…, f_…`), atomically.
     fn write_csv(&self, path: PathBuf) -> PyResult<()> {
         motion::write_demonstration(&path, &self.inner, &WriteOptions::default()).or_raise()
-    }
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
-        let bytes = crate::pickles::demonstration_bytes(&slf.get().inner)?;
-        crate::pickles::reduce(slf.as_any(), &bytes)
-    }
-    #[staticmethod]
-    fn _from_bytes(data: &[u8]) -> PyResult<Self> {
-        Ok(Self { inner: crate::pickles::demonstration_from_bytes(data)? })
     }
 }
 
