@@ -4,6 +4,7 @@ from typing import Any, Literal, Mapping, NamedTuple, Optional, Sequence, TypeVa
 
 import numpy as np
 import numpy.typing as npt
+from typing_extensions import TypedDict, Unpack
 
 from . import plant as plant
 from ._regressors import LWPR as LWPR
@@ -62,29 +63,40 @@ class TooLarge(ForcegenError): ...
 class NotFittedError(ForcegenError): ...
 class DataWarning(UserWarning): ...
 
+# The keyword-only arguments that several functions share, each set written once: mypy reads
+# `**options: Unpack[...]` as these keyword-only arguments (PEP 692), and stubtest checks the
+# keys against the module's parameters.
+class _DtwOptions(TypedDict, total=False):
+    band: Optional[int]
+    weights: Optional[_F64]
+    normalize: str
+    max_cells: Optional[int]
+    max_path_bytes: Optional[int]
+
+class _TrajectoryOptions(TypedDict, total=False):
+    v: Optional[_F64]
+    a: Optional[_F64]
+    axes: Optional[Sequence[str]]
+    savgol_window: float
+    savgol_order: int
+
+class _ReadOptions(TypedDict, total=False):
+    derivatives: str
+    axes: Optional[Sequence[str]]
+    columns: Optional[Mapping[str, str]]
+    units: Optional[Mapping[str, str]]
+    rate: Optional[float]
+    max_gap: float
+    savgol_window: float
+    savgol_order: int
+
 @overload
 def dtw(
-    a: _F64,
-    b: _F64,
-    *,
-    band: Optional[int] = ...,
-    weights: Optional[_F64] = ...,
-    path: Literal[False] = ...,
-    normalize: str = ...,
-    max_cells: Optional[int] = ...,
-    max_path_bytes: Optional[int] = ...,
+    a: _F64, b: _F64, *, path: Literal[False] = ..., **options: Unpack[_DtwOptions]
 ) -> float: ...
 @overload
 def dtw(
-    a: _F64,
-    b: _F64,
-    *,
-    band: Optional[int] = ...,
-    weights: Optional[_F64] = ...,
-    path: Literal[True],
-    normalize: str = ...,
-    max_cells: Optional[int] = ...,
-    max_path_bytes: Optional[int] = ...,
+    a: _F64, b: _F64, *, path: Literal[True], **options: Unpack[_DtwOptions]
 ) -> tuple[float, npt.NDArray[np.int64]]: ...
 
 @final
@@ -93,12 +105,7 @@ class Trajectory:
         cls,
         t: _F64,
         x: _F64,
-        *,
-        v: Optional[_F64] = ...,
-        a: Optional[_F64] = ...,
-        axes: Optional[Sequence[str]] = ...,
-        savgol_window: float = ...,
-        savgol_order: int = ...,
+        **options: Unpack[_TrajectoryOptions],
     ) -> Trajectory: ...
     @property
     def axes(self) -> list[str]: ...
@@ -115,6 +122,8 @@ class Trajectory:
     def __len__(self) -> int: ...
     def write_csv(self, path: _Path) -> None: ...
 
+# Demonstration repeats Trajectory's properties: the two are unrelated classes at run time, and
+# stubtest does not check what a class inherits from a base the module does not have.
 @final
 class Demonstration:
     def __new__(
@@ -122,12 +131,7 @@ class Demonstration:
         t: _F64,
         x: _F64,
         f: _F64,
-        *,
-        v: Optional[_F64] = ...,
-        a: Optional[_F64] = ...,
-        axes: Optional[Sequence[str]] = ...,
-        savgol_window: float = ...,
-        savgol_order: int = ...,
+        **options: Unpack[_TrajectoryOptions],
     ) -> Demonstration: ...
     @property
     def trajectory(self) -> Trajectory: ...
@@ -150,27 +154,11 @@ class Demonstration:
 
 def read_demonstration(
     path: _Path,
-    *,
-    derivatives: str = ...,
-    axes: Optional[Sequence[str]] = ...,
-    columns: Optional[Mapping[str, str]] = ...,
-    units: Optional[Mapping[str, str]] = ...,
-    rate: Optional[float] = ...,
-    max_gap: float = ...,
-    savgol_window: float = ...,
-    savgol_order: int = ...,
+    **options: Unpack[_ReadOptions],
 ) -> Demonstration: ...
 def read_trajectory(
     path: _Path,
-    *,
-    derivatives: str = ...,
-    axes: Optional[Sequence[str]] = ...,
-    columns: Optional[Mapping[str, str]] = ...,
-    units: Optional[Mapping[str, str]] = ...,
-    rate: Optional[float] = ...,
-    max_gap: float = ...,
-    savgol_window: float = ...,
-    savgol_order: int = ...,
+    **options: Unpack[_ReadOptions],
 ) -> Trajectory: ...
 
 class ForceProfile(NamedTuple):
