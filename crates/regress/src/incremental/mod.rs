@@ -518,6 +518,40 @@ macro_rules! population_model {
 }
 pub(crate) use population_model;
 
+/// The update of a receptive field in one copy per small input dimension:
+/// `by_input_dimension!(n => self.update_n::<N>(args…))` calls `update_n::<1>` to
+/// `update_n::<6>` for n = 1 to 6 and the general copy `update_n::<0>` for any other n.
+/// With n a constant ([`dim`]) the loops over inputs unroll and lose their bounds checks,
+/// which at n = 2 are most of an update's instructions; every copy does the same operations
+/// in the same order, so the results are bit for bit those of the general one.
+macro_rules! by_input_dimension {
+    ($n:expr => $recv:ident . $method:ident ::<N>($($arg:expr),* $(,)?)) => {
+        match $n {
+            1 => $recv.$method::<1>($($arg),*),
+            2 => $recv.$method::<2>($($arg),*),
+            3 => $recv.$method::<3>($($arg),*),
+            4 => $recv.$method::<4>($($arg),*),
+            5 => $recv.$method::<5>($($arg),*),
+            6 => $recv.$method::<6>($($arg),*),
+            _ => $recv.$method::<0>($($arg),*),
+        }
+    };
+}
+pub(crate) use by_input_dimension;
+
+/// The input dimension: the constant `N` of a copy specialized by [`by_input_dimension`],
+/// or `n` in the general one (`N = 0`).
+#[inline(always)]
+pub(crate) const fn dim<const N: usize>(n: usize) -> usize {
+    if N == 0 { n } else { N }
+}
+
+/// The dot product of `a` and `b` (over the shorter of the two).
+#[inline]
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(a, b)| a * b).sum()
+}
+
 /// The squared distance at and beyond which the activation `exp(−q/2)` is at or below
 /// `cutoff` (with a relative margin, so that rounding cannot drop a field the cutoff keeps);
 /// at cutoff 0, where the activation underflows to 0 (e^−750 is below half the smallest

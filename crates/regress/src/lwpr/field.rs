@@ -5,6 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::LwprValidParams;
+use crate::incremental::{by_input_dimension, dim, dot};
 
 /// One receptive field. Projection r of the PLS regression occupies `[r·n, (r+1)·n)` of the
 /// n × n arrays (`u`, `p`, `sxresyres`, `ssxres`): capacity for n projections is allocated up
@@ -104,18 +105,6 @@ fn metric_step(
     } else {
         m[k] -= delta;
     }
-}
-
-/// The input dimension: the constant `N` of a specialized copy, or `n` in the general one
-/// (`N = 0`).
-#[inline(always)]
-const fn dim<const N: usize>(n: usize) -> usize {
-    if N == 0 { n } else { N }
-}
-
-#[inline]
-pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(a, b)| a * b).sum()
 }
 
 impl Field {
@@ -228,19 +217,8 @@ impl Field {
         y: f64,
         w: f64,
     ) {
-        // One copy of the update per small input dimension: with `n` a constant the loops
-        // over inputs and projections unroll and lose their bounds checks, which at n = 2 are
-        // most of an update's instructions. Every copy does the same operations in the same
-        // order, so the results are bit for bit those of the general one.
-        match n {
-            1 => self.update_n::<1>(params, n, ws, xn, y, w),
-            2 => self.update_n::<2>(params, n, ws, xn, y, w),
-            3 => self.update_n::<3>(params, n, ws, xn, y, w),
-            4 => self.update_n::<4>(params, n, ws, xn, y, w),
-            5 => self.update_n::<5>(params, n, ws, xn, y, w),
-            6 => self.update_n::<6>(params, n, ws, xn, y, w),
-            _ => self.update_n::<0>(params, n, ws, xn, y, w),
-        }
+        // One copy per small input dimension (also of the loops over projections).
+        by_input_dimension!(n => self.update_n::<N>(params, n, ws, xn, y, w))
     }
 
     #[allow(clippy::needless_range_loop)]

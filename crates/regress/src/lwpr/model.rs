@@ -3,12 +3,12 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::field::{Field, Workspace, dot};
+use super::field::{Field, Workspace};
 use super::{FitOrder, LWPR_MAX_INPUTS, LwprValidParams};
 use crate::activations::{ACT_LANES, Activations};
 use crate::data::Dataset;
 use crate::error::{Error, Result, bad_model};
-use crate::incremental::{LocalModel, Population, Rules};
+use crate::incremental::{LocalModel, Population, Rules, dot};
 
 crate::incremental::population_model!(
     LwprModel,

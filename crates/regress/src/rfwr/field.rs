@@ -6,6 +6,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::incremental::{by_input_dimension, dim, dot};
+
 /// What an update does besides the regression: the forgetting factor's annealing and the
 /// metric's adaptation.
 #[derive(Clone, Copy, Debug)]
@@ -115,18 +117,7 @@ impl Field {
         xt: &mut [f64],
         px: &mut [f64],
     ) -> bool {
-        // One copy per small input dimension, as LWPR's field: with n a constant the loops
-        // unroll and lose their bounds checks; each copy does the same operations in the
-        // same order, so the results are bit for bit those of the general one.
-        match self.c.len() {
-            1 => self.update_n::<1>(xn, y, w, rule, xt, px),
-            2 => self.update_n::<2>(xn, y, w, rule, xt, px),
-            3 => self.update_n::<3>(xn, y, w, rule, xt, px),
-            4 => self.update_n::<4>(xn, y, w, rule, xt, px),
-            5 => self.update_n::<5>(xn, y, w, rule, xt, px),
-            6 => self.update_n::<6>(xn, y, w, rule, xt, px),
-            _ => self.update_n::<0>(xn, y, w, rule, xt, px),
-        }
+        by_input_dimension!(self.c.len() => self.update_n::<N>(xn, y, w, rule, xt, px))
     }
 
     fn update_n<const N: usize>(
@@ -138,7 +129,7 @@ impl Field {
         xt: &mut [f64],
         px: &mut [f64],
     ) -> bool {
-        let n = if N == 0 { self.c.len() } else { N };
+        let n = dim::<N>(self.c.len());
         let q = n + 1;
         // Exactly sized views: in a specialized copy every index below is provably in bounds.
         let (xn, c) = (&xn[..n], &self.c[..n]);
@@ -237,7 +228,7 @@ impl Field {
         xt: &[f64],
         px: &[f64],
     ) {
-        let n = if N == 0 { self.c.len() } else { N };
+        let n = dim::<N>(self.c.len());
         let q = n + 1;
         let (xn, xt, px) = (&xn[..n], &xt[..q], &px[..q]);
         let dj1dw = self.dj1_dw(e_cv, e, px);
@@ -338,11 +329,6 @@ impl Field {
         }
         Ok(())
     }
-}
-
-#[inline]
-pub(super) fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(a, b)| a * b).sum()
 }
 
 #[cfg(test)]
