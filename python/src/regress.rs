@@ -280,34 +280,14 @@ fn keywords<P: ParamTable>(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
     for spec in P::specs() {
         let range = spec.range.map(|(lo, hi)| (lo as u64, hi as u64));
         let (name, domain, doc) = (spec.name, spec.domain.as_str(), spec.doc.as_str());
+        // A row that is one argument of its own name, domain, range and doc.
+        let plain = |kind, default| keyword(py, name, kind, default, domain, range, doc);
         match spec.default {
-            ParamValue::Real(v) => out.append(keyword(
-                py,
-                name,
-                "real",
-                v.into_pyobject(py)?.into_any(),
-                domain,
-                range,
-                doc,
-            )?)?,
-            ParamValue::Count(v) => out.append(keyword(
-                py,
-                name,
-                "count",
-                v.into_pyobject(py)?.into_any(),
-                domain,
-                range,
-                doc,
-            )?)?,
-            ParamValue::Flag(v) => out.append(keyword(
-                py,
-                name,
-                "flag",
-                v.into_pyobject(py)?.to_owned().into_any(),
-                domain,
-                range,
-                doc,
-            )?)?,
+            ParamValue::Real(v) => out.append(plain("real", v.into_pyobject(py)?.into_any())?)?,
+            ParamValue::Count(v) => out.append(plain("count", v.into_pyobject(py)?.into_any())?)?,
+            ParamValue::Flag(v) => {
+                out.append(plain("flag", v.into_pyobject(py)?.to_owned().into_any())?)?
+            }
             // An empty list is the default (all 1): None in Python, whose defaults are
             // immutable.
             ParamValue::Reals(_) => out.append(keyword(
