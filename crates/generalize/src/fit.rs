@@ -100,16 +100,21 @@ impl CheckedPolicyParams {
     }
 }
 
+/// An axis's average path with its leave-one-demonstration-out distance threshold.
+type CalibratedPath = (AveragePath, Option<f64>);
+/// A demonstrated range, `(min, max)`.
+type Span = (f64, f64);
+
 /// What several fits on one training set have in common, fitted once per axis. An entry
 /// that failed is `None`: the fit that needs it redoes it, so that its error is its own.
 struct SharedFits {
     pi: Vec<(LwrOptions, Vec<Option<regress::LwrModel>>)>,
     /// Per metric and axis: the average path and its leave-one-demonstration-out
     /// distance threshold, which depend on the training set and the metric only.
-    paths: Vec<(NearestMetric, Vec<Option<(AveragePath, Option<f64>)>>)>,
+    paths: Vec<(NearestMetric, Vec<Option<CalibratedPath>>)>,
     /// Per axis, the inputs' and the force's demonstrated ranges without outliers.
-    ranges: Vec<Vec<(f64, f64)>>,
-    force_ranges: Vec<(f64, f64)>,
+    ranges: Vec<Vec<Span>>,
+    force_ranges: Vec<Span>,
 }
 
 impl SharedFits {
@@ -143,7 +148,7 @@ impl SharedFits {
             .into_par_iter()
             .map(|j| fit_pi(&pi_options[j / axes], set, j % axes).ok())
             .collect();
-        let path_models: Vec<Option<(AveragePath, Option<f64>)>> = (0..metrics.len() * axes)
+        let path_models: Vec<Option<CalibratedPath>> = (0..metrics.len() * axes)
             .into_par_iter()
             .map(|j| {
                 let path = axis_path(metrics[j / axes], set, j % axes).ok()?;
@@ -172,13 +177,13 @@ impl SharedFits {
         self.pi.iter().find(|(u, _)| u == o).and_then(|(_, m)| m[axis].as_ref())
     }
 
-    fn path(&self, metric: NearestMetric, axis: usize) -> Option<&(AveragePath, Option<f64>)> {
+    fn path(&self, metric: NearestMetric, axis: usize) -> Option<&CalibratedPath> {
         self.paths.iter().find(|(m, _)| *m == metric).and_then(|(_, p)| p[axis].as_ref())
     }
 }
 
 /// Per axis, the ranges of the inputs and of the force, each without its outliers.
-fn demonstrated_ranges(set: &TrainingSet) -> (Vec<Vec<(f64, f64)>>, Vec<(f64, f64)>) {
+fn demonstrated_ranges(set: &TrainingSet) -> (Vec<Vec<Span>>, Vec<Span>) {
     let span = crate::calibrate::inlier_span;
     let ranges = set
         .axes
