@@ -121,7 +121,8 @@ def test_bad_options():
 
 def test_gil_is_released():
     rng = np.random.default_rng(3)
-    a, b = rng.normal(size=(6000, 3)), rng.normal(size=(6000, 3))
+    # Large enough to take well over 0.03 s on a fast machine (6000 × 6000 took 0.029 s).
+    a, b = rng.normal(size=(15000, 3)), rng.normal(size=(15000, 3))
     stamps = []
     stop = threading.Event()
 
