@@ -101,17 +101,23 @@ fn steps(t: &[f64]) -> (f64, f64, f64) {
 
 /// Checks a resampling's rate and gap limit.
 fn check(opts: &Resampling) -> Result<()> {
-    if !(opts.rate.is_finite() && opts.rate > 0.0) {
+    check_rate_and_gap(opts.rate, opts.max_gap_steps)
+}
+
+/// Checks a resampling rate (Hz) and a gap limit (median steps), as a resampling and a bag
+/// import take them.
+pub(crate) fn check_rate_and_gap(rate: f64, max_gap_steps: f64) -> Result<()> {
+    if !(rate.is_finite() && rate > 0.0) {
         return Err(Error::InvalidParameter {
             name: "rate",
-            value: opts.rate.to_string(),
+            value: rate.to_string(),
             reason: "must be a positive number of Hz".into(),
         });
     }
-    if opts.max_gap_steps.is_nan() || opts.max_gap_steps < 1.0 {
+    if max_gap_steps.is_nan() || max_gap_steps < 1.0 {
         return Err(Error::InvalidParameter {
             name: "max_gap_steps",
-            value: opts.max_gap_steps.to_string(),
+            value: max_gap_steps.to_string(),
             reason: "must be at least 1 (median steps)".into(),
         });
     }

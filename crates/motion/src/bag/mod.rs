@@ -179,21 +179,7 @@ pub fn import_bag(path: &Path, opts: &BagOptions) -> Result<BagImport> {
 }
 
 fn check_bag_options(opts: &BagOptions) -> Result<()> {
-    if !(opts.rate.is_finite() && opts.rate > 0.0) {
-        return Err(Error::InvalidParameter {
-            name: "rate",
-            value: opts.rate.to_string(),
-            reason: "must be a positive number of Hz".into(),
-        });
-    }
-    if opts.max_gap_steps.is_nan() || opts.max_gap_steps < 1.0 {
-        return Err(Error::InvalidParameter {
-            name: "max_gap_steps",
-            value: opts.max_gap_steps.to_string(),
-            reason: "must be at least 1 (median steps)".into(),
-        });
-    }
-    Ok(())
+    crate::resampling::check_rate_and_gap(opts.rate, opts.max_gap_steps)
 }
 
 /// [`import_bag`] of a bag already in memory (received over a network, say); `source`
