@@ -38,12 +38,15 @@ pub struct DifferenceSpan {
 
 /// The difference-span figures of axis `axis` of a DLWR `policy` along `desired`, or
 /// `None` when the axis is not a DLWR model. `set` is the training set the policy was
-/// fitted on (the aligned demonstrations and the policy's coupling).
+/// fitted on (the aligned demonstrations and the policy's coupling); `nearest` are Eq. 9's
+/// answers along `desired` for the axis, as the policy's force profile gives them
+/// ([`generalize::ForceProfile::nearest`]), one per sample.
 pub fn difference_span(
     policy: &TaskPolicy,
     set: &TrainingSet,
     axis: usize,
     desired: &Trajectory,
+    nearest: &[usize],
 ) -> Result<Option<DifferenceSpan>> {
     let axis_policy = policy.axis(axis)?;
     let AxisModel::Dlwr { dpi, .. } = axis_policy.model() else { return Ok(None) };
@@ -52,17 +55,23 @@ pub fn difference_span(
         return Ok(None);
     };
     let (p, n, k) = (data.s.cols, set.n, set.k);
+    if nearest.len() != queries.rows || nearest.iter().any(|&i| i >= n) {
+        return Err(crate::error::Error::NearestAnswers {
+            axis,
+            expected: queries.rows,
+            found: nearest.len(),
+        });
+    }
     let scale = dpi.standardizer().scale();
-    let path = axis_policy.average_path();
-    let mut cursor = generalize::Cursor::default();
     let mut rank_counts = vec![0; k.max(1)];
     let mut shares = Vec::with_capacity(queries.rows);
     let (mut mostly_outside, mut dpi_no_support) = (0, 0);
-    let mut basis: Vec<Vec<f64>> = Vec::with_capacity(k);
+    // One orthonormal basis vector per independent difference, in `basis[..rank * p]`.
+    let mut basis = vec![0.0; k * p];
     let mut offset = vec![0.0; p];
-    for q in 0..queries.rows {
+    let (mut v, mut z) = (vec![0.0; p], vec![0.0; p]);
+    for (q, &i) in nearest.iter().enumerate() {
         let s = queries.row(q);
-        let i = path.nearest_tracked(s, &mut cursor);
         for (o, (a, b)) in offset.iter_mut().zip(s.iter().zip(data.s_av.row(i))) {
             *o = a - b;
         }
@@ -70,29 +79,34 @@ pub fn difference_span(
             dpi_no_support += 1;
         }
         // The differences to demonstration 0 at index i span what every pair spans.
-        basis.clear();
+        let mut rank = 0;
         let first = data.s.row(i);
         let mut largest = 0.0_f64;
         for demo in 1..k {
             let other = data.s.row(demo * n + i);
-            let mut v: Vec<f64> = (0..p).map(|j| (other[j] - first[j]) / scale[j]).collect();
+            for (j, vj) in v.iter_mut().enumerate() {
+                *vj = (other[j] - first[j]) / scale[j];
+            }
             let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
             largest = largest.max(norm);
-            for b in &basis {
+            for b in basis[..rank * p].chunks_exact(p) {
                 let along: f64 = v.iter().zip(b).map(|(x, y)| x * y).sum();
                 v.iter_mut().zip(b).for_each(|(x, y)| *x -= along * y);
             }
             let rest = v.iter().map(|x| x * x).sum::<f64>().sqrt();
             if rest > RANK_TOLERANCE * largest && rest > 0.0 {
-                v.iter_mut().for_each(|x| *x /= rest);
-                basis.push(v);
+                let b = &mut basis[rank * p..(rank + 1) * p];
+                b.iter_mut().zip(&v).for_each(|(b, x)| *b = x / rest);
+                rank += 1;
             }
         }
-        rank_counts[basis.len().min(k.saturating_sub(1))] += 1;
-        let mut z: Vec<f64> = offset.iter().zip(scale).map(|(o, s)| o / s).collect();
+        rank_counts[rank.min(k.saturating_sub(1))] += 1;
+        for (zj, (o, s)) in z.iter_mut().zip(offset.iter().zip(scale)) {
+            *zj = o / s;
+        }
         let total = z.iter().map(|x| x * x).sum::<f64>().sqrt();
         if total > 0.0 && total.is_finite() {
-            for b in &basis {
+            for b in basis[..rank * p].chunks_exact(p) {
                 let along: f64 = z.iter().zip(b).map(|(x, y)| x * y).sum();
                 z.iter_mut().zip(b).for_each(|(x, y)| *x -= along * y);
             }

@@ -56,6 +56,19 @@ pub enum Error {
         /// The series' samples.
         found: usize,
     },
+    /// The Eq. 9 answers given for a difference span do not fit its queries.
+    #[error(
+        "axis {axis}: {found} Eq. 9 answers for {expected} queries, or one past the end of the \
+         average path"
+    )]
+    NearestAnswers {
+        /// The axis.
+        axis: usize,
+        /// The queries (samples of the desired trajectory).
+        expected: usize,
+        /// The answers given.
+        found: usize,
+    },
     /// A series to score has no samples.
     #[error("empty {what}")]
     Empty {

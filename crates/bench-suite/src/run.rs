@@ -575,13 +575,26 @@ pub(crate) fn run_prepared(
             }
         })
         .collect::<Result<_>>()?;
+    // Rows that read one fit (DLWR and its Eq. 12 sensitivity row) ask Δπ the same
+    // queries: their spans are computed once, from the Eq. 9 answers their profile found.
+    let span_owner: Vec<usize> = (0..rows.len())
+        .map(|k| match &sources[k] {
+            Source::Learned { fit, .. } => (0..k)
+                .find(|&o| matches!(&sources[o], Source::Learned { fit: f, .. } if f == fit))
+                .unwrap_or(k),
+            _ => k,
+        })
+        .collect();
     // DLWR rows: what Δπ was asked along each case (docs/results.md, the diagnostics).
     // Each DLWR row's training set is built once, for all its cases.
     let dlwr_sets: Vec<Option<(&generalize::TaskPolicy, generalize::TrainingSet)>> = rows
         .iter()
         .zip(&sources)
-        .map(|(row, source)| match source {
-            Source::Learned { fit, .. } if row.method() == Some(generalize::Method::Dlwr) => {
+        .enumerate()
+        .map(|(k, (row, source))| match source {
+            Source::Learned { fit, .. }
+                if row.method() == Some(generalize::Method::Dlwr) && span_owner[k] == k =>
+            {
                 let policy = &policies[*fit];
                 let coupling = &policy.training().coupling;
                 Ok(Some((policy, generalize::TrainingSet::new(&aligned.demonstrations, coupling)?)))
@@ -589,18 +602,23 @@ pub(crate) fn run_prepared(
             _ => Ok(None),
         })
         .collect::<Result<_>>()?;
-    let difference_spans: Vec<[Option<DifferenceSpan>; 2]> = jobs
+    let owned_spans: Vec<Option<[Option<DifferenceSpan>; 2]>> = jobs
         .par_iter()
         .map(|&(c, k)| {
-            let Some((policy, set)) = &dlwr_sets[k] else {
-                return Ok([None, None]);
+            let Some((policy, set)) = &dlwr_sets[k] else { return Ok(None) };
+            let Source::Learned { slot, .. } = &sources[k] else { return Ok(None) };
+            let nearest = &learned_profiles[c][*slot].nearest;
+            let span = |axis: usize| -> Result<Option<DifferenceSpan>> {
+                let answers = nearest.get(axis).map_or(&[][..], Vec::as_slice);
+                difference_span(policy, set, axis, &desired[c], answers)
             };
-            Ok([
-                difference_span(policy, set, 0, &desired[c])?,
-                difference_span(policy, set, 1, &desired[c])?,
-            ])
+            Ok(Some([span(0)?, span(1)?]))
         })
         .collect::<Result<_>>()?;
+    let difference_spans: Vec<[Option<DifferenceSpan>; 2]> = jobs
+        .iter()
+        .map(|&(c, k)| owned_spans[c * rows.len() + span_owner[k]].clone().unwrap_or([None, None]))
+        .collect();
 
     let dt = plant.params().device.dt;
     // One plant-side profile per job, shared by its ideal and noisy runs.

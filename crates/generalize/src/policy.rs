@@ -257,6 +257,8 @@ pub struct ForceProfile {
     pub force: Vec<Vec<f64>>,
     /// `distance[axis][k]`: distance of the query to `s_min` in z-units of `s_d`.
     pub distance: Vec<Vec<f64>>,
+    /// `nearest[axis][k]`: Eq. 9's answer, the index of `s_min` in the axis's `s_av`.
+    pub nearest: Vec<Vec<usize>>,
     /// `status[axis][k]`: whether to trust the force.
     pub status: Vec<Vec<Status>>,
 }
@@ -602,6 +604,7 @@ impl TaskPolicy {
             t: desired.t().to_vec(),
             force: Vec::with_capacity(self.p.axes.len()),
             distance: Vec::with_capacity(self.p.axes.len()),
+            nearest: Vec::with_capacity(self.p.axes.len()),
             status: Vec::with_capacity(self.p.axes.len()),
         };
         let mut rows = Vec::new();
@@ -611,6 +614,7 @@ impl TaskPolicy {
             let p = pol.n_inputs();
             let (mut f, mut d, mut st) =
                 (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
+            let mut near = Vec::with_capacity(n);
             let mut cursor = Cursor::default();
             for (j, s) in rows.chunks_exact(p).enumerate() {
                 let q = match nearest {
@@ -620,10 +624,12 @@ impl TaskPolicy {
                 let out = self.limit(i, s, q)?;
                 f.push(out.force);
                 d.push(out.distance);
+                near.push(out.nearest);
                 st.push(out.status);
             }
             prof.force.push(f);
             prof.distance.push(d);
+            prof.nearest.push(near);
             prof.status.push(st);
         }
         Ok(prof)
