@@ -2,6 +2,8 @@
 //! passes read (LWPR's updates and queries, RFWR's updates): each computes the distance of
 //! every field, and most fields are too far for their own data to be read.
 
+use crate::incremental::dim;
+
 /// Receptive fields whose distances one step of the activation pass computes side by side.
 pub(crate) const ACT_LANES: usize = 4;
 
@@ -60,27 +62,34 @@ impl Activations {
     }
 
     /// `Σ_j d_j · (v_j · v_j)`, `v = x − c`, of group `g`'s fields: LWPR's update distance.
-    #[inline]
-    pub(crate) fn distances_d_vv(&self, g: usize, x: &[f64]) -> [f64; ACT_LANES] {
-        self.distances(g, x, |d, v| d * (v * v))
+    /// `N`: the input count of a specialized copy, or 0 (see [`dim`]).
+    #[inline(always)]
+    pub(crate) fn distances_d_vv<const N: usize>(&self, g: usize, x: &[f64]) -> [f64; ACT_LANES] {
+        self.distances::<N>(g, x, |d, v| d * (v * v))
     }
 
     /// `Σ_j (d_j · v_j) · v_j`, `v = x − c`, of group `g`'s fields: LWPR's query distance
     /// and RFWR's distance.
-    #[inline]
-    pub(crate) fn distances_dv_v(&self, g: usize, x: &[f64]) -> [f64; ACT_LANES] {
-        self.distances(g, x, |d, v| d * v * v)
+    #[inline(always)]
+    pub(crate) fn distances_dv_v<const N: usize>(&self, g: usize, x: &[f64]) -> [f64; ACT_LANES] {
+        self.distances::<N>(g, x, |d, v| d * v * v)
     }
 
-    /// `Σ_j term(d_j, x_j − c_j)` of group `g`'s fields, summed over j in order from 0.
+    /// `Σ_j term(d_j, x_j − c_j)` of group `g`'s fields, summed over j in order from 0. A
+    /// copy with `N` inputs fixed unrolls the sum (the same operations in the same order).
     #[inline(always)]
-    fn distances(&self, g: usize, x: &[f64], term: impl Fn(f64, f64) -> f64) -> [f64; ACT_LANES] {
-        let n = x.len();
+    fn distances<const N: usize>(
+        &self,
+        g: usize,
+        x: &[f64],
+        term: impl Fn(f64, f64) -> f64,
+    ) -> [f64; ACT_LANES] {
+        let n = dim::<N>(x.len());
+        let (x, c, d) = (&x[..n], &self.c[g * n..(g + 1) * n], &self.d[g * n..(g + 1) * n]);
         let mut q = [0.0; ACT_LANES];
-        for (j, &xj) in x.iter().enumerate() {
-            let (c, d) = (&self.c[g * n + j], &self.d[g * n + j]);
+        for j in 0..n {
             for l in 0..ACT_LANES {
-                q[l] += term(d[l], xj - c[l]);
+                q[l] += term(d[j][l], x[j] - c[j][l]);
             }
         }
         q

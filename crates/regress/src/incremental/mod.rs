@@ -46,7 +46,11 @@ pub(crate) trait LocalModel: Sized {
     fn dist(&self, xn: &[f64]) -> f64;
     /// The grouped update pass's distances of group `g` (the same arithmetic as the field's
     /// own distance in the update, lane by lane).
-    fn update_distances(act: &Activations, g: usize, xn: &[f64]) -> [f64; ACT_LANES];
+    fn update_distances<const N: usize>(
+        act: &Activations,
+        g: usize,
+        xn: &[f64],
+    ) -> [f64; ACT_LANES];
     /// One sample `(xn, y)` with activation `w > W_UPDATE`; returns whether the metric
     /// changed (so the grouped copy must follow).
     fn update(
@@ -124,8 +128,6 @@ pub(crate) struct Population<F> {
     /// The activation pass's copy of every field's centre and metric diagonal; kept only
     /// with `rules.grouped_updates`.
     pub(crate) act: Activations,
-    /// The normalized input of the current update.
-    xn: Vec<f64>,
 }
 
 impl<F: LocalModel> Population<F> {
@@ -145,7 +147,6 @@ impl<F: LocalModel> Population<F> {
             n_pruned: 0,
             rules,
             act: Activations::default(),
-            xn: vec![0.0; n_in],
         })
     }
 
@@ -268,46 +269,20 @@ impl<F: LocalModel> Population<F> {
         y: f64,
     ) {
         let n = self.n_in;
-        if self.xn.len() != n {
-            self.xn = vec![0.0; n];
-        }
-        for ((xn, xi), s) in self.xn.iter_mut().zip(x).zip(&self.inv_norm) {
-            *xn = xi * s;
-        }
-        let xn = &self.xn[..];
+        let mut buf = [0.0; MAX_INPUTS];
+        let xn = self.normalize(x, &mut buf);
         self.n_updates += 1;
         let rules = self.rules;
-        let (mut w_max, mut i_max, mut w_sec, mut i_sec) = (0.0, usize::MAX, 0.0, usize::MAX);
-        let mut group = [0.0; ACT_LANES];
-        for (k, rf) in self.rfs.iter_mut().enumerate() {
-            let q = if rules.grouped_updates {
-                // A field's update changes only its own metric, so the distances of the rest
-                // of its group, computed before, are still current.
-                if k.is_multiple_of(ACT_LANES) {
-                    group = F::update_distances(&self.act, k / ACT_LANES, xn);
-                }
-                group[k % ACT_LANES]
-            } else {
-                rf.dist(xn)
-            };
-            // A field this far is neither updated, nor the most active one a new field
-            // could copy, nor one of two to prune: its activation is not needed.
-            if q > rules.skip_bound {
-                continue;
-            }
-            let w = (-0.5 * q).exp();
-            if w > w_sec {
-                if w > w_max {
-                    (w_sec, i_sec) = (w_max, i_max);
-                    (w_max, i_max) = (w, k);
-                } else {
-                    (w_sec, i_sec) = (w, k);
-                }
-            }
-            if w > W_UPDATE && rf.update(params, scratch, xn, y, w) && rules.grouped_updates {
-                self.act.set_metric(k, n, rf.metric_diagonal());
+        let mut best = Best { w_max: 0.0, i_max: usize::MAX, w_sec: 0.0, i_sec: usize::MAX };
+        if rules.grouped_updates {
+            by_input_dimension!(n => self.update_pass_dispatched::<N>(params, scratch, xn, y, &mut best));
+        } else {
+            for k in 0..self.rfs.len() {
+                let q = self.rfs[k].dist(xn);
+                self.take_sample(params, scratch, k, q, xn, y, &mut best);
             }
         }
+        let Best { w_max, i_max, w_sec, i_sec } = best;
         if w_max <= rules.w_gen {
             if self.rfs.len() >= rules.max_fields {
                 return;
@@ -330,6 +305,101 @@ impl<F: LocalModel> Population<F> {
         }
     }
 
+    /// [`Self::grouped_update_pass`] compiled for the widest vector unit this machine has
+    /// (the same operations in the same order on any: Rust does not fuse them).
+    fn update_pass_dispatched<const N: usize>(
+        &mut self,
+        params: &F::Params,
+        scratch: &mut F::Scratch,
+        xn: &[f64],
+        y: f64,
+        best: &mut Best,
+    ) {
+        struct Pass<'a, F: LocalModel, const N: usize> {
+            pop: &'a mut Population<F>,
+            params: &'a F::Params,
+            scratch: &'a mut F::Scratch,
+            xn: &'a [f64],
+            y: f64,
+            best: &'a mut Best,
+        }
+        impl<F: LocalModel, const N: usize> pulp::WithSimd for Pass<'_, F, N> {
+            type Output = ();
+            #[inline(always)]
+            fn with_simd<S: pulp::Simd>(self, _simd: S) {
+                let Pass { pop, params, scratch, xn, y, best } = self;
+                pop.grouped_update_pass::<N>(params, scratch, xn, y, best);
+            }
+        }
+        pulp::Arch::new().dispatch(Pass::<F, N> { pop: self, params, scratch, xn, y, best });
+    }
+
+    /// The update's pass over every field from the grouped copy of centres and metrics,
+    /// for `N` inputs (0: any).
+    #[inline(always)]
+    fn grouped_update_pass<const N: usize>(
+        &mut self,
+        params: &F::Params,
+        scratch: &mut F::Scratch,
+        xn: &[f64],
+        y: f64,
+        best: &mut Best,
+    ) {
+        let (n, fields, bound) = (self.n_in, self.rfs.len(), self.rules.skip_bound);
+        for g in 0..fields.div_ceil(ACT_LANES) {
+            // A field's update changes only its own metric, so the distances of the rest of
+            // its group, computed before, are still current.
+            let group = F::update_distances::<N>(&self.act, g, xn);
+            let lanes = (fields - g * ACT_LANES).min(ACT_LANES);
+            // Most groups lie wholly beyond the bound: one test for the four.
+            let far = if lanes == ACT_LANES {
+                group.iter().fold(true, |far, &q| far & (q > bound))
+            } else {
+                group[..lanes].iter().all(|&q| q > bound)
+            };
+            if far {
+                continue;
+            }
+            for (lane, &q) in group[..lanes].iter().enumerate() {
+                let k = g * ACT_LANES + lane;
+                if self.take_sample(params, scratch, k, q, xn, y, best) {
+                    self.act.set_metric(k, n, self.rfs[k].metric_diagonal());
+                }
+            }
+        }
+    }
+
+    /// Field `k` at squared distance `q` from the normalized sample `xn`: its activation
+    /// ranked in `best` and, above [`W_UPDATE`], the update; whether its metric changed.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn take_sample(
+        &mut self,
+        params: &F::Params,
+        scratch: &mut F::Scratch,
+        k: usize,
+        q: f64,
+        xn: &[f64],
+        y: f64,
+        best: &mut Best,
+    ) -> bool {
+        // A field this far is neither updated, nor the most active one a new field could
+        // copy, nor one of two to prune: its activation is not needed.
+        if q > self.rules.skip_bound {
+            return false;
+        }
+        let w = (-0.5 * q).exp();
+        if w > best.w_sec {
+            if w > best.w_max {
+                (best.w_sec, best.i_sec) = (best.w_max, best.i_max);
+                (best.w_max, best.i_max) = (w, k);
+            } else {
+                (best.w_sec, best.i_sec) = (w, k);
+            }
+        }
+        w > W_UPDATE && self.rfs[k].update(params, scratch, xn, y, w)
+    }
+
     /// `x` (raw units) times the reciprocals of `norm_in`, into `buf`.
     #[inline]
     pub(crate) fn normalize<'b>(&self, x: &[f64], buf: &'b mut [f64; MAX_INPUTS]) -> &'b [f64] {
@@ -340,39 +410,95 @@ impl<F: LocalModel> Population<F> {
         xn
     }
 
-    /// The trusted fields whose activation at normalized `xn` exceeds `cutoff`, with their
-    /// activations; `bound` is a squared distance at and beyond which the activation is at
-    /// or below the cutoff (with a margin against rounding).
+    /// Calls `f` with every trusted field whose activation at normalized `xn` exceeds
+    /// `cutoff` and that activation, in field order; `bound` is a squared distance at and
+    /// beyond which the activation is at or below the cutoff (with a margin against
+    /// rounding).
     #[inline]
-    pub(crate) fn active<'m>(
-        &'m self,
-        xn: &'m [f64],
+    pub(crate) fn for_each_active(
+        &self,
+        xn: &[f64],
         cutoff: f64,
         bound: f64,
-    ) -> impl Iterator<Item = (&'m F, f64)> + 'm {
-        let grouped = self.rules.grouped_updates && self.rules.grouped_queries;
-        let mut group = [0.0; ACT_LANES];
-        self.rfs.iter().enumerate().filter_map(move |(k, rf)| {
-            let q = if grouped {
-                // From the contiguous copy of every centre and metric diagonal: a query
-                // tests every field, and with a cutoff most are too far for their own data
-                // to be read.
-                if k.is_multiple_of(ACT_LANES) {
-                    group = self.act.distances_dv_v(k / ACT_LANES, xn);
+        mut f: impl FnMut(&F, f64),
+    ) {
+        if !(self.rules.grouped_updates && self.rules.grouped_queries) {
+            for rf in self.rfs.iter().filter(|rf| rf.trustworthy()) {
+                let q = rf.dist(xn);
+                if q < bound {
+                    let w = (-0.5 * q).exp();
+                    if w > cutoff {
+                        f(rf, w);
+                    }
                 }
-                group[k % ACT_LANES]
-            } else {
-                if !rf.trustworthy() {
-                    return None;
-                }
-                rf.dist(xn)
-            };
-            if q >= bound {
-                return None;
             }
-            let w = (-0.5 * q).exp();
-            (w > cutoff && rf.trustworthy()).then_some((rf, w))
-        })
+            return;
+        }
+        // One copy per small input dimension.
+        by_input_dimension!(self.n_in => self.query_pass_dispatched::<N>(xn, cutoff, bound, f));
+    }
+
+    /// [`Self::grouped_query_pass`] compiled for the widest vector unit this machine has (the
+    /// same operations in the same order on any: Rust does not fuse them).
+    fn query_pass_dispatched<const N: usize>(
+        &self,
+        xn: &[f64],
+        cutoff: f64,
+        bound: f64,
+        f: impl FnMut(&F, f64),
+    ) {
+        struct Pass<'a, F: LocalModel, G: FnMut(&F, f64), const N: usize> {
+            pop: &'a Population<F>,
+            xn: &'a [f64],
+            cutoff: f64,
+            bound: f64,
+            f: G,
+        }
+        impl<F: LocalModel, G: FnMut(&F, f64), const N: usize> pulp::WithSimd for Pass<'_, F, G, N> {
+            type Output = ();
+            #[inline(always)]
+            fn with_simd<S: pulp::Simd>(self, _simd: S) {
+                let Pass { pop, xn, cutoff, bound, f } = self;
+                pop.grouped_query_pass::<N>(xn, cutoff, bound, f);
+            }
+        }
+        pulp::Arch::new().dispatch(Pass::<F, _, N> { pop: self, xn, cutoff, bound, f });
+    }
+
+    /// [`Self::for_each_active`] from the contiguous copy of every centre and metric
+    /// diagonal, for `N` inputs (0: any): a query tests every field, and with a cutoff most
+    /// are too far for their own data to be read.
+    #[inline(always)]
+    fn grouped_query_pass<const N: usize>(
+        &self,
+        xn: &[f64],
+        cutoff: f64,
+        bound: f64,
+        mut f: impl FnMut(&F, f64),
+    ) {
+        let fields = self.rfs.len();
+        for g in 0..fields.div_ceil(ACT_LANES) {
+            let group = self.act.distances_dv_v::<N>(g, xn);
+            let lanes = (fields - g * ACT_LANES).min(ACT_LANES);
+            let far = if lanes == ACT_LANES {
+                group.iter().fold(true, |far, &q| far & (q >= bound))
+            } else {
+                group[..lanes].iter().all(|&q| q >= bound)
+            };
+            if far {
+                continue;
+            }
+            for (lane, &q) in group[..lanes].iter().enumerate() {
+                if q >= bound {
+                    continue;
+                }
+                let w = (-0.5 * q).exp();
+                let rf = &self.rfs[g * ACT_LANES + lane];
+                if w > cutoff && rf.trustworthy() {
+                    f(rf, w);
+                }
+            }
+        }
     }
 
     /// The activation-weighted mean of the active fields' local predictions at raw `x`; not
@@ -381,10 +507,10 @@ impl<F: LocalModel> Population<F> {
         let mut buf = [0.0; MAX_INPUTS];
         let xn = self.normalize(x, &mut buf);
         let (mut sw, mut swy) = (0.0, 0.0);
-        for (rf, w) in self.active(xn, cutoff, bound) {
+        self.for_each_active(xn, cutoff, bound, |rf, w| {
             sw += w;
             swy += w * rf.local_prediction(xn);
-        }
+        });
         if sw > 0.0 {
             Prediction { value: swy / sw, supported: true }
         } else {
@@ -406,13 +532,13 @@ impl<F: LocalModel> Population<F> {
         let mut buf = [0.0; MAX_INPUTS];
         let xn = self.normalize(x, &mut buf);
         let (mut sw, mut swy, mut swyy, mut sconf) = (0.0, 0.0, 0.0, 0.0);
-        for (rf, w) in self.active(xn, cutoff, bound) {
+        self.for_each_active(xn, cutoff, bound, |rf, w| {
             let (yk, sigma2) = local(rf, xn, w);
             sw += w;
             swy += w * yk;
             swyy += w * yk * yk;
             sconf += w * sigma2;
-        }
+        });
         if sw > 0.0 {
             let yp = swy / sw;
             (yp, (sconf + swyy - swy * yp).abs().sqrt() / sw)
@@ -550,6 +676,14 @@ pub(crate) const fn dim<const N: usize>(n: usize) -> usize {
 #[inline]
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(a, b)| a * b).sum()
+}
+
+/// The two most activated fields of an update so far (index `usize::MAX`: none).
+struct Best {
+    w_max: f64,
+    i_max: usize,
+    w_sec: f64,
+    i_sec: usize,
 }
 
 /// The squared distance at and beyond which the activation `exp(−q/2)` is at or below

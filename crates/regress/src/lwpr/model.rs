@@ -185,8 +185,13 @@ impl LocalModel for Field {
     }
 
     /// `Σ_j d_j · (v_j · v_j)`: the arithmetic of [`Field::dist`] with `diag_only`.
-    fn update_distances(act: &Activations, g: usize, xn: &[f64]) -> [f64; ACT_LANES] {
-        act.distances_d_vv(g, xn)
+    #[inline(always)]
+    fn update_distances<const N: usize>(
+        act: &Activations,
+        g: usize,
+        xn: &[f64],
+    ) -> [f64; ACT_LANES] {
+        act.distances_d_vv::<N>(g, xn)
     }
 
     fn update(
@@ -272,7 +277,7 @@ mod tests {
                 .map(|rf| (&rf.c[..], rf.metric_diagonal(n).collect()))
                 .collect();
             let probe = [next(), next(), next()];
-            model.pop.act.assert_mirrors(&fields, &probe, Activations::distances_d_vv, |f| {
+            model.pop.act.assert_mirrors(&fields, &probe, Activations::distances_d_vv::<0>, |f| {
                 model.pop.rfs[f].dist(&probe, n, true)
             });
         }

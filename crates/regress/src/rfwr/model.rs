@@ -218,8 +218,13 @@ impl LocalModel for Field {
     }
 
     /// `Σ_j (d_j · v_j) · v_j`: the arithmetic of [`Field::dist`].
-    fn update_distances(act: &Activations, g: usize, xn: &[f64]) -> [f64; ACT_LANES] {
-        act.distances_dv_v(g, xn)
+    #[inline(always)]
+    fn update_distances<const N: usize>(
+        act: &Activations,
+        g: usize,
+        xn: &[f64],
+    ) -> [f64; ACT_LANES] {
+        act.distances_dv_v::<N>(g, xn)
     }
 
     fn update(&mut self, _: &RfwrValidParams, s: &mut Scratch, xn: &[f64], y: f64, w: f64) -> bool {
@@ -285,7 +290,7 @@ mod tests {
         let check = |model: &RfwrModel, probe: &[f64]| {
             let fields: Vec<(&[f64], Vec<f64>)> =
                 model.pop.rfs.iter().map(|rf| (&rf.c[..], rf.d.clone())).collect();
-            model.pop.act.assert_mirrors(&fields, probe, Activations::distances_dv_v, |f| {
+            model.pop.act.assert_mirrors(&fields, probe, Activations::distances_dv_v::<0>, |f| {
                 model.pop.rfs[f].dist(probe)
             });
             fields.len()
