@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
+use crate::option_key::OptionKey;
 
 /// A kinematic channel of one axis.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -77,7 +78,7 @@ impl std::str::FromStr for Coupling {
                         "a" => Channel::Acceleration,
                         _ => {
                             return Err(Error::InvalidParameter {
-                                name: "coupling",
+                                name: OptionKey::Coupling.name(),
                                 value: s.into(),
                                 reason: "expected full, none, or a comma list of x, v, a".into(),
                             });
@@ -85,7 +86,7 @@ impl std::str::FromStr for Coupling {
                     };
                     if c.contains(&ch) {
                         return Err(Error::InvalidParameter {
-                            name: "coupling",
+                            name: OptionKey::Coupling.name(),
                             value: s.into(),
                             reason: "a channel appears twice".into(),
                         });
@@ -148,7 +149,7 @@ impl InputLayout {
             }
             if s.len() > MAX_INPUTS {
                 return Err(Error::InvalidParameter {
-                    name: "coupling",
+                    name: OptionKey::Coupling.name(),
                     value: coupling.to_string(),
                     reason: format!(
                         "{} axes give {} inputs per axis, at most {MAX_INPUTS} are supported",

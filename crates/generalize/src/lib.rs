@@ -42,6 +42,7 @@ mod method;
 mod methods;
 mod model_file;
 mod nearest;
+mod option_key;
 mod params;
 mod policy;
 mod recipe;
@@ -62,8 +63,9 @@ pub use method::Method;
 pub use methods::AxisModel;
 pub use model_file::{FORMAT_VERSION, MAGIC, MAX_POLICY_BYTES};
 pub use nearest::{AveragePath, Cursor, NearestMetric};
+pub use option_key::OptionKey;
 pub use params::{
-    CheckedPolicyParams, LwprOptions, LwrOptions, MAX_EPOCHS, MAX_FIELDS, MethodParams, OptionKey,
+    CheckedPolicyParams, LwprOptions, LwrOptions, MAX_EPOCHS, MAX_FIELDS, MethodParams,
     PolicyParams, TrainingParams,
 };
 pub use policy::{AxisOutput, AxisPolicy, ForceProfile, Query, StepState, TaskPolicy};

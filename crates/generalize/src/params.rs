@@ -11,6 +11,7 @@ use crate::error::{Error, Result};
 use crate::inputs::Coupling;
 use crate::method::Method;
 use crate::nearest::NearestMetric;
+use crate::option_key::OptionKey;
 use crate::recipe::AlignmentChoice;
 use regress::{LwprKey, LwprParams, LwrKey, LwrParams};
 
@@ -132,68 +133,6 @@ impl LwprOptions {
         }
         self.check_cutoff()?;
         LwprParams::default().init_d(self.init_d).check_key(LwprKey::init_d).map_err(from_regress)
-    }
-}
-
-/// A key of [`PolicyParams::set`], of `tune`'s grid ([`crate::TuneGrid`]) and of the
-/// command line's `--set` and `--grid`. The method's keys are the learners' own
-/// ([`regress::LwrKey`], [`regress::LwprKey`]), so each is spelled once.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum OptionKey {
-    /// The coupling states of Eq. 14 (every method).
-    Coupling,
-    /// The units of Eq. 9's distance (every method).
-    Nearest,
-    /// LWR and DLWR: receptive fields M ([`LwrOptions::fields`]).
-    Fields,
-    /// LWR and DLWR: the kernel bandwidth σ ([`LwrOptions::bandwidth`]).
-    Bandwidth,
-    /// LWR and DLWR: the relative ridge ([`LwrOptions::ridge`]).
-    Ridge,
-    /// LWPR: training epochs ([`LwprOptions::epochs`]).
-    Epochs,
-    /// LWPR: the prediction cutoff ([`LwprOptions::cutoff`]).
-    Cutoff,
-    /// LWPR: the initial distance metric ([`LwprOptions::init_d`]).
-    InitD,
-}
-
-impl OptionKey {
-    /// Every key.
-    pub const ALL: [OptionKey; 8] = [
-        Self::Coupling,
-        Self::Nearest,
-        Self::Fields,
-        Self::Bandwidth,
-        Self::Ridge,
-        Self::Epochs,
-        Self::Cutoff,
-        Self::InitD,
-    ];
-
-    /// The key as `--set` spells it.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Coupling => "coupling",
-            Self::Nearest => "nearest",
-            Self::Fields => LwrKey::fields.name(),
-            Self::Bandwidth => LwrKey::bandwidth.name(),
-            Self::Ridge => LwrKey::ridge.name(),
-            Self::Epochs => "epochs",
-            Self::Cutoff => LwprKey::cutoff.name(),
-            Self::InitD => LwprKey::init_d.name(),
-        }
-    }
-
-    /// The key spelled `name`, if there is one.
-    pub fn parse(name: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|k| k.name() == name)
-    }
-}
-
-impl std::fmt::Display for OptionKey {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
     }
 }
 

@@ -73,7 +73,7 @@ impl AxisPolicy {
     fn set_lwpr_cutoff(&mut self, cutoff: f64) -> Result<()> {
         let AxisModel::Lwpr(model) = &mut self.model else {
             return Err(Error::InvalidParameter {
-                name: crate::params::OptionKey::Cutoff.name(),
+                name: crate::option_key::OptionKey::Cutoff.name(),
                 value: cutoff.to_string(),
                 reason: format!("axis `{}` is not an LWPR model", self.axis),
             });
@@ -444,7 +444,7 @@ impl TaskPolicy {
     pub fn set_lwpr_cutoff(&mut self, cutoff: f64) -> Result<()> {
         let crate::params::MethodParams::Lwpr(options) = &self.p.training.method else {
             return Err(Error::InvalidParameter {
-                name: crate::params::OptionKey::Cutoff.name(),
+                name: crate::option_key::OptionKey::Cutoff.name(),
                 value: cutoff.to_string(),
                 reason: format!("{} has no prediction cutoff: only lwpr does", self.method()),
             });

@@ -13,9 +13,8 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 use crate::limits::Limits;
 use crate::method::Method;
-use crate::params::{
-    CheckedPolicyParams, LwprOptions, LwrOptions, MethodParams, OptionKey, PolicyParams,
-};
+use crate::option_key::OptionKey;
+use crate::params::{CheckedPolicyParams, LwprOptions, LwrOptions, MethodParams, PolicyParams};
 use crate::recipe::AlignmentChoice;
 use crate::training::TrainingSet;
 
@@ -607,7 +606,7 @@ impl LeaveOneOut {
         let differs = if training.derivatives != self.training.derivatives {
             Some("derivatives")
         } else if training.coupling != self.training.coupling {
-            Some("coupling")
+            Some(OptionKey::Coupling.name())
         } else if params.alignment() != &self.alignment {
             Some("alignment")
         } else {

@@ -53,6 +53,7 @@ pub use faer;
 pub use checked::{deserialize_checked, take_refusal};
 pub use data::{Dataset, check_matrix, check_query};
 pub use error::{Error, Result};
+pub use incremental::EPOCHS_PARAM;
 pub use linear::{LinearModel, LrParams, LrValidParams, WlsParams, WlsValidParams};
 pub use lwpr::{
     FitOrder, LWPR_MAX_EPOCHS, LWPR_MAX_FIELDS, LWPR_MAX_INPUTS, LwprKey, LwprModel, LwprParams,

@@ -144,7 +144,7 @@ impl WlsValidParams {
 
     fn check_all(&self) -> Result<()> {
         if !(self.ridge.is_finite() && self.ridge >= 0.0) {
-            return Err(invalid("ridge", self.ridge, "must be finite and >= 0"));
+            return Err(invalid(WlsParams::RIDGE, self.ridge, "must be finite and >= 0"));
         }
         Ok(())
     }
@@ -166,6 +166,11 @@ impl Default for WlsParams {
 }
 
 impl WlsParams {
+    /// The name of the ridge parameter, as errors and the CLI's `--set` spell it.
+    pub const RIDGE: &'static str = "ridge";
+    /// The parameter names the CLI's `--set` takes for WLS.
+    pub const KEYS: &'static [&'static str] = &[Self::RIDGE];
+
     /// Ridge λ ≥ 0 on the slopes (never the intercept): the fit minimizes
     /// `Σ_i w_i (y_i − slopesᵀx_i − intercept)² + λ ‖slopes‖²`, slopes in raw units.
     /// Default 0.

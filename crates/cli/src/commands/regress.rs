@@ -191,9 +191,9 @@ fn run_wls(
     train: &Train,
     query: &Mat<f64>,
 ) -> Result<Output, Box<dyn std::error::Error + Send + Sync>> {
-    let set = Settings::parse("wls", &["ridge"], &args.set)?;
+    let set = Settings::parse("wls", WlsParams::KEYS, &args.set)?;
     let mut params = WlsParams::default();
-    if let Some(r) = set.get("ridge")? {
+    if let Some(r) = set.get(WlsParams::RIDGE)? {
         params = params.ridge(r);
     }
     let ones;

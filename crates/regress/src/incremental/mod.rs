@@ -28,6 +28,10 @@ pub(crate) const MAX_INPUTS: usize = 32;
 /// The largest number of epochs of one call of `train`.
 pub(crate) const MAX_EPOCHS: usize = 100_000;
 
+/// The name of the incremental learners' parameter `epochs` (the row of LWPR's and RFWR's
+/// tables), as errors and front ends spell it: it is no `set` key, so no key type names it.
+pub const EPOCHS_PARAM: &str = "epochs";
+
 /// One receptive field of a [`Population`]: its Gaussian activation and its local model.
 pub(crate) trait LocalModel: Sized {
     /// The checked parameters a field is created and updated with.
@@ -213,7 +217,7 @@ impl<F: LocalModel> Population<F> {
         }
         if !(1..=MAX_EPOCHS).contains(&epochs) {
             return Err(invalid(
-                "epochs",
+                EPOCHS_PARAM,
                 epochs,
                 format!("must lie in 1 to {MAX_EPOCHS}: each epoch is a full pass of updates"),
             ));
@@ -562,3 +566,18 @@ pub(crate) fn dist_bound(cutoff: f64) -> f64 {
 
 /// The squared distance at and beyond which an activation `exp(−q / 2)` is 0 in f64.
 pub(crate) const ACTIVATION_UNDERFLOW_Q: f64 = 1500.0;
+
+#[cfg(test)]
+mod tests {
+    use super::EPOCHS_PARAM;
+    use crate::{LwprParams, ParamTable, RfwrParams};
+
+    #[test]
+    fn the_epochs_name_is_a_row_of_both_tables() {
+        for names in [LwprParams::specs(), RfwrParams::specs()]
+            .map(|specs| specs.into_iter().map(|s| s.name).collect::<Vec<_>>())
+        {
+            assert!(names.contains(&EPOCHS_PARAM), "{names:?}");
+        }
+    }
+}
