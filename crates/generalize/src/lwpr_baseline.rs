@@ -42,39 +42,29 @@ pub trait BaselineLearner: Sized {
     fn train(self, data: &Dataset<'_>) -> regress::Result<Self::Model>;
 }
 
-impl BaselineLearner for LwprParams {
-    type Model = LwprModel;
-    fn recipe(
-        self,
-        norm_in: Vec<f64>,
-        cutoff: f64,
-        init_d: f64,
-        epochs: usize,
-        order: FitOrder,
-    ) -> Self {
-        self.norm_in(norm_in).cutoff(cutoff).init_d(init_d).epochs(epochs).order(order)
-    }
-    fn train(self, data: &Dataset<'_>) -> regress::Result<LwprModel> {
-        self.fit(data)
-    }
+/// Both learners take the recipe through their builder setters of the same names, and train
+/// by [`Fit::fit`].
+macro_rules! baseline_learner {
+    ($($params:ty => $model:ty),*) => {$(
+        impl BaselineLearner for $params {
+            type Model = $model;
+            fn recipe(
+                self,
+                norm_in: Vec<f64>,
+                cutoff: f64,
+                init_d: f64,
+                epochs: usize,
+                order: FitOrder,
+            ) -> Self {
+                self.norm_in(norm_in).cutoff(cutoff).init_d(init_d).epochs(epochs).order(order)
+            }
+            fn train(self, data: &Dataset<'_>) -> regress::Result<$model> {
+                self.fit(data)
+            }
+        }
+    )*};
 }
-
-impl BaselineLearner for RfwrParams {
-    type Model = regress::RfwrModel;
-    fn recipe(
-        self,
-        norm_in: Vec<f64>,
-        cutoff: f64,
-        init_d: f64,
-        epochs: usize,
-        order: FitOrder,
-    ) -> Self {
-        self.norm_in(norm_in).cutoff(cutoff).init_d(init_d).epochs(epochs).order(order)
-    }
-    fn train(self, data: &Dataset<'_>) -> regress::Result<regress::RfwrModel> {
-        self.fit(data)
-    }
-}
+baseline_learner!(LwprParams => LwprModel, RfwrParams => regress::RfwrModel);
 
 /// The baseline's recipe with the learner `params` on `x` (n × p) and `y` (n): `norm_in` =
 /// the population standard deviation of every column of `x` (the [`Standardizer`]'s scale,

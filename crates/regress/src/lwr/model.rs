@@ -238,8 +238,7 @@ impl LwrModel {
     #[inline]
     fn predict_plain(&self, z: &[f64]) -> Prediction {
         const G: usize = QUERY_LANES;
-        let (mut wsum, mut ysum, mut wmax) = (0.0, 0.0, 0.0f64);
-        let (mut near_d2, mut near_y) = (f64::INFINITY, 0.0);
+        let mut blend = Blend::EMPTY;
         let (p, k) = (self.dim, self.intercepts.len());
         let fields = &self.grouped;
         for (g, a) in fields.a.iter().enumerate() {
@@ -255,20 +254,10 @@ impl LwrModel {
             for l in 0..G.min(k - g * G) {
                 let local = dot[l] + a[l];
                 let w = (-d2[l] * self.inv2s2).exp();
-                wsum += w;
-                ysum += w * local;
-                wmax = wmax.max(w);
-                if d2[l] < near_d2 {
-                    near_d2 = d2[l];
-                    near_y = local;
-                }
+                blend.add(w, w * local, w, d2[l], || local);
             }
         }
-        if wmax >= LWR_MIN_WEIGHT {
-            Prediction { value: ysum / wsum, supported: true }
-        } else {
-            Prediction { value: near_y, supported: false }
-        }
+        blend.prediction()
     }
 
     /// The odd model sums each field and its twin first, so that the sum at `−z` is the
@@ -276,8 +265,7 @@ impl LwrModel {
     #[inline]
     fn predict_odd(&self, z: &[f64]) -> Prediction {
         const G: usize = QUERY_LANES;
-        let (mut wsum, mut ysum, mut wmax) = (0.0, 0.0, 0.0f64);
-        let (mut near_d2, mut near_y) = (f64::INFINITY, 0.0);
+        let mut blend = Blend::EMPTY;
         let (p, k) = (self.dim, self.intercepts.len());
         let fields = &self.grouped;
         for (g, a) in fields.a.iter().enumerate() {
@@ -296,26 +284,60 @@ impl LwrModel {
             for l in 0..G.min(k - g * G) {
                 let (lp, lm) = (bp[l] + a[l], bm[l] - a[l]);
                 let (wp, wm) = ((-dp[l] * self.inv2s2).exp(), (-dm[l] * self.inv2s2).exp());
-                wsum += wp + wm;
-                ysum += wp * lp + wm * lm;
-                wmax = wmax.max(wp.max(wm));
-                let d2 = dp[l].min(dm[l]);
-                if d2 < near_d2 {
-                    near_d2 = d2;
-                    near_y = if dp[l] < dm[l] {
+                // The nearer twin's local model; their mean at equal distances.
+                let (dpl, dml) = (dp[l], dm[l]);
+                let nearer = || {
+                    if dpl < dml {
                         lp
-                    } else if dm[l] < dp[l] {
+                    } else if dml < dpl {
                         lm
                     } else {
                         0.5 * (lp + lm)
-                    };
-                }
+                    }
+                };
+                blend.add(wp + wm, wp * lp + wm * lm, wp.max(wm), dpl.min(dml), nearer);
             }
         }
-        if wmax >= LWR_MIN_WEIGHT {
-            Prediction { value: ysum / wsum, supported: true }
+        blend.prediction()
+    }
+}
+
+/// The running sums of a prediction over the receptive fields (plain or odd): Eq. 6's sums
+/// of weights and of weighted local models, the largest weight, and the local model of the
+/// nearest centre, which answers where no field supports the query.
+struct Blend {
+    wsum: f64,
+    ysum: f64,
+    wmax: f64,
+    near_d2: f64,
+    near_y: f64,
+}
+
+impl Blend {
+    const EMPTY: Self =
+        Self { wsum: 0.0, ysum: 0.0, wmax: 0.0, near_d2: f64::INFINITY, near_y: 0.0 };
+
+    /// One field (or an odd field with its twin): `w` and `wy` added to the sums, `w_top`
+    /// its largest weight, `d2` its squared distance and `local` its local model's value
+    /// there (read only when it is the nearest so far).
+    #[inline(always)]
+    fn add(&mut self, w: f64, wy: f64, w_top: f64, d2: f64, local: impl FnOnce() -> f64) {
+        self.wsum += w;
+        self.ysum += wy;
+        self.wmax = self.wmax.max(w_top);
+        if d2 < self.near_d2 {
+            self.near_d2 = d2;
+            self.near_y = local();
+        }
+    }
+
+    /// Eq. 6 where some weight reaches [`LWR_MIN_WEIGHT`], else the nearest local model.
+    #[inline(always)]
+    fn prediction(&self) -> Prediction {
+        if self.wmax >= LWR_MIN_WEIGHT {
+            Prediction { value: self.ysum / self.wsum, supported: true }
         } else {
-            Prediction { value: near_y, supported: false }
+            Prediction { value: self.near_y, supported: false }
         }
     }
 }
