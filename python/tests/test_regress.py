@@ -167,6 +167,13 @@ def test_keyword_arguments_are_the_librarys_tables():
         assert list(params) == [s["name"] for s in specs], cls.__name__
         assert params == {s["name"]: s["default"] for s in specs}, cls.__name__
         assert list(inspect.signature(cls).parameters) == list(params)
+        # Keyword-only, as scikit-learn's estimators take their parameters (decision 0091).
+        kinds = {p.kind for p in inspect.signature(cls).parameters.values()}
+        assert kinds == {inspect.Parameter.KEYWORD_ONLY}, cls.__name__
+        first = specs[0]["name"]
+        assert cls(**{first: specs[0]["default"]}).get_params() == params
+        with pytest.raises(TypeError, match="positional"):
+            cls(specs[0]["default"])
         for s in specs:  # the docstring says each one's meaning, domain and default
             assert f"    {s['name']}:\n        {s['doc']} ({s['domain']}; default" in cls.__doc__
     # The library's defaults, as its tables give them (the row order of a fit is

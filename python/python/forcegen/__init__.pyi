@@ -1,4 +1,7 @@
-# Type stubs of the forcegen Python package (the native module and its wrappers).
+# Type stubs of the forcegen Python package (the native module and its wrappers). The stub
+# has no `__all__` of its own: what `from forcegen import *` gives a type checker is every
+# public name defined or re-exported (`import X as X`) here, and python/tests/test_stubs.py
+# checks that those are the module's `__all__`.
 import os
 from typing import Any, Literal, Mapping, NamedTuple, Optional, Sequence, TypeVar, Union, final, overload
 
@@ -11,38 +14,6 @@ from ._regressors import LWPR as LWPR
 from ._regressors import LWR as LWR
 from ._regressors import RFWR as RFWR
 from ._regressors import LinearRegression as LinearRegression
-
-__all__ = [
-    "DataWarning",
-    "Demonstration",
-    "ForceProfile",
-    "ForcegenError",
-    "InvalidInput",
-    "LWPR",
-    "LWR",
-    "LinearRegression",
-    "ModelFileError",
-    "NotFittedError",
-    "OutsideData",
-    "Policy",
-    "RFWR",
-    "STATUS_CLAMPED",
-    "STATUS_FAR",
-    "STATUS_NO_SUPPORT",
-    "STATUS_OUT_OF_RANGE",
-    "StepOutput",
-    "TooLarge",
-    "Trajectory",
-    "claims_map",
-    "dtw",
-    "fit_policy",
-    "load_policy",
-    "plant",
-    "read_demonstration",
-    "read_trajectory",
-    "reproduce_table1",
-    "tune",
-]
 
 __version__: str
 

@@ -117,14 +117,15 @@ _ANNOTATIONS = {
 def _keyword_arguments(cls: Any) -> Any:
     """Gives the estimator class ``cls`` the keyword arguments of its native model's
     parameter table (``cls._native.params()``): an ``__init__`` whose signature names
-    each with its default, and a "Parameters" section in the class docstring."""
+    each with its default, keyword-only (as scikit-learn's own estimators take their
+    parameters), and a "Parameters" section in the class docstring."""
     specs = list(cls._native.params())
     sig = inspect.Signature(
         [inspect.Parameter("self", inspect.Parameter.POSITIONAL_OR_KEYWORD)]
         + [
             inspect.Parameter(
                 s["name"],
-                inspect.Parameter.POSITIONAL_OR_KEYWORD,
+                inspect.Parameter.KEYWORD_ONLY,
                 default=s["default"],
                 annotation=_ANNOTATIONS[s["kind"]],
             )
@@ -134,7 +135,7 @@ def _keyword_arguments(cls: Any) -> Any:
     )
 
     def __init__(self: Any, *args: Any, **kwargs: Any) -> None:
-        bound = sig.bind(self, *args, **kwargs)
+        bound = sig.bind(self, *args, **kwargs)  # positional hyperparameters: TypeError
         bound.apply_defaults()
         for name, value in list(bound.arguments.items())[1:]:
             setattr(self, name, value)

@@ -1,14 +1,20 @@
 # Type stubs of the scikit-learn-style regressors (`forcegen._regressors`). The estimators'
 # keyword arguments are generated from the library's parameter tables (see
-# python/tests/test_stubs.py).
+# python/tests/test_stubs.py). They are keyword-only, and each is declared once, as a field
+# with a default: type checkers give every subclass of `_Estimator` an `__init__` of its
+# fields and its bases' as keyword-only arguments (PEP 681; at run time
+# `_regressors._keyword_arguments` makes that `__init__` from the tables). The keys both
+# incremental learners take are fields of `_Incremental`.
 from typing import Any, Literal, Optional, Sequence, TypeVar, Union, overload
 
 import numpy as np
 import numpy.typing as npt
+from typing_extensions import dataclass_transform
 
 _F64 = npt.NDArray[np.float64]
 _Self = TypeVar("_Self")
 
+@dataclass_transform(kw_only_default=True, eq_default=False)
 class _Estimator:
     def get_params(self, deep: bool = ...) -> dict[str, Any]: ...
     def set_params(self, **params: Any) -> Any: ...
@@ -29,21 +35,12 @@ class LinearRegression(_Estimator):
 
 class LWR(_Estimator):
     # Keyword arguments: generated from the parameter table by python/tests/test_stubs.py.
-    fields: int
-    bandwidth: float
-    ridge: float
-    seed: int
-    centres: Optional[_F64]
-    odd: bool
-    def __init__(
-        self,
-        fields: int = ...,
-        bandwidth: float = ...,
-        ridge: float = ...,
-        seed: int = ...,
-        centres: Optional[_F64] = ...,
-        odd: bool = ...,
-    ) -> None: ...
+    fields: int = ...
+    bandwidth: float = ...
+    ridge: float = ...
+    seed: int = ...
+    centres: Optional[_F64] = ...
+    odd: bool = ...
     # End of the generated keyword arguments.
     def fit(self, X: _F64, y: _F64) -> LWR: ...
     @overload
@@ -54,6 +51,25 @@ class LWR(_Estimator):
     def n_receptive_fields_(self) -> int: ...
 
 class _Incremental(_Estimator):
+    # Keyword arguments: generated from the parameter table by python/tests/test_stubs.py.
+    init_d: float = ...
+    init_alpha: float = ...
+    w_gen: float = ...
+    w_prune: float = ...
+    penalty: float = ...
+    update_d: bool = ...
+    init_lambda: float = ...
+    final_lambda: float = ...
+    tau_lambda: float = ...
+    norm_in: Optional[Union[float, Sequence[float]]] = ...
+    cutoff: float = ...
+    max_fields: int = ...
+    epochs: int = ...
+    shuffle: bool = ...
+    seed: int = ...
+    # End of the generated keyword arguments.
+    # The base takes no arguments at run time; LWPR's and RFWR's `__init__` are their fields.
+    def __init__(self) -> None: ...
     def fit(self: _Self, X: _F64, y: _F64) -> _Self: ...
     def partial_fit(self: _Self, X: _F64, y: _F64) -> _Self: ...
     def update(self: _Self, x: _F64, y: float) -> _Self: ...
@@ -68,88 +84,16 @@ class _Incremental(_Estimator):
 
 class LWPR(_Incremental):
     # Keyword arguments: generated from the parameter table by python/tests/test_stubs.py.
-    init_d: float
-    init_alpha: float
-    w_gen: float
-    w_prune: float
-    penalty: float
-    diag_only: bool
-    update_d: bool
-    meta: bool
-    meta_rate: float
-    init_lambda: float
-    final_lambda: float
-    tau_lambda: float
-    init_s2: float
-    add_threshold: float
-    norm_in: Optional[Union[float, Sequence[float]]]
-    cutoff: float
-    max_fields: int
-    epochs: int
-    shuffle: bool
-    seed: int
-    def __init__(
-        self,
-        init_d: float = ...,
-        init_alpha: float = ...,
-        w_gen: float = ...,
-        w_prune: float = ...,
-        penalty: float = ...,
-        diag_only: bool = ...,
-        update_d: bool = ...,
-        meta: bool = ...,
-        meta_rate: float = ...,
-        init_lambda: float = ...,
-        final_lambda: float = ...,
-        tau_lambda: float = ...,
-        init_s2: float = ...,
-        add_threshold: float = ...,
-        norm_in: Optional[Union[float, Sequence[float]]] = ...,
-        cutoff: float = ...,
-        max_fields: int = ...,
-        epochs: int = ...,
-        shuffle: bool = ...,
-        seed: int = ...,
-    ) -> None: ...
+    diag_only: bool = ...
+    meta: bool = ...
+    meta_rate: float = ...
+    init_s2: float = ...
+    add_threshold: float = ...
     # End of the generated keyword arguments.
 
 class RFWR(_Incremental):
     # Keyword arguments: generated from the parameter table by python/tests/test_stubs.py.
-    init_d: float
-    update_d: bool
-    init_alpha: float
-    penalty: float
-    w_gen: float
-    w_prune: float
-    init_p: float
-    init_lambda: float
-    final_lambda: float
-    tau_lambda: float
-    norm_in: Optional[Union[float, Sequence[float]]]
-    cutoff: float
-    max_fields: int
-    epochs: int
-    shuffle: bool
-    seed: int
-    def __init__(
-        self,
-        init_d: float = ...,
-        update_d: bool = ...,
-        init_alpha: float = ...,
-        penalty: float = ...,
-        w_gen: float = ...,
-        w_prune: float = ...,
-        init_p: float = ...,
-        init_lambda: float = ...,
-        final_lambda: float = ...,
-        tau_lambda: float = ...,
-        norm_in: Optional[Union[float, Sequence[float]]] = ...,
-        cutoff: float = ...,
-        max_fields: int = ...,
-        epochs: int = ...,
-        shuffle: bool = ...,
-        seed: int = ...,
-    ) -> None: ...
+    init_p: float = ...
     # End of the generated keyword arguments.
     @property
     def n_pruned_(self) -> int: ...

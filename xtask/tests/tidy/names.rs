@@ -23,7 +23,7 @@ use syn::visit::Visit;
 
 /// Names of other projects the docs quote beside ours: Rust's and Python's standard
 /// libraries, scikit-learn, pyo3, faer, mcap and the LWPR C++ library.
-const FOREIGN_NAMES: [&str; 16] = [
+const FOREIGN_NAMES: [&str; 17] = [
     "TryFrom",
     "GlobalAlloc",
     "clippy",
@@ -35,6 +35,7 @@ const FOREIGN_NAMES: [&str; 16] = [
     "MessageReader",
     "LinearReader",
     "ValueError",
+    "TypeError",
     "OSError",
     "OverflowError",
     "RegressorMixin",
