@@ -56,8 +56,9 @@ pub(crate) trait LocalModel: Sized {
         xn: &[f64],
     ) -> [f64; ACT_LANES];
     /// One sample `(xn, y)` with activation `w > W_UPDATE`; returns whether the metric
-    /// changed (so the grouped copy must follow).
-    fn update(
+    /// changed (so the grouped copy must follow). `N`: the input count when the caller is
+    /// a copy specialized for it, or 0.
+    fn update<const N: usize>(
         &mut self,
         params: &Self::Params,
         scratch: &mut Self::Scratch,
@@ -283,7 +284,7 @@ impl<F: LocalModel> Population<F> {
         } else {
             for k in 0..self.rfs.len() {
                 let q = self.rfs[k].dist(xn);
-                self.take_sample(params, scratch, k, q, xn, y, &mut best);
+                self.take_sample::<0>(params, scratch, k, q, xn, y, &mut best);
             }
         }
         let Best { w_max, i_max, w_sec, i_sec } = best;
@@ -366,7 +367,7 @@ impl<F: LocalModel> Population<F> {
             }
             for (lane, &q) in group[..lanes].iter().enumerate() {
                 let k = g * ACT_LANES + lane;
-                if self.take_sample(params, scratch, k, q, xn, y, best) {
+                if self.take_sample::<N>(params, scratch, k, q, xn, y, best) {
                     self.act.set_metric(k, n, self.rfs[k].metric_diagonal());
                 }
             }
@@ -377,7 +378,7 @@ impl<F: LocalModel> Population<F> {
     /// ranked in `best` and, above [`W_UPDATE`], the update; whether its metric changed.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn take_sample(
+    fn take_sample<const N: usize>(
         &mut self,
         params: &F::Params,
         scratch: &mut F::Scratch,
@@ -401,7 +402,7 @@ impl<F: LocalModel> Population<F> {
                 (best.w_sec, best.i_sec) = (w, k);
             }
         }
-        w > W_UPDATE && self.rfs[k].update(params, scratch, xn, y, w)
+        w > W_UPDATE && self.rfs[k].update::<N>(params, scratch, xn, y, w)
     }
 
     /// `x` (raw units) times the reciprocals of `norm_in`, into `buf`.

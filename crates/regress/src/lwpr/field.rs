@@ -222,7 +222,8 @@ impl Field {
     }
 
     #[allow(clippy::needless_range_loop)]
-    fn update_n<const N: usize>(
+    #[inline(always)]
+    pub(super) fn update_n<const N: usize>(
         &mut self,
         params: &LwprValidParams,
         n: usize,
@@ -262,6 +263,7 @@ impl Field {
 
     /// Incremental PLS (2005 paper, Table 3): returns the leave-one-out error of the
     /// projections used for prediction and the error after the update.
+    #[inline(always)]
     fn update_regression<const N: usize>(
         &mut self,
         n: usize,
@@ -371,6 +373,7 @@ impl Field {
     /// estimated, and an element whose step would exceed a tenth of `max |M|` is not moved but
     /// has its learning rate halved.
     #[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
+    #[inline(always)]
     fn update_metric<const N: usize>(
         &mut self,
         params: &LwprValidParams,
@@ -531,6 +534,7 @@ impl Field {
 
     /// Adds a projection when the newest one reduced the leave-one-out error below
     /// `add_threshold` times that of the one before, with enough data behind both.
+    #[inline(always)]
     fn check_add_projection<const N: usize>(&mut self, params: &LwprValidParams, n: usize) {
         let n = dim::<N>(n);
         let r = self.n_reg;
@@ -567,6 +571,7 @@ impl Field {
     /// Collapses the used projections into one slope: with `z₁ = x − mean_x`,
     /// `s_r = u_rᵀ z_r`, `z_{r+1} = z_r − p_r s_r`, the local prediction `Σ β_r s_r` is linear
     /// in `z₁` with gradient `v₁`, `v_r = v_{r+1} + u_r (β_r − p_rᵀ v_{r+1})`.
+    #[inline(always)]
     fn refresh_slope<const N: usize>(&mut self, n: usize) {
         let n = dim::<N>(n);
         let r_used = self.n_used(n).min(n);

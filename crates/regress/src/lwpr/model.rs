@@ -194,7 +194,8 @@ impl LocalModel for Field {
         act.distances_d_vv::<N>(g, xn)
     }
 
-    fn update(
+    #[inline(always)]
+    fn update<const N: usize>(
         &mut self,
         params: &LwprValidParams,
         ws: &mut Workspace,
@@ -202,7 +203,11 @@ impl LocalModel for Field {
         y: f64,
         w: f64,
     ) -> bool {
-        Field::update(self, params, xn.len(), ws, xn, y, w);
+        if N == 0 {
+            Field::update(self, params, xn.len(), ws, xn, y, w);
+        } else {
+            Field::update_n::<N>(self, params, N, ws, xn, y, w);
+        }
         params.update_d
     }
 

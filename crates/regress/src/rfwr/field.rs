@@ -120,6 +120,25 @@ impl Field {
         by_input_dimension!(self.c.len() => self.update_n::<N>(xn, y, w, rule, xt, px))
     }
 
+    /// [`Self::update`] from a caller specialized for `N` inputs (0: any), inlined into it.
+    #[inline(always)]
+    pub(super) fn update_dim<const N: usize>(
+        &mut self,
+        xn: &[f64],
+        y: f64,
+        w: f64,
+        rule: &Rule,
+        xt: &mut [f64],
+        px: &mut [f64],
+    ) -> bool {
+        if N == 0 {
+            self.update(xn, y, w, rule, xt, px)
+        } else {
+            self.update_n::<N>(xn, y, w, rule, xt, px)
+        }
+    }
+
+    #[inline(always)]
     fn update_n<const N: usize>(
         &mut self,
         xn: &[f64],
@@ -217,6 +236,7 @@ impl Field {
     /// positive definite. Then the memory traces take the sample:
     /// `H ← λH + w e_cv x̃ / (1 − h)`, `R ← λR + w² e_cv² x̃x̃ᵀ / (1 − h)`.
     #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     fn adapt_metric<const N: usize>(
         &mut self,
         xn: &[f64],

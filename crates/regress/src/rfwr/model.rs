@@ -227,8 +227,16 @@ impl LocalModel for Field {
         act.distances_dv_v::<N>(g, xn)
     }
 
-    fn update(&mut self, _: &RfwrValidParams, s: &mut Scratch, xn: &[f64], y: f64, w: f64) -> bool {
-        Field::update(self, xn, y, w, &s.rule, &mut s.xt, &mut s.px)
+    #[inline(always)]
+    fn update<const N: usize>(
+        &mut self,
+        _: &RfwrValidParams,
+        s: &mut Scratch,
+        xn: &[f64],
+        y: f64,
+        w: f64,
+    ) -> bool {
+        Field::update_dim::<N>(self, xn, y, w, &s.rule, &mut s.xt, &mut s.px)
     }
 
     /// Always `D = init_d · I`, slopes 0 and the sample's target as intercept.
