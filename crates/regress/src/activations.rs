@@ -7,6 +7,16 @@ use crate::incremental::dim;
 /// Receptive fields whose distances one step of the activation pass computes side by side.
 pub(crate) const ACT_LANES: usize = 4;
 
+/// How a field's squared distance `Σ_j d_j v_j²` (`v = x − c`) is rounded: the two
+/// groupings of the product differ in the last bits, and each learner keeps its own.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum DistanceForm {
+    /// `d_j · (v_j · v_j)` (LWPR's update).
+    MetricTimesSquare,
+    /// `(d_j · v_j) · v_j` (LWPR's query, RFWR).
+    ScaledTimesOffset,
+}
+
 /// Centres and metric diagonals of the receptive fields, contiguous and interleaved in
 /// groups of [`ACT_LANES`] fields (group g, input j: `c[g·n + j][lane]`), so that the pass
 /// over every field reads memory in order and computes a group's distances in one SIMD
@@ -59,6 +69,20 @@ impl Activations {
         self.len = last;
         self.c.truncate(self.len.div_ceil(ACT_LANES) * n);
         self.d.truncate(self.len.div_ceil(ACT_LANES) * n);
+    }
+
+    /// The distances of group `g`'s fields summed in `form`.
+    #[inline(always)]
+    pub(crate) fn distances_in<const N: usize>(
+        &self,
+        form: DistanceForm,
+        g: usize,
+        x: &[f64],
+    ) -> [f64; ACT_LANES] {
+        match form {
+            DistanceForm::MetricTimesSquare => self.distances_d_vv::<N>(g, x),
+            DistanceForm::ScaledTimesOffset => self.distances_dv_v::<N>(g, x),
+        }
     }
 
     /// `Σ_j d_j · (v_j · v_j)`, `v = x − c`, of group `g`'s fields: LWPR's update distance.

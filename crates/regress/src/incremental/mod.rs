@@ -12,7 +12,7 @@ use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 
 use crate::FitOrder;
-use crate::activations::{ACT_LANES, Activations};
+use crate::activations::{ACT_LANES, Activations, DistanceForm};
 use crate::data::{Dataset, check_query};
 use crate::error::{Error, Result, bad_model, invalid};
 use crate::predict::Prediction;
@@ -48,13 +48,9 @@ pub(crate) trait LocalModel: Sized {
     /// `(x − c)ᵀ D (x − c)` at normalized `xn`, from the field's own arrays: the distance of
     /// the passes that do not read the grouped copy.
     fn dist(&self, xn: &[f64]) -> f64;
-    /// The grouped update pass's distances of group `g` (the same arithmetic as the field's
-    /// own distance in the update, lane by lane).
-    fn update_distances<const N: usize>(
-        act: &Activations,
-        g: usize,
-        xn: &[f64],
-    ) -> [f64; ACT_LANES];
+    /// How the grouped update pass sums a field's distance (the same arithmetic as the
+    /// field's own distance in the update, lane by lane).
+    const UPDATE_DISTANCE: DistanceForm;
     /// One sample `(xn, y)` with activation `w > W_UPDATE`; returns whether the metric
     /// changed (so the grouped copy must follow). `N`: the input count when the caller is
     /// a copy specialized for it, or 0.
@@ -280,7 +276,7 @@ impl<F: LocalModel> Population<F> {
         let rules = self.rules;
         let mut best = Best { w_max: 0.0, i_max: usize::MAX, w_sec: 0.0, i_sec: usize::MAX };
         if rules.grouped_updates {
-            by_input_dimension!(n => self.update_pass_dispatched::<N>(params, scratch, xn, y, &mut best));
+            by_input_dimension!(n => self.grouped_update_pass::<N>(params, scratch, xn, y, &mut best));
         } else {
             for k in 0..self.rfs.len() {
                 let q = self.rfs[k].dist(xn);
@@ -310,9 +306,10 @@ impl<F: LocalModel> Population<F> {
         }
     }
 
-    /// [`Self::grouped_update_pass`] compiled for the widest vector unit this machine has
-    /// (the same operations in the same order on any: Rust does not fuse them).
-    fn update_pass_dispatched<const N: usize>(
+    /// The update's pass over every field from the grouped copy of centres and metrics,
+    /// for `N` inputs (0: any), compiled for the widest vector unit this machine has (the
+    /// same operations in the same order on any: Rust does not fuse them).
+    fn grouped_update_pass<const N: usize>(
         &mut self,
         params: &F::Params,
         scratch: &mut F::Scratch,
@@ -333,45 +330,25 @@ impl<F: LocalModel> Population<F> {
             #[inline(always)]
             fn with_simd<S: pulp::Simd>(self, _simd: S) {
                 let Pass { pop, params, scratch, xn, y, best } = self;
-                pop.grouped_update_pass::<N>(params, scratch, xn, y, best);
-            }
-        }
-        pulp::Arch::new().dispatch(Pass::<F, N> { pop: self, params, scratch, xn, y, best });
-    }
-
-    /// The update's pass over every field from the grouped copy of centres and metrics,
-    /// for `N` inputs (0: any).
-    #[inline(always)]
-    fn grouped_update_pass<const N: usize>(
-        &mut self,
-        params: &F::Params,
-        scratch: &mut F::Scratch,
-        xn: &[f64],
-        y: f64,
-        best: &mut Best,
-    ) {
-        let (n, fields, bound) = (self.n_in, self.rfs.len(), self.rules.skip_bound);
-        for g in 0..fields.div_ceil(ACT_LANES) {
-            // A field's update changes only its own metric, so the distances of the rest of
-            // its group, computed before, are still current.
-            let group = F::update_distances::<N>(&self.act, g, xn);
-            let lanes = (fields - g * ACT_LANES).min(ACT_LANES);
-            // Most groups lie wholly beyond the bound: one test for the four.
-            let far = if lanes == ACT_LANES {
-                group.iter().fold(true, |far, &q| far & (q > bound))
-            } else {
-                group[..lanes].iter().all(|&q| q > bound)
-            };
-            if far {
-                continue;
-            }
-            for (lane, &q) in group[..lanes].iter().enumerate() {
-                let k = g * ACT_LANES + lane;
-                if self.take_sample::<N>(params, scratch, k, q, xn, y, best) {
-                    self.act.set_metric(k, n, self.rfs[k].metric_diagonal());
+                let (n, fields, bound) = (pop.n_in, pop.rfs.len(), pop.rules.skip_bound);
+                for g in 0..fields.div_ceil(ACT_LANES) {
+                    // A field's update changes only its own metric, so the distances of the
+                    // rest of its group, computed before, are still current.
+                    let group = pop.act.distances_in::<N>(F::UPDATE_DISTANCE, g, xn);
+                    let lanes = (fields - g * ACT_LANES).min(ACT_LANES);
+                    if all_far(&group, lanes, |q| q > bound) {
+                        continue;
+                    }
+                    for (lane, &q) in group[..lanes].iter().enumerate() {
+                        let k = g * ACT_LANES + lane;
+                        if pop.take_sample::<N>(params, scratch, k, q, xn, y, best) {
+                            pop.act.set_metric(k, n, pop.rfs[k].metric_diagonal());
+                        }
+                    }
                 }
             }
         }
+        pulp::Arch::new().dispatch(Pass::<F, N> { pop: self, params, scratch, xn, y, best });
     }
 
     /// Field `k` at squared distance `q` from the normalized sample `xn`: its activation
@@ -440,12 +417,14 @@ impl<F: LocalModel> Population<F> {
             return;
         }
         // One copy per small input dimension.
-        by_input_dimension!(self.n_in => self.query_pass_dispatched::<N>(xn, cutoff, bound, f));
+        by_input_dimension!(self.n_in => self.grouped_query_pass::<N>(xn, cutoff, bound, f));
     }
 
-    /// [`Self::grouped_query_pass`] compiled for the widest vector unit this machine has (the
-    /// same operations in the same order on any: Rust does not fuse them).
-    fn query_pass_dispatched<const N: usize>(
+    /// [`Self::for_each_active`] from the contiguous copy of every centre and metric
+    /// diagonal, for `N` inputs (0: any), compiled for the widest vector unit this machine
+    /// has (the same operations in the same order on any): a query tests every field, and
+    /// with a cutoff most are too far for their own data to be read.
+    fn grouped_query_pass<const N: usize>(
         &self,
         xn: &[f64],
         cutoff: f64,
@@ -463,47 +442,28 @@ impl<F: LocalModel> Population<F> {
             type Output = ();
             #[inline(always)]
             fn with_simd<S: pulp::Simd>(self, _simd: S) {
-                let Pass { pop, xn, cutoff, bound, f } = self;
-                pop.grouped_query_pass::<N>(xn, cutoff, bound, f);
+                let Pass { pop, xn, cutoff, bound, mut f } = self;
+                let fields = pop.rfs.len();
+                for g in 0..fields.div_ceil(ACT_LANES) {
+                    let group = pop.act.distances_dv_v::<N>(g, xn);
+                    let lanes = (fields - g * ACT_LANES).min(ACT_LANES);
+                    if all_far(&group, lanes, |q| q >= bound) {
+                        continue;
+                    }
+                    for (lane, &q) in group[..lanes].iter().enumerate() {
+                        if q >= bound {
+                            continue;
+                        }
+                        let w = (-0.5 * q).exp();
+                        let rf = &pop.rfs[g * ACT_LANES + lane];
+                        if w > cutoff && rf.trustworthy() {
+                            f(rf, w);
+                        }
+                    }
+                }
             }
         }
         pulp::Arch::new().dispatch(Pass::<F, _, N> { pop: self, xn, cutoff, bound, f });
-    }
-
-    /// [`Self::for_each_active`] from the contiguous copy of every centre and metric
-    /// diagonal, for `N` inputs (0: any): a query tests every field, and with a cutoff most
-    /// are too far for their own data to be read.
-    #[inline(always)]
-    fn grouped_query_pass<const N: usize>(
-        &self,
-        xn: &[f64],
-        cutoff: f64,
-        bound: f64,
-        mut f: impl FnMut(&F, f64),
-    ) {
-        let fields = self.rfs.len();
-        for g in 0..fields.div_ceil(ACT_LANES) {
-            let group = self.act.distances_dv_v::<N>(g, xn);
-            let lanes = (fields - g * ACT_LANES).min(ACT_LANES);
-            let far = if lanes == ACT_LANES {
-                group.iter().fold(true, |far, &q| far & (q >= bound))
-            } else {
-                group[..lanes].iter().all(|&q| q >= bound)
-            };
-            if far {
-                continue;
-            }
-            for (lane, &q) in group[..lanes].iter().enumerate() {
-                if q >= bound {
-                    continue;
-                }
-                let w = (-0.5 * q).exp();
-                let rf = &self.rfs[g * ACT_LANES + lane];
-                if w > cutoff && rf.trustworthy() {
-                    f(rf, w);
-                }
-            }
-        }
     }
 
     /// The activation-weighted mean of the active fields' local predictions at raw `x`; not
@@ -681,6 +641,17 @@ pub(crate) const fn dim<const N: usize>(n: usize) -> usize {
 #[inline]
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(a, b)| a * b).sum()
+}
+
+/// Whether each of the first `lanes` distances of a group is `far` (a full group in one
+/// test, without a branch per field).
+#[inline(always)]
+fn all_far(group: &[f64; ACT_LANES], lanes: usize, far: impl Fn(f64) -> bool) -> bool {
+    if lanes == ACT_LANES {
+        group.iter().fold(true, |all, &q| all & far(q))
+    } else {
+        group[..lanes].iter().all(|&q| far(q))
+    }
 }
 
 /// The two most activated fields of an update so far (index `usize::MAX`: none).

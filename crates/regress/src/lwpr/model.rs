@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use super::field::{Field, Workspace};
 use super::{FitOrder, LWPR_MAX_INPUTS, LwprValidParams};
-use crate::activations::{ACT_LANES, Activations};
+use crate::activations::DistanceForm;
 use crate::data::Dataset;
 use crate::error::{Error, Result, bad_model};
 use crate::incremental::{LocalModel, Population, Rules, dot};
@@ -185,14 +185,7 @@ impl LocalModel for Field {
     }
 
     /// `Σ_j d_j · (v_j · v_j)`: the arithmetic of [`Field::dist`] with `diag_only`.
-    #[inline(always)]
-    fn update_distances<const N: usize>(
-        act: &Activations,
-        g: usize,
-        xn: &[f64],
-    ) -> [f64; ACT_LANES] {
-        act.distances_d_vv::<N>(g, xn)
-    }
+    const UPDATE_DISTANCE: DistanceForm = DistanceForm::MetricTimesSquare;
 
     #[inline(always)]
     fn update<const N: usize>(
@@ -230,6 +223,7 @@ mod tests {
     use crate::LwprParams;
     use crate::ParamGuard;
     use crate::Predict;
+    use crate::activations::{ACT_LANES, Activations};
 
     #[test]
     fn slope_matches_pls_pass() {

@@ -107,22 +107,10 @@ impl Field {
     /// `P ← (P − P x̃ x̃ᵀ P / (λ/w + x̃ᵀ P x̃)) / λ` and `β ← β + w P x̃ e_cv` (the new P);
     /// then, with `rule.update_d` and a trusted field, one gradient step of the metric
     /// ([`Field::adapt_metric`]). `xt` and `px` are scratch of length q. Then λ is annealed
-    /// towards `final_lambda`. Returns whether the metric moved.
-    pub(super) fn update(
-        &mut self,
-        xn: &[f64],
-        y: f64,
-        w: f64,
-        rule: &Rule,
-        xt: &mut [f64],
-        px: &mut [f64],
-    ) -> bool {
-        by_input_dimension!(self.c.len() => self.update_n::<N>(xn, y, w, rule, xt, px))
-    }
-
-    /// [`Self::update`] from a caller specialized for `N` inputs (0: any), inlined into it.
+    /// towards `final_lambda`. Returns whether the metric moved. `N`: the input count when
+    /// the caller is a copy specialized for it (then this is inlined into it), or 0.
     #[inline(always)]
-    pub(super) fn update_dim<const N: usize>(
+    pub(super) fn update<const N: usize>(
         &mut self,
         xn: &[f64],
         y: f64,
@@ -132,7 +120,7 @@ impl Field {
         px: &mut [f64],
     ) -> bool {
         if N == 0 {
-            self.update(xn, y, w, rule, xt, px)
+            by_input_dimension!(self.c.len() => self.update_n::<N>(xn, y, w, rule, xt, px))
         } else {
             self.update_n::<N>(xn, y, w, rule, xt, px)
         }
@@ -365,7 +353,7 @@ mod tests {
         let xs = [-1.0, -0.5, 0.0, 0.3, 0.9, 1.4];
         let ys = [-1.1, 0.1, 0.9, 1.7, 2.6, 3.9];
         for (x, y) in xs.iter().zip(&ys) {
-            f.update(&[*x], *y, 1.0, &rule, &mut xt, &mut px);
+            f.update::<0>(&[*x], *y, 1.0, &rule, &mut xt, &mut px);
         }
         // Batch: slope = cov/var, intercept = ȳ − slope x̄.
         let n = xs.len() as f64;
@@ -501,8 +489,14 @@ mod tests {
             let w = (-0.5 * f.dist(&[a, b])).exp();
             if w > 0.001 {
                 let before = f.m.clone();
-                moved +=
-                    usize::from(f.update(&[a, b], (8.0 * a).sin() + b, w, &rule, &mut xt, &mut px));
+                moved += usize::from(f.update::<0>(
+                    &[a, b],
+                    (8.0 * a).sin() + b,
+                    w,
+                    &rule,
+                    &mut xt,
+                    &mut px,
+                ));
                 for (m, m0) in f.m.iter().zip(&before) {
                     assert!(*m > 0.0 && (m - m0).abs() <= 0.1 * m0, "{m} from {m0}");
                 }

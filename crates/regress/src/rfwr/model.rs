@@ -7,7 +7,7 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use super::field::{Field, Rule};
 use super::{RFWR_MAX_INPUTS, RfwrValidParams};
 use crate::FitOrder;
-use crate::activations::{ACT_LANES, Activations};
+use crate::activations::DistanceForm;
 use crate::checked::refuse;
 use crate::data::Dataset;
 use crate::error::{Error, Result, bad_model};
@@ -218,14 +218,7 @@ impl LocalModel for Field {
     }
 
     /// `Σ_j (d_j · v_j) · v_j`: the arithmetic of [`Field::dist`].
-    #[inline(always)]
-    fn update_distances<const N: usize>(
-        act: &Activations,
-        g: usize,
-        xn: &[f64],
-    ) -> [f64; ACT_LANES] {
-        act.distances_dv_v::<N>(g, xn)
-    }
+    const UPDATE_DISTANCE: DistanceForm = DistanceForm::ScaledTimesOffset;
 
     #[inline(always)]
     fn update<const N: usize>(
@@ -236,7 +229,7 @@ impl LocalModel for Field {
         y: f64,
         w: f64,
     ) -> bool {
-        Field::update_dim::<N>(self, xn, y, w, &s.rule, &mut s.xt, &mut s.px)
+        Field::update::<N>(self, xn, y, w, &s.rule, &mut s.xt, &mut s.px)
     }
 
     /// Always `D = init_d · I`, slopes 0 and the sample's target as intercept.
@@ -256,6 +249,7 @@ mod tests {
     use crate::ParamGuard;
     use crate::Predict;
     use crate::RfwrParams;
+    use crate::activations::{ACT_LANES, Activations};
 
     #[test]
     fn fields_are_created_far_apart_and_pruned_when_close() {
