@@ -15,6 +15,7 @@
 pub mod cases;
 pub mod claims;
 pub mod closed_loop;
+pub mod demo_sets;
 pub mod diagnostics;
 pub mod difference_span;
 mod error;
