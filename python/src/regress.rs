@@ -237,7 +237,7 @@ native_model! {
 /// The front end's own spelling of the rows that are not plain values: a fit's row order
 /// is `shuffle` and `seed`, LWR's placement is `seed` (of k-means++) and `centres`.
 const SHUFFLE: &str = "shuffle";
-const SEED: &str = "seed";
+const SEED: &str = forcegen::regress::SEED_PARAM;
 const CENTRES: &str = "centres";
 
 /// One keyword argument of a Python estimator, as a dict: `name`, `kind` (`real`,

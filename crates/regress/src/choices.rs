@@ -4,6 +4,10 @@
 
 use serde::{Deserialize, Serialize};
 
+/// How the front ends name the seed of a fit's randomness (a shuffled order's, k-means++'s
+/// centres'): a part of a choice, so no key type names it.
+pub const SEED_PARAM: &str = "seed";
+
 /// The order in which a fit presents the rows in each epoch.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum FitOrder {

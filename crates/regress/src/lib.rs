@@ -51,6 +51,7 @@ mod standardize;
 pub use faer;
 
 pub use checked::{deserialize_checked, take_refusal};
+pub use choices::SEED_PARAM;
 pub use data::{Dataset, check_matrix, check_query};
 pub use error::{Error, Result};
 pub use incremental::EPOCHS_PARAM;

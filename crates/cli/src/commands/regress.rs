@@ -214,7 +214,7 @@ fn run_lwr(
     query: &Mat<f64>,
 ) -> Result<Output, Box<dyn std::error::Error + Send + Sync>> {
     // `seed` is the k-means++ seed of the centres; every other key is LWR's own.
-    const SEED: &str = "seed";
+    const SEED: &str = regress::SEED_PARAM;
     let mut params = LwrParams::default();
     for item in &args.set {
         let (k, v) =
