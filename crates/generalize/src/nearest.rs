@@ -1,6 +1,9 @@
 //! The nearest point `s_min` of the average trajectory `s_av` to a query (Eq. 9), found
 //! exactly by a branch-and-bound search over a k-d tree of bounding boxes (median splits
 //! on the widest coordinate), optionally started from the previous answer ([`Cursor`]).
+//! The binary tree is folded so that each searched node has up to [`WIDE`] children
+//! whose bounds are computed side by side, and each leaf's [`LEAF`] distances are too;
+//! the search is compiled for the widest vector unit the processor has.
 //!
 //! Both searches return the index the exhaustive scan returns ([`AveragePath::nearest_exhaustive`]):
 //! the smallest index among the points of least squared distance. Boxes are pruned only
@@ -14,13 +17,29 @@ use serde::{Deserialize, Serialize};
 
 use crate::inputs::MAX_INPUTS;
 
-/// Points per leaf of the search tree.
-const LEAF: usize = 8;
+/// Points per leaf of the search tree: the lanes of one vectorized distance pass. Splits
+/// put whole leaves on each side, so every leaf but the last of its parent is full.
+const LEAF: usize = 16;
+/// Children of a node of the searched tree, whose boxes are tested side by side: the
+/// binary k-d tree with three levels folded into one.
+const WIDE: usize = 8;
 /// Half-width of the window around the cursor scanned before the tree search.
 const HINT: usize = 2;
-/// Depth bound of the traversal stack (median splits halve the point count, so the
-/// depth is at most log2(N) < 64).
-const STACK: usize = 64;
+/// Levels of the searched tree a path may have ([`AveragePath::new`] refuses a deeper
+/// tree). Median splits halve the leaf count and a fold takes up to three binary levels,
+/// so even 2³⁰ points give about 9; 8400 points give 3.
+const MAX_DEPTH: usize = 16;
+/// The traversal stack of a tree `depth` levels deep: each node searched replaces its
+/// entry by at most [`WIDE`] children, so a path of `depth` nodes leaves at most this
+/// many entries.
+const fn stack_size(depth: usize) -> usize {
+    depth * (WIDE - 1) + 1
+}
+/// Levels of the trees searched with a short stack (whose zeroing is a visible share of a
+/// search): up to 6 levels hold 8⁶ leaves, millions of points.
+const SHALLOW: usize = 6;
+/// Marks a child of a [`Wide`] node that is a leaf (the rest is the leaf's index).
+const LEAF_CHILD: u32 = 1 << 31;
 
 /// Which units Eq. 9's Euclidean distance is measured in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -70,12 +89,21 @@ impl Cursor {
     }
 }
 
+/// A node of the binary k-d tree, which is built and then folded into [`Wide`] nodes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Node {
     start: u32,
     end: u32,
     /// Index of the left child; `u32::MAX` for a leaf. The right child is `left + 1`.
     left: u32,
+}
+
+/// A node of the searched tree: up to [`WIDE`] children, each another `Wide` node or a
+/// leaf ([`LEAF_CHILD`] set).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Wide {
+    count: u32,
+    children: [u32; WIDE],
 }
 
 /// Serialized form: the tree is rebuilt on load, so a file cannot carry an inconsistent one.
@@ -100,17 +128,24 @@ pub struct AveragePath {
     standardizer: Standardizer,
     /// Points in metric units (raw or z), N × p, in the order of `perm` (tree order).
     pts: Vec<f64>,
+    /// The same points by leaf, coordinate-major: leaf b (tree-order points
+    /// `b·LEAF..(b+1)·LEAF`) holds p rows of [`LEAF`] values, so that one pass computes
+    /// the distances of a leaf's points side by side. Lanes past the end are NaN, whose
+    /// distance never qualifies.
+    leaf_blocks: Vec<f64>,
     /// `perm[j]`: the index in `s_av` of tree-order point j.
     perm: Vec<u32>,
     /// `rank[i]`: the tree-order position of `s_av` point i.
     rank: Vec<u32>,
-    nodes: Vec<Node>,
-    /// The root's bounding box: p lower bounds, then p upper bounds.
-    root_box: Vec<f64>,
-    /// Per pair of children (left = 2m + 1, right = 2m + 2): for each coordinate, the
-    /// left and right lower bounds, then the left and right upper bounds, so that both
-    /// children's bounds are computed side by side.
-    pair_boxes: Vec<f64>,
+    /// The searched tree; the root is node 0.
+    wide: Vec<Wide>,
+    /// Per [`Wide`] node, its children's bounding boxes: for each coordinate, [`WIDE`]
+    /// lower bounds, then [`WIDE`] upper bounds (2·p·WIDE values).
+    wide_boxes: Vec<f64>,
+    /// Per leaf, one past its last tree-order point (it starts at `leaf · LEAF`).
+    leaf_end: Vec<u32>,
+    /// Levels of the searched tree.
+    depth: usize,
 }
 
 regress::checked_deserialize!(AveragePath, AveragePathData);
@@ -141,6 +176,21 @@ fn d2(q: &[f64], p: &[f64]) -> f64 {
     s
 }
 
+/// [`d2`] of the [`LEAF`] points of a leaf block (p rows of LEAF values) side by side:
+/// each lane sums the same squares in the same coordinate order as `d2`, so its value is
+/// `d2`'s to the bit.
+#[inline(always)]
+fn leaf_d2(q: &[f64], block: &[f64]) -> [f64; LEAF] {
+    let mut s = [0.0; LEAF];
+    for (&a, row) in q.iter().zip(block.chunks_exact(LEAF)) {
+        for (s, &b) in s.iter_mut().zip(row) {
+            let d = a - b;
+            *s += d * d;
+        }
+    }
+    s
+}
+
 /// How far `a` lies outside `[lo, hi]`: max(lo − a, a − hi, 0). For a value b in the
 /// interval, fl(b − a) ≥ fl(lo − a) when a < lo (and symmetrically above), because
 /// rounding is monotone; so the squared gaps, summed in coordinate order as [`d2`] sums,
@@ -153,29 +203,20 @@ fn face_gap(a: f64, lo: f64, hi: f64) -> f64 {
     if d > 0.0 { d } else { 0.0 }
 }
 
-/// The lower bound of `d2` over a box.
+/// The lower bounds of `d2` over the [`WIDE`] boxes of a node's children (per
+/// coordinate, WIDE lower bounds then WIDE upper bounds), side by side, each summed in
+/// coordinate order.
 #[inline(always)]
-fn box_lb(q: &[f64], lo: &[f64], hi: &[f64]) -> f64 {
-    let mut s = 0.0;
-    for ((&a, &l), &h) in q.iter().zip(lo).zip(hi) {
-        let d = face_gap(a, l, h);
-        s += d * d;
-    }
-    s
-}
-
-/// [`box_lb`] of both children of a node at once, from their interleaved bounds (the
-/// sums side by side, each in coordinate order).
-#[inline(always)]
-fn pair_lb(q: &[f64], b: &[f64]) -> (f64, f64) {
-    let mut s = [0.0; 2];
-    for (&a, b) in q.iter().zip(b.chunks_exact(4)) {
-        for side in 0..2 {
-            let d = face_gap(a, b[side], b[2 + side]);
-            s[side] += d * d;
+fn children_lb(q: &[f64], boxes: &[f64]) -> [f64; WIDE] {
+    let mut s = [0.0; WIDE];
+    for (&a, b) in q.iter().zip(boxes.chunks_exact(2 * WIDE)) {
+        let (lo, hi) = b.split_at(WIDE);
+        for ((s, &l), &h) in s.iter_mut().zip(lo).zip(hi) {
+            let d = face_gap(a, l, h);
+            *s += d * d;
         }
     }
-    (s[0], s[1])
+    s
 }
 
 impl AveragePath {
@@ -221,26 +262,39 @@ impl AveragePath {
                         for the values)"
                 .into());
         }
-        let (perm, rank, nodes) = (Vec::new(), Vec::new(), Vec::new());
-        let (root_box, pair_boxes) = (Vec::new(), Vec::new());
-        let mut a =
-            Self { p, n, raw, metric, standardizer, pts, perm, rank, nodes, root_box, pair_boxes };
-        a.build();
+        let (perm, rank, leaf_blocks) = (Vec::new(), Vec::new(), Vec::new());
+        let (wide, wide_boxes, leaf_end) = (Vec::new(), Vec::new(), Vec::new());
+        let mut a = Self {
+            p,
+            n,
+            raw,
+            metric,
+            standardizer,
+            pts,
+            leaf_blocks,
+            perm,
+            rank,
+            wide,
+            wide_boxes,
+            leaf_end,
+            depth: 0,
+        };
+        a.build()?;
         Ok(a)
     }
 
-    fn build(&mut self) {
+    fn build(&mut self) -> Result<(), String> {
         // A k-d tree: each node splits its points at the median of the coordinate with
         // the widest spread. Children are allocated together (right = left + 1).
         let p = self.p;
         let metric_pts = std::mem::take(&mut self.pts);
         let coord = |i: u32, c: usize| metric_pts[i as usize * p + c];
         let mut perm: Vec<u32> = (0..self.n as u32).collect();
-        self.nodes.push(Node { start: 0, end: self.n as u32, left: u32::MAX });
+        let mut nodes = vec![Node { start: 0, end: self.n as u32, left: u32::MAX }];
         let mut boxes: Vec<f64> = Vec::new();
         let mut k = 0;
-        while k < self.nodes.len() {
-            let Node { start, end, .. } = self.nodes[k];
+        while k < nodes.len() {
+            let Node { start, end, .. } = nodes[k];
             let (mut lo, mut hi) = (vec![f64::INFINITY; p], vec![f64::NEG_INFINITY; p]);
             for &i in &perm[start as usize..end as usize] {
                 for c in 0..p {
@@ -255,15 +309,17 @@ impl AveragePath {
                     .max_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b])))
                     .unwrap_or(0);
                 let range = &mut perm[start as usize..end as usize];
-                let mid = range.len() / 2;
+                // The left child takes half the leaves (rounded up), so that node starts
+                // stay multiples of LEAF and leaves are full.
+                let mid = range.len().div_ceil(LEAF).div_ceil(2) * LEAF;
                 range.select_nth_unstable_by(mid, |&a, &b| {
                     coord(a, dim).total_cmp(&coord(b, dim)).then(a.cmp(&b))
                 });
-                let left = self.nodes.len() as u32;
-                self.nodes[k].left = left;
+                let left = nodes.len() as u32;
+                nodes[k].left = left;
                 let m = start + mid as u32;
-                self.nodes.push(Node { start, end: m, left: u32::MAX });
-                self.nodes.push(Node { start: m, end, left: u32::MAX });
+                nodes.push(Node { start, end: m, left: u32::MAX });
+                nodes.push(Node { start: m, end, left: u32::MAX });
             }
             k += 1;
         }
@@ -272,24 +328,72 @@ impl AveragePath {
             .flat_map(|&i| (0..p).map(move |c| (i, c)))
             .map(|(i, c)| coord(i, c))
             .collect();
+        let blocks = self.n.div_ceil(LEAF);
+        self.leaf_blocks = vec![f64::NAN; blocks * p * LEAF];
+        for (j, point) in self.pts.chunks_exact(p).enumerate() {
+            let (b, lane) = (j / LEAF, j % LEAF);
+            for (c, &v) in point.iter().enumerate() {
+                self.leaf_blocks[(b * p + c) * LEAF + lane] = v;
+            }
+        }
         self.rank = vec![0; self.n];
         for (j, &i) in perm.iter().enumerate() {
             self.rank[i as usize] = j as u32;
         }
         self.perm = perm;
-        let node_box = |k: usize| &boxes[k * 2 * p..(k + 1) * 2 * p];
-        self.root_box = node_box(0).to_vec();
-        self.pair_boxes = vec![0.0; (self.nodes.len() - 1) * 2 * p];
-        for node in &self.nodes {
-            if node.left != u32::MAX {
-                let l = node.left as usize;
-                let (bl, br) = (node_box(l), node_box(l + 1));
-                let out = &mut self.pair_boxes[(l - 1) * 2 * p..(l + 1) * 2 * p];
+        self.fold(&nodes, &boxes)
+    }
+
+    /// Folds the binary tree into [`Wide`] nodes: each takes the frontier of its binary
+    /// subtree after splitting its largest internal node until it has [`WIDE`] children.
+    fn fold(&mut self, nodes: &[Node], boxes: &[f64]) -> Result<(), String> {
+        let p = self.p;
+        let is_leaf = |k: usize| nodes[k].left == u32::MAX;
+        self.leaf_end = vec![0; self.n.div_ceil(LEAF)];
+        // (binary node, wide node it becomes, depth)
+        let mut queue = vec![(0usize, 0usize, 1usize)];
+        self.wide.push(Wide { count: 0, children: [0; WIDE] });
+        self.wide_boxes = vec![0.0; 2 * p * WIDE];
+        while let Some((k, w, depth)) = queue.pop() {
+            if depth > MAX_DEPTH {
+                return Err(format!("average path: a search tree deeper than {MAX_DEPTH}"));
+            }
+            self.depth = self.depth.max(depth);
+            let mut frontier = vec![k];
+            while frontier.len() < WIDE {
+                let Some(at) = (0..frontier.len())
+                    .filter(|&i| !is_leaf(frontier[i]))
+                    .max_by_key(|&i| nodes[frontier[i]].end - nodes[frontier[i]].start)
+                else {
+                    break;
+                };
+                let left = nodes[frontier[at]].left as usize;
+                frontier[at] = left;
+                frontier.insert(at + 1, left + 1);
+            }
+            self.wide[w].count = frontier.len() as u32;
+            for (lane, &child) in frontier.iter().enumerate() {
+                let node = nodes[child];
+                self.wide[w].children[lane] = if is_leaf(child) {
+                    let leaf = node.start as usize / LEAF;
+                    self.leaf_end[leaf] = node.end;
+                    LEAF_CHILD | leaf as u32
+                } else {
+                    let next = self.wide.len();
+                    self.wide.push(Wide { count: 0, children: [0; WIDE] });
+                    self.wide_boxes.extend(std::iter::repeat_n(0.0, 2 * p * WIDE));
+                    queue.push((child, next, depth + 1));
+                    next as u32
+                };
+                let b = &boxes[child * 2 * p..(child + 1) * 2 * p];
+                let out = &mut self.wide_boxes[w * 2 * p * WIDE..(w + 1) * 2 * p * WIDE];
                 for c in 0..p {
-                    out[4 * c..4 * c + 4].copy_from_slice(&[bl[c], br[c], bl[p + c], br[p + c]]);
+                    out[2 * c * WIDE + lane] = b[c];
+                    out[(2 * c + 1) * WIDE + lane] = b[p + c];
                 }
             }
         }
+        Ok(())
     }
 
     /// Number of points N.
@@ -381,33 +485,58 @@ impl AveragePath {
     }
 
     fn search(&self, q: &[f64], hint: Option<usize>) -> usize {
+        struct Search<'a> {
+            path: &'a AveragePath,
+            q: &'a [f64],
+            hint: Option<usize>,
+        }
+        impl pulp::WithSimd for Search<'_> {
+            type Output = usize;
+            #[inline(always)]
+            fn with_simd<S: pulp::Simd>(self, _: S) -> usize {
+                self.path.search_any_width(self.q, self.hint)
+            }
+        }
+        // Compiled for the widest vector unit the processor has: the leaf distances fill
+        // its lanes. The arithmetic is the same on every unit (no fused multiply-add).
+        pulp::Arch::new().dispatch(Search { path: self, q, hint })
+    }
+
+    #[inline(always)]
+    fn search_any_width(&self, q: &[f64], hint: Option<usize>) -> usize {
         // Eq. 14 gives 3 + 2(A − 1) inputs for A coupled axes (3 when decoupled): a fixed
         // width lets the distance kernels unroll.
-        match self.p {
-            1 => self.search_width::<1>(q, hint),
-            2 => self.search_width::<2>(q, hint),
-            3 => self.search_width::<3>(q, hint),
-            4 => self.search_width::<4>(q, hint),
-            5 => self.search_width::<5>(q, hint),
-            6 => self.search_width::<6>(q, hint),
-            7 => self.search_width::<7>(q, hint),
-            8 => self.search_width::<8>(q, hint),
-            _ => self.search_width::<0>(q, hint),
+        const SHORT: usize = stack_size(SHALLOW);
+        const LONG: usize = stack_size(MAX_DEPTH);
+        match (self.p, self.depth <= SHALLOW) {
+            (1, true) => self.search_width::<1, SHORT>(q, hint),
+            (2, true) => self.search_width::<2, SHORT>(q, hint),
+            (3, true) => self.search_width::<3, SHORT>(q, hint),
+            (4, true) => self.search_width::<4, SHORT>(q, hint),
+            (5, true) => self.search_width::<5, SHORT>(q, hint),
+            (6, true) => self.search_width::<6, SHORT>(q, hint),
+            (7, true) => self.search_width::<7, SHORT>(q, hint),
+            (8, true) => self.search_width::<8, SHORT>(q, hint),
+            _ => self.search_width::<0, LONG>(q, hint),
         }
     }
 
     /// The branch-and-bound search for `P` inputs (`P = 0`: the width known only at run
-    /// time). Every width runs the same arithmetic in the same order, so the answer does
-    /// not depend on which instance runs.
+    /// time) with a stack of `S` entries (at least `stack_size(self.depth)`). Every
+    /// instance runs the same arithmetic in the same order, so the answer does not depend
+    /// on which one runs.
     #[inline(always)]
-    fn search_width<const P: usize>(&self, q: &[f64], hint: Option<usize>) -> usize {
+    fn search_width<const P: usize, const S: usize>(
+        &self,
+        q: &[f64],
+        hint: Option<usize>,
+    ) -> usize {
         let p = if P == 0 { self.p } else { P };
         let q = &q[..p];
         let mut best = f64::INFINITY;
         let mut best_i = usize::MAX;
         // `r` is a tree-order position; ties are broken by the index in `s_av`.
-        let consider = |r: usize, best: &mut f64, best_i: &mut usize| {
-            let d = d2(q, &self.pts[r * p..r * p + p]);
+        let take = |d: f64, r: usize, best: &mut f64, best_i: &mut usize| {
             if d <= *best {
                 let j = self.perm[r] as usize;
                 if d < *best || j < *best_i {
@@ -416,36 +545,69 @@ impl AveragePath {
                 }
             }
         };
+        let consider = |r: usize, best: &mut f64, best_i: &mut usize| {
+            take(d2(q, &self.pts[r * p..r * p + p]), r, best, best_i)
+        };
         if let Some(c) = hint {
             for j in c.saturating_sub(HINT)..(c + HINT + 1).min(self.n) {
                 consider(self.rank[j] as usize, &mut best, &mut best_i);
             }
         }
-        let mut stack = [(0u32, 0.0f64); STACK];
-        stack[0] = (0, box_lb(q, &self.root_box[..p], &self.root_box[p..]));
+        // Entries are (child, lower bound): a Wide node's index, or a leaf's with
+        // LEAF_CHILD set. The root's bound is not computed: its children's are.
+        let (mut stack, mut bounds) = ([0u32; S], [0.0f64; S]);
         let mut top = 1;
         while top > 0 {
             top -= 1;
-            let (k, lb) = stack[top];
+            let (child, lb) = (stack[top], bounds[top]);
             if lb > best {
                 continue;
             }
-            let node = self.nodes[k as usize];
-            if node.left == u32::MAX {
-                for j in node.start as usize..node.end as usize {
-                    consider(j, &mut best, &mut best_i);
+            if child & LEAF_CHILD != 0 {
+                let leaf = (child & !LEAF_CHILD) as usize;
+                let (start, end) = (leaf * LEAF, self.leaf_end[leaf] as usize);
+                let d = leaf_d2(q, &self.leaf_blocks[leaf * p * LEAF..(leaf + 1) * p * LEAF]);
+                // One vector comparison gives the lanes as near as the best (NaN lanes,
+                // past the leaf's end, never are); only those are looked at.
+                let mut near = d
+                    .iter()
+                    .enumerate()
+                    .fold(0u64, |m, (lane, &d)| m | (u64::from(d <= best) << lane));
+                while near != 0 {
+                    let lane = near.trailing_zeros() as usize;
+                    near &= near - 1;
+                    if start + lane < end {
+                        take(d[lane], start + lane, &mut best, &mut best_i);
+                    }
                 }
                 continue;
             }
-            let (l, r) = (node.left as usize, node.left as usize + 1);
-            let (ll, lr) = pair_lb(q, &self.pair_boxes[(l - 1) * 2 * p..(l + 1) * 2 * p]);
-            // Push the farther child first so the nearer one is searched first.
-            let (near, far) = if ll <= lr { ((l, ll), (r, lr)) } else { ((r, lr), (l, ll)) };
-            for (c, b) in [far, near] {
-                if b <= best && top < STACK {
-                    stack[top] = (c as u32, b);
-                    top += 1;
+            let w = child as usize;
+            let node = self.wide[w];
+            let span = 2 * p * WIDE;
+            let lbs = children_lb(q, &self.wide_boxes[w * span..(w + 1) * span]);
+            // The children that may hold a nearer point; the nearest is pushed last, so
+            // that it is searched first and tightens the bound for the others.
+            let mut nearest = (f64::INFINITY, 0u32);
+            let mut any = false;
+            for (&b, &c) in lbs.iter().zip(&node.children).take(node.count as usize) {
+                if b <= best {
+                    if !any || b < nearest.0 {
+                        if any {
+                            (stack[top], bounds[top]) = (nearest.1, nearest.0);
+                            top += 1;
+                        }
+                        nearest = (b, c);
+                        any = true;
+                    } else {
+                        (stack[top], bounds[top]) = (c, b);
+                        top += 1;
+                    }
                 }
+            }
+            if any {
+                (stack[top], bounds[top]) = (nearest.1, nearest.0);
+                top += 1;
             }
         }
         // A NaN query matches nothing; answer 0 so callers never index out of range.
@@ -496,6 +658,33 @@ mod tests {
                 let q = &raw[j * p..(j + 1) * p];
                 prop_assert_eq!(path.nearest_tracked(q, &mut cursor), path.nearest_exhaustive(q));
             }
+        }
+    }
+
+    #[test]
+    fn long_paths_equal_exhaustive() {
+        // Thousands of points fold into several levels of wide nodes, with partial leaves.
+        for (n, p) in [(5003, 5), (4099, 3), (2049, 1)] {
+            let raw = curve(n, p, n as u64);
+            let path =
+                AveragePath::new(raw, p, NearestMetric::Raw, Standardizer::identity(p)).unwrap();
+            let mut cursor = Cursor::default();
+            for q in curve(600, p, 3).chunks_exact(p) {
+                let want = path.nearest_exhaustive(q);
+                assert_eq!(path.nearest(q), want);
+                assert_eq!(path.nearest_tracked(q, &mut cursor), want);
+            }
+        }
+    }
+
+    #[test]
+    fn a_query_that_is_not_finite_gets_the_answer_of_the_scan() {
+        let raw = curve(300, 3, 5);
+        let path = AveragePath::new(raw, 3, NearestMetric::Raw, Standardizer::identity(3)).unwrap();
+        for q in [[f64::NAN, 0.0, 0.0], [f64::INFINITY, 0.0, 0.0], [0.0, f64::NEG_INFINITY, 1.0]] {
+            let mut cursor = Cursor::default();
+            assert_eq!(path.nearest(&q), path.nearest_exhaustive(&q), "{q:?}");
+            assert_eq!(path.nearest_tracked(&q, &mut cursor), path.nearest_exhaustive(&q));
         }
     }
 
