@@ -23,8 +23,6 @@ const LEAF: usize = 16;
 /// Children of a node of the searched tree, whose boxes are tested side by side: the
 /// binary k-d tree with three levels folded into one.
 const WIDE: usize = 8;
-/// Half-width of the window around the cursor scanned before the tree search.
-const HINT: usize = 2;
 /// Levels of the searched tree a path may have ([`AveragePath::new`] refuses a deeper
 /// tree). Median splits halve the leaf count and a fold takes up to three binary levels,
 /// so even 2³⁰ points give about 9; 8400 points give 3.
@@ -545,13 +543,27 @@ impl AveragePath {
                 }
             }
         };
-        let consider = |r: usize, best: &mut f64, best_i: &mut usize| {
-            take(d2(q, &self.pts[r * p..r * p + p]), r, best, best_i)
-        };
-        if let Some(c) = hint {
-            for j in c.saturating_sub(HINT)..(c + HINT + 1).min(self.n) {
-                consider(self.rank[j] as usize, &mut best, &mut best_i);
+        let scan_leaf = |leaf: usize, best: &mut f64, best_i: &mut usize| {
+            let (start, end) = (leaf * LEAF, self.leaf_end[leaf] as usize);
+            let d = leaf_d2(q, &self.leaf_blocks[leaf * p * LEAF..(leaf + 1) * p * LEAF]);
+            // One vector comparison gives the lanes as near as the best (NaN lanes, past
+            // the leaf's end, never are); only those are looked at.
+            let mut near = d
+                .iter()
+                .enumerate()
+                .fold(0u64, |m, (lane, &d)| m | (u64::from(d <= *best) << lane));
+            while near != 0 {
+                let lane = near.trailing_zeros() as usize;
+                near &= near - 1;
+                if start + lane < end {
+                    take(d[lane], start + lane, best, best_i);
+                }
             }
+        };
+        // The leaf of the previous answer first: its points are the first bound.
+        let hint_leaf = hint.map(|c| self.rank[c] as usize / LEAF);
+        if let Some(leaf) = hint_leaf {
+            scan_leaf(leaf, &mut best, &mut best_i);
         }
         // Entries are (child, lower bound): a Wide node's index, or a leaf's with
         // LEAF_CHILD set. The root's bound is not computed: its children's are.
@@ -565,20 +577,8 @@ impl AveragePath {
             }
             if child & LEAF_CHILD != 0 {
                 let leaf = (child & !LEAF_CHILD) as usize;
-                let (start, end) = (leaf * LEAF, self.leaf_end[leaf] as usize);
-                let d = leaf_d2(q, &self.leaf_blocks[leaf * p * LEAF..(leaf + 1) * p * LEAF]);
-                // One vector comparison gives the lanes as near as the best (NaN lanes,
-                // past the leaf's end, never are); only those are looked at.
-                let mut near = d
-                    .iter()
-                    .enumerate()
-                    .fold(0u64, |m, (lane, &d)| m | (u64::from(d <= best) << lane));
-                while near != 0 {
-                    let lane = near.trailing_zeros() as usize;
-                    near &= near - 1;
-                    if start + lane < end {
-                        take(d[lane], start + lane, &mut best, &mut best_i);
-                    }
+                if Some(leaf) != hint_leaf {
+                    scan_leaf(leaf, &mut best, &mut best_i);
                 }
                 continue;
             }

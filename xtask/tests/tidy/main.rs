@@ -409,12 +409,6 @@ fn every_declared_dependency_is_used() {
 /// Constants that docs quote: (doc, text with `{}` where the value goes, source file,
 /// constant). The doc must contain the text with the constant's value in it.
 const QUOTED_CONSTANTS: &[(&str, &str, &str, &str)] = &[
-    (
-        "docs/methods.md",
-        "A query first scans ±{} points",
-        "crates/generalize/src/nearest.rs",
-        "HINT",
-    ),
     ("docs/methods.md", "leaves of {})", "crates/generalize/src/nearest.rs", "LEAF"),
     ("docs/methods.md", "`s ≤ {} · |mean|`", "crates/regress/src/standardize.rs", "CONSTANT_REL"),
     (
