@@ -240,7 +240,10 @@ impl<F: LocalModel> Population<F> {
             }
         };
         let mut rows: Vec<usize> = (0..x.nrows()).collect();
-        let mut buf = vec![0.0; self.n_in];
+        // The samples row by row, copied once: every epoch reads each row whole.
+        let n = self.n_in;
+        let by_row: Vec<f64> =
+            (0..x.nrows()).flat_map(|i| (0..n).map(move |j| (i, j))).map(|ij| x[ij]).collect();
         for _ in 0..epochs {
             if let Some(rng) = rng.as_mut() {
                 for (k, r) in rows.iter_mut().enumerate() {
@@ -249,10 +252,7 @@ impl<F: LocalModel> Population<F> {
                 rows.shuffle(rng);
             }
             for &i in &rows {
-                for (j, b) in buf.iter_mut().enumerate() {
-                    *b = x[(i, j)];
-                }
-                self.update_unchecked(params, scratch, &buf, y[i]);
+                self.update_unchecked(params, scratch, &by_row[i * n..(i + 1) * n], y[i]);
             }
         }
         Ok(())
