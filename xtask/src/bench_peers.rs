@@ -16,6 +16,13 @@
 //!   demonstrations, alignment, every Table 1 row's fit, profiles, executions with ideal
 //!   sensors, and the claims), the criterion bench `one map cell` in
 //!   `crates/bench-suite/benches/table.rs`, against the goal of 1 s; no peer either.
+//!
+//! The comparisons with a peer (DTW, LWPR), single-threaded on both sides, run with this
+//! process and the peers it starts pinned to one CPU, the last it may run on (CPU 0 takes
+//! more of the system's interrupts; Linux; `--no-pin` leaves them to the scheduler). Unpinned on the 2-core machine, a run's LWPR rates moved with
+//! the cores the two sides happened to get: the library between 0.57 and 0.97 M updates/s
+//! and ours between 1.0 and 1.6 from one run to the next, where pinned runs agree to 4 %.
+//! The cell uses both cores and is never pinned.
 
 use std::fs;
 use std::hint::black_box;
@@ -51,6 +58,39 @@ pub struct Args {
     /// Only DTW, only LWPR, only the policy step or only the claims-map cell.
     #[arg(long, value_parser = ["dtw", "lwpr", "step", "cell"])]
     pub only: Option<String>,
+    /// Leave the comparisons with a peer to the scheduler instead of one CPU.
+    #[arg(long)]
+    pub no_pin: bool,
+}
+
+/// Runs `f` with this thread, and the processes it starts, on one CPU: the last in the
+/// thread's affinity mask, restored afterwards. Where that is not possible (not Linux, or
+/// the calls refused), `f` runs unpinned and the output says so.
+fn on_one_cpu<T>(pin: bool, f: impl FnOnce() -> T) -> T {
+    #[cfg(target_os = "linux")]
+    if pin {
+        use rustix::thread::{CpuSet, sched_getaffinity, sched_setaffinity};
+        // Threads inherit the mask of the thread that starts them: the worker pool is
+        // started first, so that the parallel work after this (the cell) keeps every CPU.
+        rayon::current_num_threads();
+        if let Ok(mask) = sched_getaffinity(None)
+            && let Some(cpu) = (0..CpuSet::MAX_CPU).rev().find(|&c| mask.is_set(c))
+        {
+            let mut one = CpuSet::new();
+            one.set(cpu);
+            if sched_setaffinity(None, &one).is_ok() {
+                println!("(both sides pinned to CPU {cpu})");
+                let out = f();
+                // Restoring the mask this thread had cannot fail where setting one did.
+                let _ = sched_setaffinity(None, &mask);
+                return out;
+            }
+        }
+    }
+    if pin {
+        println!("(not pinned: this system refused a CPU affinity)");
+    }
+    f()
 }
 
 const N: usize = 5000;
@@ -366,11 +406,12 @@ pub fn run(args: Args) -> crate::TaskResult {
     };
     fs::create_dir_all(&args.data)?;
     let only = |what: &str| args.only.as_deref().is_none_or(|o| o == what);
+    let pin = !args.no_pin;
     if only("dtw") {
-        bench_dtw(&args)?;
+        on_one_cpu(pin, || bench_dtw(&args))?;
     }
     if only("lwpr") {
-        bench_lwpr(&args)?;
+        on_one_cpu(pin, || bench_lwpr(&args))?;
     }
     if only("step") {
         bench_step(&args)?;
