@@ -22,7 +22,8 @@
 //! more of the system's interrupts; Linux; `--no-pin` leaves them to the scheduler). Unpinned on the 2-core machine, a run's LWPR rates moved with
 //! the cores the two sides happened to get: the library between 0.57 and 0.97 M updates/s
 //! and ours between 1.0 and 1.6 from one run to the next, where pinned runs agree to 4 %.
-//! The cell uses both cores and is never pinned.
+//! The cell uses both cores and is never pinned
+//! (docs/decisions/0093-peer-comparisons-on-one-cpu.md).
 
 use std::fs;
 use std::hint::black_box;
