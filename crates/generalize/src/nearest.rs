@@ -124,9 +124,7 @@ pub struct AveragePath {
     raw: Vec<f64>,
     metric: NearestMetric,
     standardizer: Standardizer,
-    /// Points in metric units (raw or z), N × p, in the order of `perm` (tree order).
-    pts: Vec<f64>,
-    /// The same points by leaf, coordinate-major: leaf b (tree-order points
+    /// The points in metric units (raw or z) by leaf, coordinate-major: leaf b (tree-order points
     /// `b·LEAF..(b+1)·LEAF`) holds p rows of [`LEAF`] values, so that one pass computes
     /// the distances of a leaf's points side by side. Lanes past the end are NaN, whose
     /// distance never qualifies.
@@ -260,7 +258,7 @@ impl AveragePath {
                         for the values)"
                 .into());
         }
-        let (perm, rank, leaf_blocks) = (Vec::new(), Vec::new(), Vec::new());
+        let (perm, rank) = (Vec::new(), Vec::new());
         let (wide, wide_boxes, leaf_end) = (Vec::new(), Vec::new(), Vec::new());
         let mut a = Self {
             p,
@@ -268,8 +266,8 @@ impl AveragePath {
             raw,
             metric,
             standardizer,
-            pts,
-            leaf_blocks,
+            // The points in metric units, in `s_av`'s order until the build lays them out.
+            leaf_blocks: pts,
             perm,
             rank,
             wide,
@@ -285,7 +283,7 @@ impl AveragePath {
         // A k-d tree: each node splits its points at the median of the coordinate with
         // the widest spread. Children are allocated together (right = left + 1).
         let p = self.p;
-        let metric_pts = std::mem::take(&mut self.pts);
+        let metric_pts = std::mem::take(&mut self.leaf_blocks);
         let coord = |i: u32, c: usize| metric_pts[i as usize * p + c];
         let mut perm: Vec<u32> = (0..self.n as u32).collect();
         let mut nodes = vec![Node { start: 0, end: self.n as u32, left: u32::MAX }];
@@ -321,17 +319,12 @@ impl AveragePath {
             }
             k += 1;
         }
-        self.pts = perm
-            .iter()
-            .flat_map(|&i| (0..p).map(move |c| (i, c)))
-            .map(|(i, c)| coord(i, c))
-            .collect();
         let blocks = self.n.div_ceil(LEAF);
         self.leaf_blocks = vec![f64::NAN; blocks * p * LEAF];
-        for (j, point) in self.pts.chunks_exact(p).enumerate() {
+        for (j, &i) in perm.iter().enumerate() {
             let (b, lane) = (j / LEAF, j % LEAF);
-            for (c, &v) in point.iter().enumerate() {
-                self.leaf_blocks[(b * p + c) * LEAF + lane] = v;
+            for c in 0..p {
+                self.leaf_blocks[(b * p + c) * LEAF + lane] = coord(i, c);
             }
         }
         self.rank = vec![0; self.n];
@@ -453,9 +446,14 @@ impl AveragePath {
         let q = self.to_metric(s, &mut buf);
         let mut best = f64::INFINITY;
         let mut best_i = 0;
+        let mut point = [0.0; MAX_INPUTS];
         for j in 0..self.n {
             let r = self.rank[j] as usize;
-            let d = d2(q, &self.pts[r * self.p..(r + 1) * self.p]);
+            let (b, lane) = (r / LEAF, r % LEAF);
+            for (c, v) in point[..self.p].iter_mut().enumerate() {
+                *v = self.leaf_blocks[(b * self.p + c) * LEAF + lane];
+            }
+            let d = d2(q, &point[..self.p]);
             if d < best {
                 best = d;
                 best_i = j;
