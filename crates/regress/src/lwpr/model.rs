@@ -304,4 +304,20 @@ mod tests {
         assert_eq!(model.predict(&[0.0, 0.0]), 0.0);
         assert_eq!(model.predict_with_confidence(&[0.0, 0.0]).1, f64::INFINITY);
     }
+
+    #[test]
+    fn predictions_that_pass_over_fields_are_the_full_sums() {
+        use crate::incremental::{queries_near_and_far, uniform};
+        let mut next = uniform(3);
+        let params = LwprParams::default().cutoff(0.0).check().unwrap();
+        let mut model = LwprModel::new(&params, 2).unwrap();
+        for _ in 0..4000 {
+            let x = [2.0 * next(), 2.0 * next()];
+            model.update(&x, (3.0 * x[0]).sin() * x[1] + 0.1 * next()).unwrap();
+        }
+        assert!(model.n_receptive_fields() > 20, "{}", model.n_receptive_fields());
+        let share = model.pop.assert_evaluate_is_the_full_sum(&queries_near_and_far(&mut next));
+        // The shortcut was taken: the test compared it with the full sums.
+        assert!(share > 0.2, "{share}");
+    }
 }

@@ -148,9 +148,9 @@ impl RfwrModel {
             // could reach the bound.
             skip_bound: -2.0 * W_UPDATE.min(params.w_gen).ln() * (1.0 + 1e-9),
             grouped_updates: true,
-            // With RFWR's few fields the grouped pass was slower for queries
-            // (docs/methods.md, RFWR).
-            grouped_queries: false,
+            // The grouped pass takes a fifth fewer instructions than each field's own
+            // arrays for the queries of a map cell (docs/methods.md, RFWR).
+            grouped_queries: true,
         };
         let q = n_inputs + 1;
         let rule = Rule {
@@ -328,5 +328,23 @@ mod tests {
         assert_eq!((model.n_receptive_fields(), model.n_updates()), (0, 0));
         assert!(RfwrModel::new(&RfwrParams::default().check().unwrap(), 0).is_err());
         assert!(RfwrModel::new(&RfwrParams::default().check().unwrap(), 33).is_err());
+    }
+
+    #[test]
+    fn predictions_that_pass_over_fields_are_the_full_sums() {
+        use crate::incremental::{queries_near_and_far, uniform};
+        let mut next = uniform(3);
+        for cutoff in [0.0, 0.001] {
+            let params = RfwrParams::default().cutoff(cutoff).check().unwrap();
+            let mut model = RfwrModel::new(&params, 2).unwrap();
+            for _ in 0..4000 {
+                let x = [2.0 * next(), 2.0 * next()];
+                model.update(&x, (3.0 * x[0]).sin() * x[1] + 0.1 * next()).unwrap();
+            }
+            assert!(model.n_receptive_fields() > 5, "{}", model.n_receptive_fields());
+            let share = model.pop.assert_evaluate_is_the_full_sum(&queries_near_and_far(&mut next));
+            // The shortcut was taken: the test compared it with the full sums.
+            assert!(share > 0.2, "{share}");
+        }
     }
 }
