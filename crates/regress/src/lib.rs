@@ -45,6 +45,7 @@ mod params;
 mod predict;
 mod rfwr;
 mod standardize;
+mod sums;
 
 /// The faer version this crate's signatures use, re-exported so callers build matching
 /// `Mat`/`MatRef` values without naming faer themselves.

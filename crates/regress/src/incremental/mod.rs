@@ -16,6 +16,7 @@ use crate::activations::{ACT_LANES, Activations, DistanceForm};
 use crate::data::{Dataset, check_query};
 use crate::error::{Error, Result, bad_model, invalid};
 use crate::predict::Prediction;
+use crate::sums::WeightedSums;
 
 /// A receptive field is updated by a sample only when its activation exceeds this (the LWPR
 /// library's constant, RFWR's too).
@@ -468,24 +469,24 @@ impl<F: LocalModel> Population<F> {
     /// supported (value 0) where none is active. Never allocates.
     ///
     /// The sums run in field order, as every field's terms would be added; a field whose
-    /// terms are too small to change either sum's bits ([`Sums`]) is passed over
+    /// terms are too small to change either sum's bits (`crate::sums`) is passed over
     /// without its exponential. At cutoff 0 that is most fields (85 % of the terms of
     /// the LWPR rows of a default map cell), and the result is the full sum's bit for bit.
     pub(crate) fn evaluate(&self, x: &[f64], cutoff: f64, bound: f64) -> Prediction {
         let mut buf = [0.0; MAX_INPUTS];
         let xn = self.normalize(x, &mut buf);
-        let mut sums = Sums::EMPTY;
+        let mut sums = WeightedSums::EMPTY;
         self.for_each_near(xn, bound, |rf, q| {
             let y = rf.local_prediction(xn);
-            if sums.unchanged_by(q, y) {
+            if sums.unchanged_by(0.5 * q, y) {
                 return;
             }
             let w = (-0.5 * q).exp();
             if w > cutoff {
-                sums.add(w, y);
+                sums.add(w, w * y);
             }
         });
-        let Sums { sw, swy, .. } = sums;
+        let WeightedSums { w: sw, wy: swy, .. } = sums;
         if sw > 0.0 {
             Prediction { value: swy / sw, supported: true }
         } else {
@@ -687,16 +688,16 @@ impl<F: LocalModel> Population<F> {
                 let mut buf = [0.0; MAX_INPUTS];
                 let xn = self.normalize(x, &mut buf);
                 let (mut sw, mut swy) = (0.0, 0.0);
-                let mut sums = Sums::EMPTY;
+                let mut sums = WeightedSums::EMPTY;
                 self.for_each_active(xn, cutoff, bound, |rf, w| {
                     let y = rf.local_prediction(xn);
                     if cutoff == 0.0 {
                         terms += 1;
-                        passed_over += usize::from(sums.unchanged_by(-2.0 * w.ln(), y));
+                        passed_over += usize::from(sums.unchanged_by(-w.ln(), y));
                     }
                     sw += w;
                     swy += w * y;
-                    sums.add(w, y);
+                    sums.add(w, w * y);
                 });
                 let got = self.evaluate(x, cutoff, bound);
                 assert_eq!(got.supported, sw > 0.0, "{x:?} cutoff {cutoff}");
@@ -717,56 +718,6 @@ pub(crate) fn queries_near_and_far(next: &mut impl FnMut() -> f64) -> Vec<Vec<f6
             vec![r * next(), r * next()]
         })
         .collect()
-}
-
-/// The running sums `Σ w` and `Σ w y` of a prediction, with what decides in a few
-/// operations, without the exponential, that a field's terms `w = e^(−q/2)` and `w · y`
-/// would leave both sums' bits as they are.
-///
-/// `t = q · log₂e / 2` rounded is within a relative 2⁻⁵² of the exact exponent, so the
-/// exponential, correct to within one unit in the last place, is below `2^−(⌊t⌋−1)`. An
-/// addend below a quarter of a sum's unit in the last place (an eighth for `w · y`, whose
-/// sign may point to a sum's smaller spacing below a power of two) rounds back to the sum.
-/// The sums must be normal and `Σ w y` not tiny, so that the product's own rounding, even
-/// into the subnormals, stays below that; otherwise nothing is passed over.
-struct Sums {
-    sw: f64,
-    swy: f64,
-    /// The least `t` at which `w` is below a quarter unit of `sw` (∞: none).
-    t_sw: f64,
-    /// With the biased exponent of `y` added, the least `t` at which `w · y` is below an
-    /// eighth of a unit of `swy`.
-    t_swy: i64,
-}
-
-impl Sums {
-    const EMPTY: Sums = Sums { sw: 0.0, swy: 0.0, t_sw: f64::INFINITY, t_swy: 0 };
-
-    #[inline(always)]
-    fn add(&mut self, w: f64, y: f64) {
-        self.sw += w;
-        self.swy += w * y;
-        let (e_sw, e_swy) = (biased_exponent(self.sw), biased_exponent(self.swy));
-        let vouch = e_sw >= 1 && (100..2047).contains(&e_swy);
-        self.t_sw = if vouch { (1078 - e_sw) as f64 } else { f64::INFINITY };
-        self.t_swy = 57 - e_swy;
-    }
-
-    /// Whether the terms of a field at squared distance `q` with local prediction `y`
-    /// would leave both sums unchanged (false where that is not shown).
-    #[inline(always)]
-    fn unchanged_by(&self, q: f64, y: f64) -> bool {
-        const HALF_LOG2_E: f64 = 0.5 * std::f64::consts::LOG2_E;
-        let e_y = biased_exponent(y);
-        let t = q * HALF_LOG2_E;
-        (t >= self.t_sw) & (e_y < 2047) & (t >= (e_y + self.t_swy) as f64)
-    }
-}
-
-/// The biased exponent field of `v` (0 for zero and subnormals, 2047 for ∞ and NaN).
-#[inline(always)]
-fn biased_exponent(v: f64) -> i64 {
-    ((v.to_bits() >> 52) & 0x7ff) as i64
 }
 
 /// The two most activated fields of an update so far (index `usize::MAX`: none).
@@ -790,50 +741,8 @@ pub(crate) const ACTIVATION_UNDERFLOW_Q: f64 = 1500.0;
 
 #[cfg(test)]
 mod tests {
-    use super::{EPOCHS_PARAM, Sums, uniform};
+    use super::EPOCHS_PARAM;
     use crate::{LwprParams, ParamTable, RfwrParams};
-
-    #[test]
-    fn a_term_said_to_add_nothing_adds_nothing() {
-        let mut next = uniform(11);
-        let mut passed_over = 0;
-        for i in 0..400_000 {
-            // Sums and predictions over many binades and both signs, powers of two among
-            // them (where the spacing below is half the spacing above).
-            let scale = |u: f64| 2f64.powi((u * 60.0) as i32);
-            let sw = if i % 7 == 0 { scale(next()) } else { scale(next()) * (1.0 + next().abs()) };
-            let swy =
-                if i % 5 == 0 { scale(next()).copysign(next()) } else { next() * scale(next()) };
-            let y =
-                if i % 3 == 0 { scale(next()).copysign(next()) } else { next() * scale(next()) };
-            let q = (1.0 + next()) * 120.0;
-            let mut sums = Sums::EMPTY;
-            sums.add(sw, swy / sw);
-            let (sw, swy) = (sums.sw, sums.swy);
-            if sums.unchanged_by(q, y) {
-                passed_over += 1;
-                let w = (-0.5 * q).exp();
-                assert_eq!((sw + w).to_bits(), sw.to_bits(), "sw {sw:e} q {q} w {w:e}");
-                assert_eq!((swy + w * y).to_bits(), swy.to_bits(), "swy {swy:e} y {y:e} w {w:e}");
-            }
-        }
-        // The test is only a test if many terms took the shortcut.
-        assert!(passed_over > 100_000, "{passed_over}");
-        // Not for sums it cannot vouch for.
-        let with = |sw: f64, swy: f64| {
-            let mut sums = Sums::EMPTY;
-            sums.add(sw, if sw > 0.0 { swy / sw } else { swy });
-            sums
-        };
-        assert!(!Sums::EMPTY.unchanged_by(1400.0, 1.0));
-        assert!(!with(1.0, 0.0).unchanged_by(1400.0, 1.0));
-        assert!(!with(1.0, 1.0).unchanged_by(1400.0, f64::INFINITY));
-        assert!(!with(1.0, 1.0).unchanged_by(1400.0, f64::NAN));
-        assert!(!with(1.0, 1e-300).unchanged_by(1400.0, 1.0));
-        assert!(!with(1.0, f64::INFINITY).unchanged_by(1400.0, 1.0));
-        assert!(with(1.0, 1.0).unchanged_by(1400.0, 1.0));
-        assert!(!with(1.0, 1.0).unchanged_by(70.0, 1.0));
-    }
 
     #[test]
     fn the_epochs_name_is_a_row_of_both_tables() {
