@@ -1,6 +1,6 @@
-//! The running sums of a kernel-weighted prediction, `Σ w` and `Σ w y` in a fixed order,
-//! which pass over a term too small to change either sum's bits without computing its
-//! exponential.
+//! The running sums of a kernel-weighted prediction, `Σ w` and `Σ w y` in a fixed order
+//! (LWPR's and RFWR's, `crate::incremental`), which pass over a term too small to change
+//! either sum's bits without computing its exponential.
 //!
 //! A weight is `w = e^(−a)` (glibc's `exp`, within one unit in the last place). With
 //! `t = a · log₂e` rounded (within a relative 2⁻⁵² of the exact exponent), `w` is below
@@ -44,15 +44,6 @@ impl WeightedSums {
         self.unchanged_by_t(a * std::f64::consts::LOG2_E, biased_exponent(y))
     }
 
-    /// [`Self::unchanged_by`] for the sum of two terms `e^(−a₁) + e^(−a₂)` and
-    /// `e^(−a₁) y₁ + e^(−a₂) y₂` (an odd field and its twin) with `a` the smaller of
-    /// `a₁`, `a₂`: each is at most twice the larger term, one binade more.
-    #[inline(always)]
-    pub(crate) fn unchanged_by_pair(&self, a: f64, y1: f64, y2: f64) -> bool {
-        let e_y = biased_exponent(y1).max(biased_exponent(y2));
-        self.unchanged_by_t(a * std::f64::consts::LOG2_E - 1.0, e_y)
-    }
-
     #[inline(always)]
     fn unchanged_by_t(&self, t: f64, e_y: i64) -> bool {
         (t >= self.t_w) & (e_y < 2047) & (t >= (e_y + self.t_wy) as f64)
@@ -80,26 +71,25 @@ mod tests {
 
     /// Sums and values over 120 binades and both signs, powers of two among them (where
     /// the spacing below is half the spacing above), and exponents `a` in [0, 120).
-    fn cases(seed: u64, n: usize) -> impl Iterator<Item = (WeightedSums, [f64; 2], [f64; 2])> {
+    fn cases(seed: u64, n: usize) -> impl Iterator<Item = (WeightedSums, f64, f64)> {
         let mut next = uniform(seed);
         (0..n).map(move |i| {
             let scale = |u: f64| 2f64.powi((u * 60.0) as i32);
             let w = if i % 7 == 0 { scale(next()) } else { scale(next()) * (1.0 + next().abs()) };
             let wy =
                 if i % 5 == 0 { scale(next()).copysign(next()) } else { next() * scale(next()) };
-            let mut y =
-                || if i % 3 == 0 { scale(next()).copysign(next()) } else { next() * scale(next()) };
-            let ys = [y(), y()];
+            let y =
+                if i % 3 == 0 { scale(next()).copysign(next()) } else { next() * scale(next()) };
             let mut sums = WeightedSums::EMPTY;
             sums.add(w, wy);
-            (sums, [(1.0 + next()) * 60.0, (1.0 + next()) * 60.0], ys)
+            (sums, (1.0 + next()) * 60.0, y)
         })
     }
 
     #[test]
     fn a_term_said_to_round_away_rounds_away() {
         let mut passed_over = 0;
-        for (sums, [a, _], [y, _]) in cases(11, 400_000) {
+        for (sums, a, y) in cases(11, 400_000) {
             if sums.unchanged_by(a, y) {
                 passed_over += 1;
                 let w = (-a).exp();
@@ -108,21 +98,6 @@ mod tests {
             }
         }
         // The test is only a test if many terms took the shortcut.
-        assert!(passed_over > 100_000, "{passed_over}");
-    }
-
-    #[test]
-    fn a_pair_said_to_round_away_rounds_away() {
-        let mut passed_over = 0;
-        for (sums, [a1, a2], [y1, y2]) in cases(12, 400_000) {
-            if sums.unchanged_by_pair(a1.min(a2), y1, y2) {
-                passed_over += 1;
-                let (w1, w2) = ((-a1).exp(), (-a2).exp());
-                assert_eq!((sums.w + (w1 + w2)).to_bits(), sums.w.to_bits(), "{sums:?}");
-                let wy = w1 * y1 + w2 * y2;
-                assert_eq!((sums.wy + wy).to_bits(), sums.wy.to_bits(), "{sums:?}");
-            }
-        }
         assert!(passed_over > 100_000, "{passed_over}");
     }
 
@@ -141,7 +116,6 @@ mod tests {
         assert!(!with(1.0, 1.0).unchanged_by(700.0, f64::INFINITY));
         assert!(!with(1.0, 1.0).unchanged_by(700.0, f64::NAN));
         assert!(!with(1.0, 1.0).unchanged_by(f64::NAN, 1.0));
-        assert!(!with(1.0, 1.0).unchanged_by_pair(700.0, 1.0, f64::NAN));
         // e^−35 is above a quarter unit of 1.
         assert!(!with(1.0, 1.0).unchanged_by(35.0, 1.0));
         assert!(with(1.0, 1.0).unchanged_by(40.0, 1.0));

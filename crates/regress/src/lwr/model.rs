@@ -9,7 +9,6 @@ use crate::data::check_vector;
 use crate::error::{Error, Result, bad_model};
 use crate::predict::{Predict, Prediction};
 use crate::standardize::Standardizer;
-use crate::sums::WeightedSums;
 
 /// A fitted LWR model (Eq. 6): the standardizer, the used receptive fields' centres
 /// (z-units) and local models `b_mᵀ[z − c_m, 1]`, and the receptive fields that were left out.
@@ -254,12 +253,7 @@ impl LwrModel {
             }
             for l in 0..G.min(k - g * G) {
                 let local = dot[l] + a[l];
-                let arg = d2[l] * self.inv2s2;
-                if blend.sums.unchanged_by(arg, local) {
-                    blend.nearest(d2[l], || local);
-                    continue;
-                }
-                let w = (-arg).exp();
+                let w = (-d2[l] * self.inv2s2).exp();
                 blend.add(w, w * local, w, d2[l], || local);
             }
         }
@@ -289,6 +283,7 @@ impl LwrModel {
             }
             for l in 0..G.min(k - g * G) {
                 let (lp, lm) = (bp[l] + a[l], bm[l] - a[l]);
+                let (wp, wm) = ((-dp[l] * self.inv2s2).exp(), (-dm[l] * self.inv2s2).exp());
                 // The nearer twin's local model; their mean at equal distances.
                 let (dpl, dml) = (dp[l], dm[l]);
                 let nearer = || {
@@ -300,14 +295,6 @@ impl LwrModel {
                         0.5 * (lp + lm)
                     }
                 };
-                let (ap, am) = (dpl * self.inv2s2, dml * self.inv2s2);
-                // The nearer twin's exponent; NaN if either is (min would drop it).
-                let a_near = if (ap + am).is_nan() { f64::NAN } else { ap.min(am) };
-                if blend.sums.unchanged_by_pair(a_near, lp, lm) {
-                    blend.nearest(dpl.min(dml), nearer);
-                    continue;
-                }
-                let (wp, wm) = ((-ap).exp(), (-am).exp());
                 blend.add(wp + wm, wp * lp + wm * lm, wp.max(wm), dpl.min(dml), nearer);
             }
         }
@@ -318,13 +305,9 @@ impl LwrModel {
 /// The running sums of a prediction over the receptive fields (plain or odd): Eq. 6's sums
 /// of weights and of weighted local models, the largest weight, and the local model of the
 /// nearest centre, which answers where no field supports the query.
-///
-/// A field whose terms would round away in both sums (`crate::sums`) is passed over
-/// without its exponentials, with only its distance read for the nearest centre: its
-/// weight is then below a 2⁻⁵⁴ share of the sum of weights, so below the largest weight
-/// too, and every value is the one adding it would give, bit for bit.
 struct Blend {
-    sums: WeightedSums,
+    wsum: f64,
+    ysum: f64,
     wmax: f64,
     near_d2: f64,
     near_y: f64,
@@ -332,22 +315,16 @@ struct Blend {
 
 impl Blend {
     const EMPTY: Self =
-        Self { sums: WeightedSums::EMPTY, wmax: 0.0, near_d2: f64::INFINITY, near_y: 0.0 };
+        Self { wsum: 0.0, ysum: 0.0, wmax: 0.0, near_d2: f64::INFINITY, near_y: 0.0 };
 
     /// One field (or an odd field with its twin): `w` and `wy` added to the sums, `w_top`
     /// its largest weight, `d2` its squared distance and `local` its local model's value
     /// there (read only when it is the nearest so far).
     #[inline(always)]
     fn add(&mut self, w: f64, wy: f64, w_top: f64, d2: f64, local: impl FnOnce() -> f64) {
-        self.sums.add(w, wy);
+        self.wsum += w;
+        self.ysum += wy;
         self.wmax = self.wmax.max(w_top);
-        self.nearest(d2, local);
-    }
-
-    /// A field at squared distance `d2` with local model `local` as a candidate for the
-    /// nearest centre.
-    #[inline(always)]
-    fn nearest(&mut self, d2: f64, local: impl FnOnce() -> f64) {
         if d2 < self.near_d2 {
             self.near_d2 = d2;
             self.near_y = local();
@@ -358,7 +335,7 @@ impl Blend {
     #[inline(always)]
     fn prediction(&self) -> Prediction {
         if self.wmax >= LWR_MIN_WEIGHT {
-            Prediction { value: self.sums.wy / self.sums.w, supported: true }
+            Prediction { value: self.ysum / self.wsum, supported: true }
         } else {
             Prediction { value: self.near_y, supported: false }
         }
@@ -398,15 +375,13 @@ mod tests {
     use faer::Mat;
 
     /// Eq. 6 with the fields one by one, in order (plain or odd), as the grouped
-    /// prediction must give it bit for bit; and how many fields' terms the grouped
-    /// prediction may pass over as rounding away.
-    fn one_by_one(m: &LwrModel, x: &[f64]) -> (Prediction, usize) {
+    /// prediction must give it bit for bit.
+    fn one_by_one(m: &LwrModel, x: &[f64]) -> Prediction {
         let p = m.dim;
         let mut z = vec![0.0; p];
         m.standardizer.transform_into(x, &mut z);
         let (mut wsum, mut ysum, mut wmax) = (0.0, 0.0, 0.0f64);
         let (mut near_d2, mut near_y) = (f64::INFINITY, 0.0);
-        let (mut sums, mut passed_over) = (WeightedSums::EMPTY, 0);
         for (k, &a) in m.intercepts.iter().enumerate() {
             let (c, b) = (&m.centres[k * p..(k + 1) * p], &m.slopes[k * p..(k + 1) * p]);
             let twins: &[f64] = if m.params.odd { &[1.0, -1.0] } else { &[1.0] };
@@ -435,12 +410,6 @@ mod tests {
                 }
                 _ => unreachable!(),
             };
-            passed_over += usize::from(match terms[..] {
-                [(_, l, d)] => sums.unchanged_by(d * m.inv2s2, l),
-                [(_, lp, dp), (_, lm, dm)] => sums.unchanged_by_pair(dp.min(dm) * m.inv2s2, lp, lm),
-                _ => unreachable!(),
-            });
-            sums.add(ws, ys);
             wsum += ws;
             ysum += ys;
             wmax = terms.iter().fold(wmax, |acc, t| acc.max(t.0));
@@ -448,12 +417,11 @@ mod tests {
                 (near_d2, near_y) = (d_min, l_near);
             }
         }
-        let prediction = if wmax >= LWR_MIN_WEIGHT {
+        if wmax >= LWR_MIN_WEIGHT {
             Prediction { value: ysum / wsum, supported: true }
         } else {
             Prediction { value: near_y, supported: false }
-        };
-        (prediction, passed_over)
+        }
     }
 
     #[test]
@@ -462,28 +430,20 @@ mod tests {
             Mat::from_fn(400, 3, |i, j| ((i * (j + 2)) as f64 * 0.173).sin() * (1.0 + j as f64));
         let y: Vec<f64> = (0..400).map(|i| x[(i, 0)] * x[(i, 1)] - x[(i, 2)]).collect();
         let data = Dataset::new(x.as_ref(), &y).unwrap();
-        let mut passed_over = [0; 2];
-        // The narrow kernels of many fields leave most of them far from a query.
-        let cases = [(7, false, 1.0), (9, true, 1.0), (4, false, 1.0), (1, true, 1.0)]
-            .into_iter()
-            .chain([(31, false, 0.2), (29, true, 0.2)]);
-        for (fields, odd, bandwidth) in cases {
-            let params = LwrParams::default().fields(fields).odd(odd).bandwidth(bandwidth);
-            let m = params.check().unwrap().fit(&data).unwrap();
+        for (fields, odd) in [(7, false), (9, true), (4, false), (1, true)] {
+            let m = LwrParams::default().fields(fields).odd(odd).check().unwrap().fit(&data);
+            let m = m.unwrap();
             assert!(!m.n_receptive_fields().is_multiple_of(QUERY_LANES) || fields == 4);
             for q in 0..200 {
                 let t = q as f64 * 0.37;
                 // Inside the data, and far out where no field supports the query.
                 let scale = if q % 5 == 0 { 50.0 } else { 1.0 };
                 let x = [t.sin() * scale, (1.3 * t).cos() * 2.0 * scale, t.cos() - 0.5];
-                let (got, (want, passed)) = (m.evaluate(&x), one_by_one(&m, &x));
+                let (got, want) = (m.evaluate(&x), one_by_one(&m, &x));
                 assert_eq!(got.supported, want.supported, "{fields} fields, odd {odd}, q {q}");
                 assert_eq!(got.value.to_bits(), want.value.to_bits(), "{fields}, {odd}, q {q}");
-                passed_over[usize::from(odd)] += passed;
             }
         }
-        // Both the plain and the odd prediction passed over fields here.
-        assert!(passed_over.iter().all(|&n| n > 20), "{passed_over:?}");
     }
 
     /// The grouped, blocked pass gives every field the sums of the plain formula, added in
