@@ -665,22 +665,37 @@ fn all_far(group: &[f64; ACT_LANES], lanes: usize, far: impl Fn(f64) -> bool) ->
     }
 }
 
-/// A stream of uniform numbers in [−1, 1), the same on every run.
+/// 4000 noisy samples of a sine ridge over [−2, 2)², and 3000 queries inside those data,
+/// at their edge and far beyond them; the same on every run.
 #[cfg(test)]
-pub(crate) fn uniform(seed: u64) -> impl FnMut() -> f64 {
-    let mut state = seed;
-    move || {
+pub(crate) fn sine_ridge_and_queries() -> (Vec<([f64; 2], f64)>, Vec<Vec<f64>>) {
+    let mut state = 3u64;
+    let mut next = move || {
         state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    }
+    };
+    let samples = (0..4000)
+        .map(|_| {
+            let x = [2.0 * next(), 2.0 * next()];
+            (x, (3.0 * x[0]).sin() * x[1] + 0.1 * next())
+        })
+        .collect();
+    let queries = (0..3000)
+        .map(|i| {
+            let r = [0.5, 2.0, 2.5, 6.0, 40.0][i % 5];
+            vec![r * next(), r * next()]
+        })
+        .collect();
+    (samples, queries)
 }
 
 #[cfg(test)]
 impl<F: LocalModel> Population<F> {
     /// Asserts that [`Self::evaluate`] at `queries` is, bit for bit, every active field's
-    /// terms added in field order, at cutoff 0 and at LWPR's default cutoff; the share of
-    /// the terms at cutoff 0 that `evaluate` passed over.
-    pub(crate) fn assert_evaluate_is_the_full_sum(&self, queries: &[Vec<f64>]) -> f64 {
+    /// terms added in field order, at cutoff 0 and at LWPR's default cutoff, and that at
+    /// cutoff 0 it passed over more than a fifth of the terms (so the comparison tested
+    /// the shortcut).
+    pub(crate) fn assert_evaluate_is_the_full_sum(&self, queries: &[Vec<f64>]) {
         let (mut terms, mut passed_over) = (0usize, 0usize);
         for cutoff in [0.0, 0.001] {
             let bound = dist_bound(cutoff);
@@ -705,19 +720,8 @@ impl<F: LocalModel> Population<F> {
                 assert_eq!(got.value.to_bits(), full.to_bits(), "{x:?} cutoff {cutoff}");
             }
         }
-        passed_over as f64 / terms as f64
+        assert!(passed_over * 5 > terms, "{passed_over} of {terms} terms passed over");
     }
-}
-
-/// Queries inside data spread over [−2, 2)², at its edge and far beyond it.
-#[cfg(test)]
-pub(crate) fn queries_near_and_far(next: &mut impl FnMut() -> f64) -> Vec<Vec<f64>> {
-    (0..3000)
-        .map(|i| {
-            let r = [0.5, 2.0, 2.5, 6.0, 40.0][i % 5];
-            vec![r * next(), r * next()]
-        })
-        .collect()
 }
 
 /// The two most activated fields of an update so far (index `usize::MAX`: none).

@@ -307,17 +307,12 @@ mod tests {
 
     #[test]
     fn predictions_that_pass_over_fields_are_the_full_sums() {
-        use crate::incremental::{queries_near_and_far, uniform};
-        let mut next = uniform(3);
-        let params = LwprParams::default().cutoff(0.0).check().unwrap();
-        let mut model = LwprModel::new(&params, 2).unwrap();
-        for _ in 0..4000 {
-            let x = [2.0 * next(), 2.0 * next()];
-            model.update(&x, (3.0 * x[0]).sin() * x[1] + 0.1 * next()).unwrap();
+        let (samples, queries) = crate::incremental::sine_ridge_and_queries();
+        let mut model = LwprModel::new(&LwprParams::default().check().unwrap(), 2).unwrap();
+        for (x, y) in &samples {
+            model.update(x, *y).unwrap();
         }
         assert!(model.n_receptive_fields() > 20, "{}", model.n_receptive_fields());
-        let share = model.pop.assert_evaluate_is_the_full_sum(&queries_near_and_far(&mut next));
-        // The shortcut was taken: the test compared it with the full sums.
-        assert!(share > 0.2, "{share}");
+        model.pop.assert_evaluate_is_the_full_sum(&queries);
     }
 }
