@@ -665,10 +665,14 @@ fn all_far(group: &[f64; ACT_LANES], lanes: usize, far: impl Fn(f64) -> bool) ->
     }
 }
 
+/// A sample of two inputs and its target.
+#[cfg(test)]
+pub(crate) type TwoInputSample = ([f64; 2], f64);
+
 /// 4000 noisy samples of a sine ridge over [−2, 2)², and 3000 queries inside those data,
 /// at their edge and far beyond them; the same on every run.
 #[cfg(test)]
-pub(crate) fn sine_ridge_and_queries() -> (Vec<([f64; 2], f64)>, Vec<Vec<f64>>) {
+pub(crate) fn sine_ridge_and_queries() -> (Vec<TwoInputSample>, Vec<Vec<f64>>) {
     let mut state = 3u64;
     let mut next = move || {
         state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
