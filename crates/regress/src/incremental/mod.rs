@@ -82,10 +82,9 @@ pub(crate) struct Rules {
     /// The squared distance beyond which an update needs no activation: below `W_UPDATE`
     /// and below what creation and pruning read, with a margin against rounding.
     pub(crate) skip_bound: f64,
-    /// Whether the updates read (and keep) the grouped copy of centres and metrics.
+    /// Whether the updates read (and keep) the grouped copy of centres and metrics; the
+    /// queries read it whenever it is kept.
     pub(crate) grouped_updates: bool,
-    /// Whether the queries read the grouped copy (with `grouped_updates` only).
-    pub(crate) grouped_queries: bool,
 }
 
 /// The per-input reciprocals of `norm_in` for `n_in` inputs (1 to [`MAX_INPUTS`]): empty
@@ -417,7 +416,7 @@ impl<F: LocalModel> Population<F> {
     /// `bound` and that squared distance, in field order.
     #[inline]
     fn for_each_near(&self, xn: &[f64], bound: f64, mut f: impl FnMut(&F, f64)) {
-        if !(self.rules.grouped_updates && self.rules.grouped_queries) {
+        if !self.rules.grouped_updates {
             for rf in self.rfs.iter().filter(|rf| rf.trustworthy()) {
                 let q = rf.dist(xn);
                 if q < bound {

@@ -89,7 +89,6 @@ impl LwprModel {
             max_fields: params.max_fields,
             skip_bound: params.skip_bound(),
             grouped_updates: params.diag_only,
-            grouped_queries: true,
         };
         Ok(LwprModel {
             dist_bound: params.dist_bound(),

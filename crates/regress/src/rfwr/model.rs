@@ -147,10 +147,9 @@ impl RfwrModel {
             // nor a pruning. The relative margin keeps a field whose rounded activation
             // could reach the bound.
             skip_bound: -2.0 * W_UPDATE.min(params.w_gen).ln() * (1.0 + 1e-9),
+            // The queries read the grouped copy too: a fifth fewer instructions than each
+            // field's own arrays for the queries of a map cell (docs/methods.md, RFWR).
             grouped_updates: true,
-            // The grouped pass takes a fifth fewer instructions than each field's own
-            // arrays for the queries of a map cell (docs/methods.md, RFWR).
-            grouped_queries: true,
         };
         let q = n_inputs + 1;
         let rule = Rule {
